@@ -1,0 +1,38 @@
+import numpy as np
+import pytest
+
+import sfplanner as sf
+
+
+def _sinusoid_phi(q):
+    return np.array([q[0] - 0.5 * np.cos(0.25 * (q[1] ** 2 + q[2] ** 2))])
+
+
+def test_finite_difference_derivatives_match_analytic():
+    m = sf.ImplicitMechanism(_sinusoid_phi, [0, 1], [-1, -20, -20], [1, 20, 20])
+    q = np.array([0.1, 4.0, -0.4])
+    s = 0.25 * (q[1] ** 2 + q[2] ** 2)
+    J = np.array([[1.0, 0.25 * q[1] * np.sin(s), 0.25 * q[2] * np.sin(s)]])
+    np.testing.assert_allclose(m.jacobian(q), J, atol=1e-8)
+    H = m.hessian(q)
+    assert H.shape == (1, 3, 3)
+    np.testing.assert_allclose(H[0, 1, 2], 0.25 * q[1] * np.cos(s) * 0.5 * q[2], atol=1e-5)
+    np.testing.assert_allclose(H[0], H[0].T, atol=1e-12)
+
+
+def test_redundant_actuation_is_a_mechanism_error():
+    with pytest.raises(sf.MechanismError, match="non-redundant"):
+        sf.ImplicitMechanism(_sinusoid_phi, [0, 1, 2], [-1, -20, -20], [1, 20, 20])
+
+
+def test_unknown_names_and_bad_bounds():
+    with pytest.raises(sf.MechanismError, match="unknown coordinate name"):
+        sf.ImplicitMechanism(_sinusoid_phi, ["a", "z"], [-1, -20, -20], [1, 20, 20], names=["a", "b", "c"])
+    with pytest.raises(sf.MechanismError, match="lower <= upper"):
+        sf.ImplicitMechanism(_sinusoid_phi, [0, 1], [1, -20, -20], [-1, 20, 20])
+
+
+def test_nan_from_user_phi_is_reported():
+    m = sf.ImplicitMechanism(lambda q: np.array([q[0] - np.sqrt(q[1])]), [1], [-1, -1], [1, 1])
+    with pytest.raises(sf.SfPlannerError, match="non-finite"):
+        m.phi(np.array([0.0, -1.0]))
