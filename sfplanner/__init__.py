@@ -1,6 +1,17 @@
-"""sfplanner: singularity-free path planning for closed-chain manipulators."""
-from .errors import MechanismError, NumericalError, QueryError, SfPlannerError
-from .mechanism.implicit import ImplicitMechanism
+"""sfplanner: singularity-free path planning for closed-chain manipulators.
 
-__all__ = ["ImplicitMechanism", "SfPlannerError", "MechanismError", "QueryError", "NumericalError"]
+After Bohigas, Henderson, Ros, Manubens and Porta, IEEE T-RO 2013.
+"""
+from .atlas import Atlas
+from .errors import MechanismError, NumericalError, QueryError, SfPlannerError
+from .manifold import Manifold
+from .mechanism.implicit import ImplicitMechanism
+from .options import AtlasOptions, QueryOptions
+from .path import PlanResult, verify_path
+from .planner import build_atlas, plan
+
+__all__ = [
+    "Atlas", "AtlasOptions", "ImplicitMechanism", "Manifold", "MechanismError", "NumericalError",
+    "PlanResult", "QueryError", "QueryOptions", "SfPlannerError", "build_atlas", "plan", "verify_path",
+]
 __version__ = "0.1.0"

@@ -1,0 +1,337 @@
+"""The atlas: charts, their neighbourhood graph, expansion and persistence.
+
+Henderson's continuation (paper Sec. III-B): a chart is expanded from a vertex of its
+polytope outside its ball (eq. 10), the new chart is accepted when the Newton
+projection (eq. 9) converges and eqs. (11) and (12) hold, otherwise ``alpha`` is shrunk
+(Algorithm 1, lines 14-19).  An accepted chart is coordinated with every chart whose
+center lies within 2r: each polytope is cut by the other's ball.
+"""
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import QueryError, SfPlannerError
+from ..manifold import Manifold
+from ..options import AtlasOptions
+from .chart import Chart, newton_project
+from .polytope import Polytope
+from .spatial_index import PointIndex
+
+FORMAT = "sfplanner-atlas"
+FORMAT_VERSION = 1
+
+
+class BudgetExhausted(SfPlannerError):
+    """Internal signal: max_charts or time_limit reached while growing the atlas."""
+
+
+class Atlas:
+    """An atlas of the manifold of a mechanism (paper Sec. III-B).
+
+    Use :func:`sfplanner.build_atlas` to make one, :meth:`plan` to answer queries on
+    it, :meth:`save` / :meth:`load` to keep it.
+    """
+
+    def __init__(self, manifold: Manifold, options: AtlasOptions) -> None:
+        self.manifold = manifold
+        self.options = options
+        self.charts: list[Chart] = []
+        self.index = PointIndex(manifold.nx, manifold.period)
+        self.complete = False  # set when an exhaustive build closed every chart
+        self.n_failed_expansions = 0
+        self.deadline: float | None = None
+        self.stats = {"newton_failures": 0, "eq11_rejections": 0, "eq12_rejections": 0,
+                      "not_neighbor": 0, "singular_basis": 0}
+
+    # -- public read-only views (for plots and users) ---------------------------------
+    @property
+    def mechanism(self):
+        return self.manifold.mech
+
+    @property
+    def coordinate_names(self) -> tuple[str, ...]:
+        return self.manifold.coordinate_names
+
+    def __len__(self) -> int:
+        return len(self.charts)
+
+    @property
+    def centers(self) -> np.ndarray:
+        """(M, nx) chart centers (periodic coordinates as created, not wrapped)."""
+        if not self.charts:
+            return np.zeros((0, self.manifold.nx))
+        return np.array([c.center for c in self.charts])
+
+    @property
+    def in_domain(self) -> np.ndarray:
+        return np.array([c.in_domain for c in self.charts], dtype=bool)
+
+    @property
+    def is_open(self) -> np.ndarray:
+        return np.array([c.is_open() for c in self.charts], dtype=bool)
+
+    def basis(self, i: int) -> np.ndarray:
+        return self.charts[i].basis
+
+    def polytope_vertices(self, i: int) -> np.ndarray:
+        return self.charts[i].polytope.vertices.copy()
+
+    def neighbors(self, i: int) -> np.ndarray:
+        return np.asarray(self.charts[i].neighbors, dtype=int)
+
+    # -- growth ----------------------------------------------------------------------
+    def _check_budget(self) -> None:
+        if len(self.charts) >= self.options.max_charts:
+            raise BudgetExhausted(f"max_charts = {self.options.max_charts} reached")
+        if self.deadline is not None and time.perf_counter() > self.deadline:
+            raise BudgetExhausted(f"time_limit = {self.options.time_limit} s reached")
+
+    def add_chart(self, x: np.ndarray, basis: np.ndarray, parent: int = -1) -> int:
+        """Add a chart at x (on M) with tangent basis (nx, d), coordinated with its neighbours."""
+        man = self.manifold
+        r = self.options.r
+        chart = Chart(center=np.array(x, dtype=float), basis=basis, polytope=Polytope(man.d, r),
+                      in_domain=man.in_domain(x), parent=parent)
+        j = len(self.charts)
+        cand = self.index.query_radius(x, 2.0 * r)
+        if parent >= 0 and parent not in cand:
+            cand.append(parent)
+        self.charts.append(chart)
+        self.index.add(x)
+        for k in cand:
+            other = self.charts[k]
+            dx = man.diff(x, other.center)
+            u_k = other.basis.T @ dx  # j seen from k
+            u_j = -(basis.T @ dx)  # k seen from j
+            linked = k == parent
+            if float(u_k @ u_k) < 4 * r * r and float(u_k @ u_k) > 0:
+                linked |= other.polytope.cut_by_ball(u_k, owner=j)
+            if float(u_j @ u_j) < 4 * r * r and float(u_j @ u_j) > 0:
+                linked |= chart.polytope.cut_by_ball(u_j, owner=k)
+            if float(dx @ dx) == 0.0:
+                linked = True
+            if linked:
+                chart.neighbors.append(k)
+                other.neighbors.append(j)
+        return j
+
+    def chart_at(self, x: np.ndarray, parent: int = -1) -> int:
+        """Add a chart centered at a point x of M (start or goal)."""
+        _, Fx = self.manifold.F_and_jacobian(x)
+        basis = self.manifold.tangent_basis(Fx)
+        if basis is None:
+            raise QueryError("the point is a singular point of the manifold (F_x rank deficient)")
+        return self.add_chart(x, basis, parent)
+
+    def expand(self, i: int) -> int:
+        """Generate neighbours of chart i until it is closed (Algorithm 1, lines 13-20).
+
+        Returns the number of charts added.  Raises BudgetExhausted when the budget runs out.
+        """
+        chart = self.charts[i]
+        if not chart.in_domain:
+            return 0
+        man = self.manifold
+        opt = self.options
+        r, eps = opt.r, opt.epsilon
+        added = 0
+        while True:
+            k = chart.polytope.outside_vertex()
+            if k < 0:
+                return added
+            self._check_budget()
+            s = chart.polytope.vertices[k]
+            direction = s / np.linalg.norm(s)
+            alpha = r
+            while True:
+                new = self._try_neighbor(i, alpha * direction)
+                if new is not None:
+                    x_j, basis_j = new
+                    self.add_chart(x_j, basis_j, parent=i)
+                    added += 1
+                    break
+                alpha *= opt.alpha_shrink
+                if alpha < opt.min_alpha * r:
+                    # give up on this vertex: cut it away so the loop ends, and say so
+                    chart.failed = True
+                    self.n_failed_expansions += 1
+                    return added
+
+    def _try_neighbor(self, i: int, u: np.ndarray):
+        """CREATENEIGHBORCHART + SIMILARCHARTS of Algorithm 1; (x_j, Psi_j) or None."""
+        man = self.manifold
+        opt = self.options
+        chart = self.charts[i]
+        x0 = chart.center + chart.basis @ u  # eq. 8
+        x, Fx = newton_project(man, x0, chart.basis, tol=opt.newton_tol,
+                               max_iter=opt.newton_max_iter, max_dist=opt.epsilon)
+        if x is None:
+            self.stats["newton_failures"] += 1
+            return None
+        if float(np.linalg.norm(x - x0)) > opt.epsilon:  # eq. 11
+            self.stats["eq11_rejections"] += 1
+            return None
+        basis = man.tangent_basis(Fx)
+        if basis is None:
+            self.stats["singular_basis"] += 1
+            return None
+        if abs(float(np.linalg.det(chart.basis.T @ basis))) < 1.0 - opt.epsilon:  # eq. 12
+            self.stats["eq12_rejections"] += 1
+            return None
+        return x, basis
+
+    def build(self) -> None:
+        """Expand every open chart in creation order until none is open (exhaustive atlas)."""
+        k = 0
+        while k < len(self.charts):
+            if self.charts[k].is_open():
+                self.expand(k)
+            k += 1
+        self.complete = True
+
+    # -- locating points ------------------------------------------------------------
+    def locate(self, x: np.ndarray) -> tuple[int, np.ndarray] | None:
+        """The chart covering a point x of M and x's tangent coordinates in it, or None.
+
+        A chart covers x when x's tangent coordinates lie in its polytope and the
+        projection of those coordinates (eq. 9) gives x back.
+        """
+        man = self.manifold
+        opt = self.options
+        cands = self.index.query_radius(x, opt.r * (1 + opt.epsilon))
+        cands.sort(key=lambda k: man.distance(x, self.charts[k].center))
+        for k in cands:
+            c = self.charts[k]
+            if not c.in_domain:
+                continue
+            u = c.coords(man, x)
+            if float(u @ u) > opt.r * opt.r * (1 + 1e-9) or not c.polytope.contains(u, tol=1e-9 + 1e-6 * opt.r):
+                continue
+            xp, _ = newton_project(man, c.center + c.basis @ u, c.basis, tol=opt.newton_tol,
+                                   max_iter=opt.newton_max_iter, max_dist=opt.epsilon)
+            if xp is not None and man.distance(xp, x) <= 1e-6:
+                return k, u
+        return None
+
+    # -- persistence ---------------------------------------------------------------------
+    def save(self, path: str | os.PathLike) -> None:
+        """Write the atlas to ``path`` (a versioned .npz file), atomically."""
+        path = Path(path)
+        man = self.manifold
+        mech = man.mech
+        nv = [c.polytope.n_vertices() for c in self.charts]
+        verts = np.concatenate([c.polytope.vertices for c in self.charts]) if self.charts else np.zeros((0, man.d))
+        vfaces, vf_len, normals, offsets, owners, nfaces = [], [], [], [], [], []
+        for c in self.charts:
+            p = c.polytope
+            for fl in p.face_lists():
+                vfaces.extend(fl)
+                vf_len.append(len(fl))
+            normals.extend(p.normals)
+            offsets.extend(p.offsets)
+            owners.extend(p.owners)
+            nfaces.append(len(p.offsets))
+        nb = [c.neighbors for c in self.charts]
+        meta = {
+            "format": FORMAT, "version": FORMAT_VERSION,
+            "options": {k: getattr(self.options, k) for k in self.options.__dataclass_fields__},
+            "fixed": {str(int(k)): float(v) for k, v in zip(man.fixed_idx, man.fixed_val)},
+            "names": list(mech.names), "nq": man.nq, "ne": man.ne, "d": man.d,
+            "complete": self.complete, "n_failed_expansions": self.n_failed_expansions,
+            "mechanism_source": str(getattr(mech, "source", "") or ""),
+        }
+        probe = self.charts[0].center[: man.nq] if self.charts else np.zeros(man.nq)
+        arrays = dict(
+            meta=np.array(json.dumps(meta)),
+            centers=self.centers, bases=np.array([c.basis for c in self.charts]).reshape(-1, man.nx, man.d),
+            in_domain=self.in_domain, failed=np.array([c.failed for c in self.charts], dtype=bool),
+            parent=np.array([c.parent for c in self.charts], dtype=int),
+            n_vertices=np.array(nv, dtype=int), vertices=verts,
+            vertex_faces=np.array(vfaces, dtype=int), vertex_face_count=np.array(vf_len, dtype=int),
+            normals=np.array(normals).reshape(-1, man.d), offsets=np.array(offsets), owners=np.array(owners, dtype=int),
+            n_faces=np.array(nfaces, dtype=int),
+            neighbors=np.array([k for row in nb for k in row], dtype=int),
+            n_neighbors=np.array([len(row) for row in nb], dtype=int),
+            probe_q=probe, probe_phi=np.asarray(mech.phi(probe), dtype=float),
+        )
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=str(path.parent))
+        try:
+            with os.fdopen(fd, "wb") as fh:
+                np.savez_compressed(fh, **arrays)
+            os.replace(tmp, path)
+        except BaseException:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+            raise
+
+    @classmethod
+    def load(cls, path: str | os.PathLike, mechanism=None) -> "Atlas":
+        """Read an atlas written by :meth:`save`.
+
+        ``mechanism`` is needed for atlases of mechanisms given as Python functions;
+        for one loaded from a YAML file the file's recorded source is loaded again.
+        """
+        path = Path(path)
+        if not path.is_file():
+            raise QueryError(f"atlas file {str(path)!r} does not exist")
+        try:
+            data = np.load(path, allow_pickle=False)
+            meta = json.loads(str(data["meta"]))
+        except Exception as exc:
+            raise QueryError(f"{path}: not an sfplanner atlas file ({exc})") from None
+        if meta.get("format") != FORMAT:
+            raise QueryError(f"{path}: not an sfplanner atlas file (format {meta.get('format')!r})")
+        if meta.get("version") != FORMAT_VERSION:
+            raise QueryError(f"{path}: atlas format version {meta.get('version')} is not supported "
+                             f"(this sfplanner reads version {FORMAT_VERSION}); rebuild the atlas")
+        if mechanism is None:
+            src = meta.get("mechanism_source")
+            if not src:
+                raise QueryError(f"{path}: this atlas was built on a mechanism given as Python functions; "
+                                 "pass it: Atlas.load(path, mechanism=mech)")
+            from .. import load_mechanism  # the URDF layer, only when asked for
+            mechanism = load_mechanism(src)
+        if list(mechanism.names) != meta["names"]:
+            raise QueryError(f"{path}: the atlas is for coordinates {meta['names']}, the mechanism has {list(mechanism.names)}")
+        probe_phi = np.asarray(mechanism.phi(data["probe_q"]), dtype=float)
+        if probe_phi.shape != data["probe_phi"].shape or not np.allclose(probe_phi, data["probe_phi"], atol=1e-9, rtol=1e-9):
+            raise QueryError(f"{path}: the mechanism's equations differ from the ones the atlas was built on")
+        opts = AtlasOptions(**meta["options"])
+        fixed = {int(k): v for k, v in meta["fixed"].items()}
+        man = Manifold(mechanism, b_max=opts.b_max, avoid_singularities=opts.avoid_singularities, fixed=fixed)
+        atlas = cls(man, opts)
+        atlas.complete = bool(meta["complete"])
+        atlas.n_failed_expansions = int(meta["n_failed_expansions"])
+        d, r = man.d, opts.r
+        vi = fi = fc = ni = fo = 0
+        vfaces, vcount = data["vertex_faces"], data["vertex_face_count"]
+        normals, offsets, owners = data["normals"], data["offsets"], data["owners"]
+        nbrs = data["neighbors"]
+        for i in range(data["centers"].shape[0]):
+            nv = int(data["n_vertices"][i])
+            lists = []
+            for _ in range(nv):
+                c = int(vcount[fc])
+                lists.append(vfaces[fi:fi + c].tolist())
+                fi += c
+                fc += 1
+            nfc = int(data["n_faces"][i])
+            poly = Polytope.from_data(d, r, data["vertices"][vi:vi + nv], lists,
+                                      normals[fo:fo + nfc], offsets[fo:fo + nfc], owners[fo:fo + nfc])
+            fo += nfc
+            vi += nv
+            nn = int(data["n_neighbors"][i])
+            chart = Chart(center=data["centers"][i].copy(), basis=data["bases"][i].copy(), polytope=poly,
+                          in_domain=bool(data["in_domain"][i]), parent=int(data["parent"][i]),
+                          neighbors=nbrs[ni:ni + nn].tolist(), failed=bool(data["failed"][i]))
+            ni += nn
+            atlas.charts.append(chart)
+            atlas.index.add(chart.center)
+        return atlas

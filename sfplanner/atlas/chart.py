@@ -1,0 +1,67 @@
+"""Charts of the atlas: center, tangent basis, polytope, and the Newton projection.
+
+A chart C_i maps u in its polytope P_i (R^d) to the manifold through
+``x^i = x_i + Psi_i u`` (eq. 8) followed by the orthogonal projection of eq. (9).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..manifold import Manifold
+from .polytope import Polytope
+
+
+@dataclass
+class Chart:
+    """One chart: ``center`` (nx,), ``basis`` Psi (nx, d), ``polytope`` P in R^d."""
+
+    center: np.ndarray
+    basis: np.ndarray
+    polytope: Polytope
+    in_domain: bool
+    parent: int = -1
+    neighbors: list[int] = field(default_factory=list)
+    failed: bool = False  # an expansion from this chart was given up (see AtlasOptions.min_alpha)
+
+    def coords(self, manifold: Manifold, x: np.ndarray) -> np.ndarray:
+        """Tangent coordinates u = Psi^T (x - center) (periodic difference)."""
+        return self.basis.T @ manifold.diff(x, self.center)
+
+    def is_open(self) -> bool:
+        return self.in_domain and not self.failed and self.polytope.is_open()
+
+
+def newton_project(manifold: Manifold, x0: np.ndarray, basis: np.ndarray, *, tol: float,
+                   max_iter: int, max_dist: float = np.inf) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """Project x0 onto M orthogonally to ``basis`` (eq. 9).
+
+    Solves ``F(x) = 0, Psi^T (x - x0) = 0`` by Newton's method from x0.  Returns the
+    point and F_x there, or ``(None, None)`` when it does not converge within
+    ``max_iter`` iterations or wanders farther than ``max_dist`` from x0 (which eq. 11
+    would reject anyway).
+    """
+    x = np.array(x0, dtype=float)
+    d = basis.shape[1]
+    nf = manifold.nf
+    M = np.empty((nf + d, x.size))
+    M[nf:] = basis.T
+    rhs = np.empty(nf + d)
+    for _ in range(max_iter + 1):
+        F, Fx = manifold.F_and_jacobian(x)
+        rhs[:nf] = F
+        rhs[nf:] = basis.T @ (x - x0)
+        if float(np.max(np.abs(rhs))) <= tol:
+            return x, Fx
+        M[:nf] = Fx
+        try:
+            dx = np.linalg.solve(M, rhs)
+        except np.linalg.LinAlgError:
+            return None, None
+        x -= dx
+        if not np.all(np.isfinite(x)):
+            return None, None
+        if max_dist < np.inf and float(np.linalg.norm(x - x0)) > max_dist:
+            return None, None
+    return None, None

@@ -1,0 +1,207 @@
+"""The manifold the planner explores, and its domain D (paper Sec. III-A).
+
+With singularity avoidance, ``x = [q, b]`` and (eqs. 5, 6)::
+
+    F(x) = [ Phi(q) ; q_f - value_f (fixed coordinates) ; det(Phi_y(q)) * b - 1 ]
+
+whose Jacobian is exact: the last row is ``[b * d det/dq, det]`` with
+``d det(A)/dq_k = det(A) tr(A^-1 dA/dq_k)`` and ``dA/dq_k = H[:, y, k]``.  Without
+avoidance, ``x = q`` and ``F = [Phi ; fixed]``.  The domain D is the box of the
+coordinate bounds times ``|b| <= b_max``; periodic coordinates are checked modulo 2 pi.
+
+This module only sees the mechanism's equations (phi, jacobian, hessian); it knows
+nothing of URDF.
+"""
+from __future__ import annotations
+
+from typing import Mapping
+
+import numpy as np
+
+from .errors import NumericalError, QueryError
+
+TWO_PI = 2.0 * np.pi
+
+
+class Manifold:
+    """F(x) = 0 for a mechanism, with fixed coordinates and optional b (eq. 6).
+
+    Attributes: ``nx`` ambient dimension, ``nf`` number of equations, ``d`` manifold
+    dimension, ``period`` (nx,) periods (2 pi on periodic coordinates, else 0),
+    ``lower``/``upper`` (nx,) bounds of D.
+    """
+
+    def __init__(self, mech, *, b_max: float | None, avoid_singularities: bool = True,
+                 fixed: Mapping[int | str, float] | None = None) -> None:
+        self.mech = mech
+        self.nq = int(mech.nq)
+        self.ne = int(mech.ne)
+        self.avoid = bool(avoid_singularities)
+        self.b_max = None if b_max is None else float(b_max)
+        self.y = np.asarray(mech.unactuated, dtype=int)
+        fixed = dict(fixed or {})
+        idx, val = [], []
+        for key, value in fixed.items():
+            if isinstance(key, str):
+                if key not in mech.names:
+                    raise QueryError(f"fixed: unknown coordinate {key!r}; known: {list(mech.names)}")
+                k = list(mech.names).index(key)
+            else:
+                try:
+                    k = int(key)
+                except (TypeError, ValueError):
+                    raise QueryError(f"fixed: expected a coordinate index or name, got {key!r}") from None
+                if not 0 <= k < self.nq:
+                    raise QueryError(f"fixed: coordinate index {key!r} out of range 0..{self.nq - 1}")
+            try:
+                v = float(value)
+            except (TypeError, ValueError):
+                raise QueryError(f"fixed: value of {key!r} must be a number, got {value!r}") from None
+            if not np.isfinite(v):
+                raise QueryError(f"fixed: value of {key!r} must be finite, got {value!r}")
+            if k in idx:
+                raise QueryError(f"fixed: coordinate {mech.names[k]!r} given twice")
+            idx.append(k)
+            val.append(v)
+        self.fixed_idx = np.asarray(idx, dtype=int)
+        self.fixed_val = np.asarray(val, dtype=float)
+        self.nfix = len(idx)
+        self.d = self.nq - self.ne - self.nfix
+        if self.d < 1:
+            raise QueryError(
+                f"fixed: {self.nfix} fixed coordinates leave no freedom (mobility {self.nq - self.ne})"
+            )
+        self.nx = self.nq + (1 if self.avoid else 0)
+        self.nf = self.nx - self.d
+        self.period = np.zeros(self.nx)
+        periodic = np.asarray(getattr(mech, "periodic", []), dtype=int)
+        self.period[periodic] = TWO_PI
+        self.is_periodic = self.period > 0
+        lo = np.asarray(mech.lower, dtype=float)
+        hi = np.asarray(mech.upper, dtype=float)
+        if self.avoid:
+            lo = np.append(lo, -self.b_max)
+            hi = np.append(hi, self.b_max)
+        # periodic coordinates whose bounds span a full turn are unbounded
+        span_all = self.is_periodic & ((hi - lo) >= TWO_PI - 1e-9)
+        self.lower = np.where(span_all, -np.inf, lo)
+        self.upper = np.where(span_all, np.inf, hi)
+        self._check_periodic_bound = self.is_periodic & np.isfinite(self.lower)
+        self._plain_bound = ~self.is_periodic
+        self._eval = getattr(mech, "evaluate", None)
+        names = list(mech.names)
+        self.coordinate_names: tuple[str, ...] = tuple(names + (["b"] if self.avoid else []))
+
+    # -- geometry ------------------------------------------------------------------
+    def diff(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """a - b with periodic coordinates wrapped into [-pi, pi)."""
+        d = np.asarray(a, dtype=float) - b
+        if self.is_periodic.any():
+            p = d[..., self.is_periodic]
+            d[..., self.is_periodic] = p - TWO_PI * np.round(p / TWO_PI)
+        return d
+
+    def distance(self, a: np.ndarray, b: np.ndarray) -> float:
+        return float(np.linalg.norm(self.diff(a, b)))
+
+    def in_domain(self, x: np.ndarray) -> bool:
+        """Whether x lies in D (bounds, |b| <= b_max), periodic bounds modulo 2 pi."""
+        pb = self._plain_bound
+        if np.any(x[pb] < self.lower[pb]) or np.any(x[pb] > self.upper[pb]):
+            return False
+        cp = self._check_periodic_bound
+        if cp.any():
+            rel = np.mod(x[cp] - self.lower[cp], TWO_PI)
+            if np.any(rel > self.upper[cp] - self.lower[cp]):
+                return False
+        return True
+
+    def domain_violation(self, x: np.ndarray) -> str | None:
+        """A sentence naming the first bound x violates, or None."""
+        if self.in_domain(x):
+            return None
+        names = self.coordinate_names
+        for k in range(self.nx):
+            if self.is_periodic[k] and np.isfinite(self.lower[k]):
+                rel = np.mod(x[k] - self.lower[k], TWO_PI)
+                if rel > self.upper[k] - self.lower[k]:
+                    return f"{names[k]} = {x[k]:.6g} is outside [{self.lower[k]:.6g}, {self.upper[k]:.6g}] (mod 2 pi)"
+            elif not self.is_periodic[k] and not (self.lower[k] <= x[k] <= self.upper[k]):
+                if names[k] == "b":
+                    return f"|b| = |1/det(Phi_y)| = {abs(x[k]):.6g} exceeds b_max = {self.b_max:.6g}"
+                return f"{names[k]} = {x[k]:.6g} is outside [{self.lower[k]:.6g}, {self.upper[k]:.6g}]"
+        return "outside the domain"
+
+    # -- equations -----------------------------------------------------------------
+    def _mech_eval(self, q: np.ndarray, order: int):
+        if self._eval is not None:
+            return self._eval(q, order)
+        m = self.mech
+        if order == 0:
+            return (m.phi(q),)
+        if order == 1:
+            return m.phi(q), m.jacobian(q)
+        return m.phi(q), m.jacobian(q), m.hessian(q)
+
+    def det_y(self, q: np.ndarray) -> float:
+        """det(Phi_y(q))."""
+        _, J = self._mech_eval(q, 1)
+        return float(np.linalg.det(J[:, self.y]))
+
+    def F(self, x: np.ndarray) -> np.ndarray:
+        """F(x), shape (nf,)."""
+        q = x[: self.nq]
+        if self.avoid:
+            phi, J = self._mech_eval(q, 1)
+            last = np.linalg.det(J[:, self.y]) * x[-1] - 1.0
+            return np.concatenate([phi, q[self.fixed_idx] - self.fixed_val, [last]])
+        (phi,) = self._mech_eval(q, 0)[:1]
+        return np.concatenate([phi, q[self.fixed_idx] - self.fixed_val])
+
+    def F_and_jacobian(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """F(x) (nf,) and its exact Jacobian F_x (nf, nx)."""
+        q = x[: self.nq]
+        nq, ne = self.nq, self.ne
+        Fx = np.zeros((self.nf, self.nx))
+        if self.avoid:
+            phi, J, H = self._mech_eval(q, 2)
+            A = J[:, self.y]
+            lu_det = np.linalg.det(A)
+            b = x[-1]
+            try:
+                Ainv = np.linalg.inv(A)
+            except np.linalg.LinAlgError:
+                Ainv = np.linalg.pinv(A)
+            # d det / dq_k = det * tr(A^-1 dA/dq_k),  dA/dq_k = H[:, y, k]
+            ddet = lu_det * np.einsum("ba,abk->k", Ainv, H[:, self.y, :])
+            F = np.concatenate([phi, q[self.fixed_idx] - self.fixed_val, [lu_det * b - 1.0]])
+            Fx[:ne, :nq] = J
+            Fx[-1, :nq] = b * ddet
+            Fx[-1, -1] = lu_det
+        else:
+            phi, J = self._mech_eval(q, 1)
+            F = np.concatenate([phi, q[self.fixed_idx] - self.fixed_val])
+            Fx[:ne, :nq] = J
+        if self.nfix:
+            Fx[ne + np.arange(self.nfix), self.fixed_idx] = 1.0
+        if not (np.all(np.isfinite(F)) and np.all(np.isfinite(Fx))):
+            raise NumericalError(f"F or its Jacobian is not finite at x = {np.array2string(x, precision=6)}")
+        return F, Fx
+
+    def tangent_basis(self, Fx: np.ndarray) -> np.ndarray | None:
+        """Orthonormal basis (nx, d) of ker(F_x), or None when F_x is rank deficient."""
+        Q, R = np.linalg.qr(Fx.T, mode="complete")
+        diag = np.abs(np.diag(R))
+        scale = max(1.0, float(np.max(np.abs(Fx))))
+        if diag.size and diag.min() <= 1e-10 * scale:
+            return None
+        return Q[:, self.nf:]
+
+    def lift(self, q: np.ndarray) -> np.ndarray:
+        """x = [q, b(q)] (eq. 7), or q when not avoiding singularities."""
+        q = np.asarray(q, dtype=float)
+        if not self.avoid:
+            return q.copy()
+        det = self.det_y(q)
+        b = np.inf if det == 0 else 1.0 / det
+        return np.append(q, b)

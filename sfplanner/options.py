@@ -1,0 +1,117 @@
+"""Tunable parameters of the planner, with their defaults in one place.
+
+All lengths are in the units of the ambient x-space ``x = [q, b]`` (radians for
+angles, the mechanism's length unit for prismatic coordinates, and ``b`` itself,
+which has the units of ``1 / det(Phi_y)``).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+from .errors import QueryError
+
+
+@dataclass(frozen=True)
+class AtlasOptions:
+    """Parameters of the atlas (Henderson's continuation, paper Sec. III-B).
+
+    Attributes
+    ----------
+    b_max:
+        Clearance bound ``|b| <= b_max`` (paper Sec. III-A); smaller means farther from
+        the singularity locus.  Required when ``avoid_singularities`` is true.
+    r:
+        Chart radius: each chart covers a ball of radius ``r`` of its tangent space.
+        Smaller ``r`` gives a finer resolution, more charts, and shorter paths.
+    epsilon:
+        Threshold of eqs. (11) and (12): a new chart is rejected (and the step ``alpha``
+        shrunk) when its center is farther than ``epsilon`` from the tangent-space point
+        it was projected from, or when ``det(Psi_i^T Psi_j) < 1 - epsilon``.
+    avoid_singularities:
+        True plans on the singularity-free manifold M (eq. 6, with ``b``); False plans
+        on the C-space itself (Phi only), crossing singularities freely (Fig. 8 left).
+    max_charts:
+        Budget: the atlas stops growing at this many charts ("budget_exhausted").
+    time_limit:
+        Budget in seconds of wall time, or None for no limit.
+    alpha_shrink:
+        Factor applied to ``alpha`` after a failed chart creation (Algorithm 1, line 18).
+    min_alpha:
+        Smallest ``alpha / r`` tried before the expansion from a vertex is given up
+        (the failure is counted and reported; it never happens on a smooth M inside D).
+    newton_tol:
+        Convergence threshold of the Newton projection (eq. 9) on the norm of its
+        right-hand side.
+    newton_max_iter:
+        Iteration cap of the Newton projection.
+    """
+
+    b_max: float | None = None
+    r: float = 0.25
+    epsilon: float = 0.25
+    avoid_singularities: bool = True
+    max_charts: int = 200_000
+    time_limit: float | None = None
+    alpha_shrink: float = 0.9
+    min_alpha: float = 1e-3
+    newton_tol: float = 1e-11
+    newton_max_iter: int = 20
+
+    def __post_init__(self) -> None:
+        def positive(name: str, value, allow_none: bool = False) -> None:
+            if value is None and allow_none:
+                return
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+                raise QueryError(f"option {name} must be a finite number > 0, got {value!r}")
+
+        positive("r", self.r)
+        positive("epsilon", self.epsilon)
+        if not self.epsilon < 1:
+            raise QueryError(f"option epsilon must be < 1 (eq. 12 compares with 1 - epsilon), got {self.epsilon!r}")
+        if self.avoid_singularities:
+            if self.b_max is None:
+                raise QueryError("option b_max is required when avoid_singularities=True (the clearance |b| <= b_max)")
+            positive("b_max", self.b_max)
+        elif self.b_max is not None:
+            positive("b_max", self.b_max)
+        if isinstance(self.max_charts, bool) or not isinstance(self.max_charts, int) or self.max_charts < 1:
+            raise QueryError(f"option max_charts must be an integer >= 1, got {self.max_charts!r}")
+        positive("time_limit", self.time_limit, allow_none=True)
+        if not 0 < self.alpha_shrink < 1:
+            raise QueryError(f"option alpha_shrink must be in (0, 1), got {self.alpha_shrink!r}")
+        if not 0 < self.min_alpha < 1:
+            raise QueryError(f"option min_alpha must be in (0, 1), got {self.min_alpha!r}")
+        positive("newton_tol", self.newton_tol)
+        if not isinstance(self.newton_max_iter, int) or self.newton_max_iter < 1:
+            raise QueryError(f"option newton_max_iter must be an integer >= 1, got {self.newton_max_iter!r}")
+
+    def with_(self, **changes) -> "AtlasOptions":
+        """A copy with some fields changed (validated again)."""
+        return replace(self, **changes)
+
+
+@dataclass(frozen=True)
+class QueryOptions:
+    """Parameters of one planning query.
+
+    Attributes
+    ----------
+    path_step:
+        Largest distance (x-space) between consecutive points of the returned path;
+        None means ``r / 4``.
+    snap_tol:
+        A start or goal with ``||Phi(q)|| <= snap_tol`` is projected onto the C-space
+        keeping its actuated coordinates; one farther off is a QueryError.
+    """
+
+    path_step: float | None = None
+    snap_tol: float = 1e-2
+
+    def __post_init__(self) -> None:
+        for name in ("path_step", "snap_tol"):
+            value = getattr(self, name)
+            if value is None and name == "path_step":
+                continue
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+                raise QueryError(f"option {name} must be a finite number > 0, got {value!r}")

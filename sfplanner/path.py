@@ -1,0 +1,169 @@
+"""Plan results, path densification on M, and an independent path check.
+
+A path through chart centers is turned into a dense path on M: each transition
+``i -> j`` is the straight segment from 0 to ``u_j = Psi_i^T (x_j - x_i)`` in chart
+i's tangent space, sampled at most ``path_step`` apart and projected onto M with eq.
+(9); segments are bisected until consecutive points are at most ``path_step`` apart.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .atlas.atlas import Atlas
+from .atlas.chart import newton_project
+from .manifold import Manifold
+
+STATUSES = ("found", "no_path", "budget_exhausted")
+
+
+@dataclass(frozen=True, eq=False)
+class PlanResult:
+    """The answer to a planning query.
+
+    Attributes
+    ----------
+    status:
+        "found"; "no_path" (the start's component of M was exhausted without reaching
+        the goal: no path exists at this resolution); or "budget_exhausted"
+        (``max_charts`` or ``time_limit`` ran out: nothing is proven).
+    path:
+        (N, nq) configurations from the start to the goal, consecutive points at most
+        ``path_step`` apart, each on M (``||F|| <= 1e-9``); periodic coordinates are
+        continuous (unwrapped) from the start.  (0, nq) when not found.
+    b:
+        (N,) values of b = 1/det(Phi_y) along the path (NaN when not avoiding).
+    length:
+        Euclidean length of the path in x-space (x = [q, b] when avoiding).
+    n_charts, seconds, message:
+        Charts in the atlas, wall time of the query, and a sentence on the outcome.
+    names:
+        Coordinate names, in q order.
+    atlas:
+        The atlas the query was answered on.
+    chart_path:
+        Ids of the charts whose centers the path goes through.
+    parameters:
+        The options used (for reports and JSON output).
+    """
+
+    status: str
+    path: np.ndarray
+    b: np.ndarray
+    length: float
+    n_charts: int
+    seconds: float
+    message: str
+    names: tuple[str, ...] = ()
+    atlas: Atlas | None = None
+    chart_path: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
+    parameters: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def found(self) -> bool:
+        return self.status == "found"
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready summary (lists, floats; NaN b as None)."""
+        return {
+            "status": self.status, "message": self.message, "names": list(self.names),
+            "path": self.path.tolist(),
+            "b": [None if not math.isfinite(v) else float(v) for v in self.b],
+            "length": float(self.length), "charts": int(self.n_charts), "seconds": float(self.seconds),
+            "parameters": dict(self.parameters),
+        }
+
+
+class EdgeFailure(Exception):
+    """A transition between two charts could not be followed on M inside D."""
+
+    def __init__(self, edge: tuple[int, int], why: str) -> None:
+        super().__init__(why)
+        self.edge = edge
+
+
+def _project(man: Manifold, atlas: Atlas, chart_id: int, u: np.ndarray) -> np.ndarray | None:
+    c = atlas.charts[chart_id]
+    opt = atlas.options
+    x, _ = newton_project(man, c.center + c.basis @ u, c.basis, tol=min(opt.newton_tol, 1e-12),
+                          max_iter=max(opt.newton_max_iter, 30), max_dist=opt.epsilon)
+    return x
+
+
+def densify_leg(atlas: Atlas, chart_id: int, u0: np.ndarray, u1: np.ndarray, x0: np.ndarray,
+                x1: np.ndarray, step: float, edge: tuple[int, int]) -> list[np.ndarray]:
+    """Points on M from x0 to x1 (excluded) along the tangent segment u0 -> u1 of a chart."""
+    man = atlas.manifold
+
+    def point(t: float) -> np.ndarray:
+        x = _project(man, atlas, chart_id, u0 + t * (u1 - u0))
+        if x is None:
+            raise EdgeFailure(edge, "the Newton projection failed along the transition")
+        if not man.in_domain(x):
+            raise EdgeFailure(edge, f"the transition leaves the domain: {man.domain_violation(x)}")
+        return x
+
+    n = max(1, int(math.ceil(float(np.linalg.norm(u1 - u0)) / step)))
+    ts = [k / n for k in range(n + 1)]
+    pts = [x0] + [point(t) for t in ts[1:-1]] + [x1]
+    out_t, out_x = [ts[0]], [pts[0]]
+    stack = list(zip(ts[1:], pts[1:]))[::-1]
+    depth_cap = 1.0 / 2 ** 14
+    while stack:
+        t, x = stack[-1]
+        tp, xp = out_t[-1], out_x[-1]
+        if man.distance(x, xp) <= step:
+            out_t.append(t)
+            out_x.append(x)
+            stack.pop()
+            continue
+        if t - tp < depth_cap:
+            raise EdgeFailure(edge, "the projected transition is not continuous")
+        tm = 0.5 * (t + tp)
+        stack.append((tm, point(tm)))
+    return out_x[:-1]
+
+
+def assemble(man: Manifold, points: list[np.ndarray], q_start: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """(path (N, nq), b (N,), length) with periodic coordinates unwrapped from q_start."""
+    X = np.array(points)
+    X[0, : man.nq] = q_start
+    steps = man.diff(X[1:], X[:-1])
+    X[1:] = X[0] + np.cumsum(steps, axis=0)
+    length = float(np.sum(np.linalg.norm(steps, axis=1)))
+    q = X[:, : man.nq]
+    b = X[:, -1] if man.avoid else np.full(len(X), np.nan)
+    return q, b, length
+
+
+def verify_path(mech, path: np.ndarray, *, b_max: float | None = None, fixed: dict | None = None,
+                tol: float = 1e-7) -> dict[str, Any]:
+    """Independent check of a path: re-evaluates Phi and det(Phi_y) at every point.
+
+    Uses only ``mech.phi`` and ``mech.jacobian`` (not the planner's manifold code).
+    Returns ``{"max_residual", "det_min", "det_max", "sign_constant", "max_abs_b",
+    "b_ok", "ok"}``.
+    """
+    path = np.asarray(path, dtype=float)
+    res = np.array([np.linalg.norm(mech.phi(q)) for q in path]) if len(path) else np.zeros(0)
+    y = np.asarray(mech.unactuated)
+    dets = np.array([np.linalg.det(np.asarray(mech.jacobian(q))[:, y]) for q in path]) if len(path) else np.zeros(0)
+    fixed_err = 0.0
+    for k, v in (fixed or {}).items():
+        idx = list(mech.names).index(k) if isinstance(k, str) else int(k)
+        fixed_err = max(fixed_err, float(np.max(np.abs(path[:, idx] - v))) if len(path) else 0.0)
+    sign_constant = bool(len(dets) == 0 or np.all(dets > 0) or np.all(dets < 0))
+    max_b = float(np.max(1.0 / np.abs(dets))) if len(dets) else 0.0
+    b_ok = True if b_max is None else bool(max_b <= b_max * (1 + 1e-9))
+    out = {
+        "max_residual": float(res.max()) if len(res) else 0.0,
+        "max_fixed_error": fixed_err,
+        "det_min": float(dets.min()) if len(dets) else float("nan"),
+        "det_max": float(dets.max()) if len(dets) else float("nan"),
+        "sign_constant": sign_constant, "max_abs_b": max_b, "b_ok": b_ok,
+    }
+    out["ok"] = bool(out["max_residual"] <= tol and fixed_err <= tol and sign_constant and b_ok)
+    return out

@@ -1,0 +1,291 @@
+"""plan() and build_atlas(): the planner's entry points (paper Algorithm 1).
+
+They wire the pieces: the manifold of a mechanism (eq. 6), the atlas (Sec. III-B), the
+A* search and the densified path; they enforce the budgets and report a status.
+"""
+from __future__ import annotations
+
+import math
+import time
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from .atlas.atlas import Atlas, BudgetExhausted
+from .errors import QueryError
+from .manifold import Manifold
+from .options import AtlasOptions, QueryOptions
+from .path import EdgeFailure, PlanResult, assemble, densify_leg
+from .search import astar
+
+#: |det(Phi_y)| below this (relative to the scale of Phi_y) is a singular query.
+SINGULAR_DET = 1e-12
+MAX_REPLANS = 100
+
+
+def _as_query(man: Manifold, q, which: str) -> np.ndarray:
+    try:
+        q = np.asarray(q, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise QueryError(f"{which} must be a sequence of {man.nq} numbers, got {q!r}") from None
+    if q.size != man.nq:
+        raise QueryError(f"{which} has {q.size} coordinates, expected nq = {man.nq} ({list(man.mech.names)})")
+    if not np.all(np.isfinite(q)):
+        raise QueryError(f"{which} has non-finite coordinates: {q.tolist()}")
+    return q
+
+
+def project_query(man: Manifold, q, which: str, snap_tol: float) -> np.ndarray:
+    """Validate a start/goal and return its point x on M (eq. 7).
+
+    A configuration within ``snap_tol`` of the C-space (``||Phi|| <= snap_tol``) is
+    projected onto it by Newton's method holding its actuated (and fixed) coordinates.
+    """
+    q = _as_query(man, q, which)
+    mech = man.mech
+    names = mech.names
+    for k, v in zip(man.fixed_idx, man.fixed_val):
+        err = q[k] - v
+        if man.is_periodic[k]:
+            err = err - 2 * np.pi * np.round(err / (2 * np.pi))
+        if abs(err) > snap_tol:
+            raise QueryError(f"{which}: {names[k]} = {q[k]:.6g} but it is fixed at {v:.6g}")
+        q[k] = q[k] - err
+    res = float(np.linalg.norm(mech.phi(q)))
+    if res > snap_tol:
+        raise QueryError(
+            f"{which} is off the C-space: ||Phi({which})|| = {res:.3g} > snap_tol = {snap_tol:g}; "
+            "give a configuration that closes the loops (e.g. complete it with mech.complete)"
+        )
+    if res <= 1e-13:
+        return _lift_checked(man, q, which)
+    # Project: first holding the actuated (and fixed) coordinates; when that lands
+    # outside D, by the nearest (minimum-norm) Newton projection.
+    fixed = set(man.fixed_idx.tolist())
+    held = [k for k in mech.unactuated.tolist() if k not in fixed]
+    nearest = [k for k in range(man.nq) if k not in fixed]
+    first_error: QueryError | None = None
+    for free in (held, nearest):
+        qq = _newton_onto_c(mech, q, free)
+        if qq is None:
+            continue
+        try:
+            return _lift_checked(man, qq, which)
+        except QueryError as exc:
+            first_error = first_error or exc
+    if first_error is not None:
+        raise first_error
+    raise QueryError(f"{which}: could not project it onto the C-space (||Phi|| = {res:.3g})")
+
+
+def _newton_onto_c(mech, q: np.ndarray, free: list[int]) -> np.ndarray | None:
+    """Gauss-Newton (minimum-norm steps) on Phi = 0 moving only the ``free`` coordinates."""
+    qq = q.copy()
+    for _ in range(50):
+        phi = mech.phi(qq)
+        if np.linalg.norm(phi) <= 1e-14:
+            return qq
+        J = mech.jacobian(qq)[:, free]
+        qq[free] -= np.linalg.lstsq(J, phi, rcond=None)[0]
+    return qq if np.linalg.norm(mech.phi(qq)) <= 1e-12 else None
+
+
+def _lift_checked(man: Manifold, q: np.ndarray, which: str) -> np.ndarray:
+    """x = [q, b(q)], checked: not singular, inside D."""
+    mech = man.mech
+    x = man.lift(q)
+    if man.avoid:
+        J = mech.jacobian(q)
+        det = 1.0 / x[-1] if np.isfinite(x[-1]) else 0.0
+        scale = max(1.0, float(np.max(np.abs(J)))) ** len(man.y)
+        if not np.isfinite(x[-1]) or abs(det) <= SINGULAR_DET * scale:
+            raise QueryError(f"{which} is a forward singularity: det(Phi_y) = {det:.3g}")
+    why = man.domain_violation(x)
+    if why is not None:
+        hint = ""
+        if man.avoid and why.startswith("|b|"):
+            hint = f"; choose b_max > {abs(x[-1]):.4g} or a configuration farther from the singularities"
+        raise QueryError(f"{which} is outside the domain: {why}{hint}")
+    return x
+
+
+def _options(b_max, r, epsilon, avoid_singularities, max_charts, time_limit) -> AtlasOptions:
+    return AtlasOptions(b_max=None if b_max is None else b_max, r=r, epsilon=epsilon,
+                        avoid_singularities=avoid_singularities, max_charts=max_charts, time_limit=time_limit)
+
+
+def _params(opts: AtlasOptions, man: Manifold, step: float) -> dict:
+    return {"b_max": opts.b_max, "r": opts.r, "epsilon": opts.epsilon,
+            "avoid_singularities": opts.avoid_singularities, "max_charts": opts.max_charts,
+            "time_limit": opts.time_limit, "path_step": step,
+            "fixed": {man.mech.names[k]: float(v) for k, v in zip(man.fixed_idx, man.fixed_val)}}
+
+
+def _empty(man: Manifold, status: str, message: str, atlas: Atlas, t0: float, params: dict) -> PlanResult:
+    return PlanResult(status=status, path=np.zeros((0, man.nq)), b=np.zeros(0), length=math.nan,
+                      n_charts=len(atlas), seconds=time.perf_counter() - t0, message=message,
+                      names=tuple(man.mech.names), atlas=atlas, parameters=params)
+
+
+def _follow(atlas: Atlas, legs, step: float) -> list[np.ndarray]:
+    """Dense points along legs (chart, u0, u1, x0, x1, edge), ending with the last x1."""
+    pts: list[np.ndarray] = []
+    for chart_id, u0, u1, x0, x1, edge in legs:
+        pts.extend(densify_leg(atlas, chart_id, u0, u1, x0, x1, step, edge))
+    pts.append(legs[-1][4])
+    return pts
+
+
+def _center_legs(atlas: Atlas, chain: list[int]):
+    man = atlas.manifold
+    legs = []
+    for a, b in zip(chain[:-1], chain[1:]):
+        ca, cb = atlas.charts[a], atlas.charts[b]
+        legs.append((a, np.zeros(man.d), ca.coords(man, cb.center), ca.center, cb.center, (a, b)))
+    return legs
+
+
+def _search_and_follow(atlas, s, g, step, *, expand, legs_for):
+    """Run A* and densify; on an unusable transition block it and search again."""
+    blocked: set[tuple[int, int]] = set()
+    for _ in range(MAX_REPLANS):
+        chain = astar(atlas, s, g, expand=expand, blocked=blocked)
+        if chain is None:
+            return None, None, len(blocked)
+        try:
+            return chain, _follow(atlas, legs_for(chain), step), len(blocked)
+        except EdgeFailure as exc:
+            a, b = exc.edge
+            blocked.add((a, b))
+            blocked.add((b, a))
+    raise QueryError(f"gave up after {MAX_REPLANS} unusable transitions; try a smaller r")
+
+
+def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], *, b_max: float | None = None,
+         r: float = 0.25, epsilon: float = 0.25, avoid_singularities: bool = True,
+         fixed: Mapping[int | str, float] | None = None, max_charts: int = 200_000,
+         time_limit: float | None = None, path_step: float | None = None,
+         snap_tol: float = 1e-2) -> PlanResult:
+    """Plan a singularity-free path from q_start to q_goal (paper Algorithm 1).
+
+    Parameters are those of :class:`~sfplanner.options.AtlasOptions` and
+    :class:`~sfplanner.options.QueryOptions`; ``fixed`` maps coordinate names or
+    indices to values held constant (extra equations ``q_k - value = 0``, not part of
+    Phi_y).  Returns a :class:`PlanResult`; "no_path" only when the start's component
+    was exhausted, "budget_exhausted" when ``max_charts``/``time_limit`` ran out.
+    """
+    t0 = time.perf_counter()
+    opts = _options(b_max, r, epsilon, avoid_singularities, max_charts, time_limit)
+    qopts = QueryOptions(path_step=path_step, snap_tol=snap_tol)
+    man = Manifold(mech, b_max=opts.b_max, avoid_singularities=opts.avoid_singularities, fixed=fixed)
+    step = qopts.path_step if qopts.path_step is not None else opts.r / 4
+    params = _params(opts, man, step)
+    x_s = project_query(man, q_start, "start", qopts.snap_tol)
+    x_g = project_query(man, q_goal, "goal", qopts.snap_tol)
+    q_s = x_s[: man.nq].copy()
+    atlas = Atlas(man, opts)
+    if opts.time_limit is not None:
+        atlas.deadline = t0 + opts.time_limit
+    s = atlas.chart_at(x_s)
+    g = atlas.chart_at(x_g) if man.distance(x_s, x_g) > 0 else s
+    try:
+        chain, pts, n_blocked = _search_and_follow(atlas, s, g, step, expand=True,
+                                                   legs_for=lambda ch: _center_legs(atlas, ch))
+    except BudgetExhausted as exc:
+        return _empty(man, "budget_exhausted", f"budget exhausted after {len(atlas)} charts ({exc}); "
+                      "no conclusion: raise max_charts/time_limit", atlas, t0, params)
+    if chain is None:
+        msg = f"no path: the start's singularity-free component was exhausted ({len(atlas)} charts) at r = {opts.r:g}"
+        if not opts.avoid_singularities:
+            msg = f"no path: the start's C-space component was exhausted ({len(atlas)} charts) at r = {opts.r:g}"
+        if atlas.n_failed_expansions:
+            msg += f"; {atlas.n_failed_expansions} chart expansions were given up, so this holds at this resolution only"
+        return _empty(man, "no_path", msg, atlas, t0, params)
+    if len(chain) == 1:
+        pts = [x_s, x_g]
+    q, bvals, length = assemble(man, pts, q_s)
+    msg = f"found: {len(chain)} charts on the path, {len(atlas)} in the atlas"
+    if n_blocked:
+        msg += f" ({n_blocked // 2} transitions leaving the domain were avoided)"
+    return PlanResult(status="found", path=q, b=bvals, length=length, n_charts=len(atlas),
+                      seconds=time.perf_counter() - t0, message=msg, names=tuple(mech.names),
+                      atlas=atlas, chart_path=np.asarray(chain, dtype=int), parameters=params)
+
+
+def build_atlas(mech, q_start: Sequence[float], *, b_max: float | None = None, r: float = 0.25,
+                epsilon: float = 0.25, avoid_singularities: bool = True,
+                fixed: Mapping[int | str, float] | None = None, max_charts: int = 200_000,
+                time_limit: float | None = None, snap_tol: float = 1e-2) -> Atlas:
+    """The exhaustive atlas of the component of M that contains q_start.
+
+    ``atlas.complete`` is True when every chart was closed (the component is covered);
+    False, with ``atlas.status == "budget_exhausted"``, when the budget ran out first.
+    """
+    t0 = time.perf_counter()
+    opts = _options(b_max, r, epsilon, avoid_singularities, max_charts, time_limit)
+    man = Manifold(mech, b_max=opts.b_max, avoid_singularities=opts.avoid_singularities, fixed=fixed)
+    x_s = project_query(man, q_start, "start", QueryOptions(snap_tol=snap_tol).snap_tol)
+    atlas = Atlas(man, opts)
+    if opts.time_limit is not None:
+        atlas.deadline = t0 + opts.time_limit
+    atlas.chart_at(x_s)
+    try:
+        atlas.build()
+        atlas.status = "complete"
+        atlas.message = f"complete: {len(atlas)} charts cover the start's component"
+    except BudgetExhausted as exc:
+        atlas.status = "budget_exhausted"
+        atlas.message = f"budget exhausted after {len(atlas)} charts ({exc}): the atlas is partial"
+    atlas.deadline = None
+    atlas.seconds = time.perf_counter() - t0
+    return atlas
+
+
+def plan_on_atlas(atlas: Atlas, q_start, q_goal, *, path_step: float | None = None,
+                  snap_tol: float = 1e-2) -> PlanResult:
+    """Answer a query on an existing atlas without changing it (no rebuild)."""
+    t0 = time.perf_counter()
+    man = atlas.manifold
+    opts = atlas.options
+    qopts = QueryOptions(path_step=path_step, snap_tol=snap_tol)
+    step = qopts.path_step if qopts.path_step is not None else opts.r / 4
+    params = _params(opts, man, step)
+    x_s = project_query(man, q_start, "start", qopts.snap_tol)
+    x_g = project_query(man, q_goal, "goal", qopts.snap_tol)
+    loc_s = atlas.locate(x_s)
+    if loc_s is None:
+        raise QueryError("start is not covered by this atlas (another component, or outside the part "
+                         "built); build an atlas from it")
+    loc_g = atlas.locate(x_g)
+    if loc_g is None:
+        if atlas.complete:
+            return _empty(man, "no_path", "no path: the goal is not in the start's component, which this "
+                          f"atlas covers exhaustively ({len(atlas)} charts)", atlas, t0, params)
+        return _empty(man, "budget_exhausted", "the goal is not covered by this partial atlas; "
+                      "no conclusion: build it with a larger budget", atlas, t0, params)
+    (cs, us), (cg, ug) = loc_s, loc_g
+
+    def legs_for(chain):
+        zero = np.zeros(man.d)
+        first = (cs, us, zero, x_s, atlas.charts[cs].center, (cs, cs))
+        last = (cg, zero, ug, atlas.charts[cg].center, x_g, (cg, cg))
+        return [first] + _center_legs(atlas, chain) + [last]
+
+    chain, pts, _ = _search_and_follow(atlas, cs, cg, step, expand=False, legs_for=legs_for)
+    if chain is None:
+        if atlas.complete:
+            return _empty(man, "no_path", "no path in this exhaustive atlas", atlas, t0, params)
+        return _empty(man, "budget_exhausted", "no path in this partial atlas; no conclusion", atlas, t0, params)
+    q, bvals, length = assemble(man, pts, x_s[: man.nq])
+    return PlanResult(status="found", path=q, b=bvals, length=length, n_charts=len(atlas),
+                      seconds=time.perf_counter() - t0, message=f"found on the atlas: {len(chain)} charts on the path",
+                      names=tuple(man.mech.names), atlas=atlas, chart_path=np.asarray(chain, dtype=int),
+                      parameters=params)
+
+
+def _atlas_plan(self: Atlas, q_start, q_goal, *, path_step: float | None = None, snap_tol: float = 1e-2) -> PlanResult:
+    """Answer a query on this atlas (no rebuild); see :func:`plan_on_atlas`."""
+    return plan_on_atlas(self, q_start, q_goal, path_step=path_step, snap_tol=snap_tol)
+
+
+Atlas.plan = _atlas_plan
