@@ -23,6 +23,20 @@ from .errors import NumericalError, QueryError
 TWO_PI = 2.0 * np.pi
 
 
+def adjugate(A: np.ndarray, det: float | None = None) -> np.ndarray:
+    """adj(A) = det(A) A^-1, also where A is singular (via the SVD)."""
+    n = A.shape[0]
+    if n == 1:
+        return np.ones((1, 1))
+    det = np.linalg.det(A) if det is None else det
+    scale = float(np.max(np.abs(A))) or 1.0
+    if abs(det) > 1e-8 * scale ** n:
+        return det * np.linalg.inv(A)
+    U, S, Vt = np.linalg.svd(A)
+    others = np.array([np.prod(np.delete(S, i)) for i in range(n)])
+    return np.linalg.det(U) * np.linalg.det(Vt) * (Vt.T * others) @ U.T
+
+
 class Manifold:
     """F(x) = 0 for a mechanism, with fixed coordinates and optional b (eq. 6).
 
@@ -168,12 +182,8 @@ class Manifold:
             A = J[:, self.y]
             lu_det = np.linalg.det(A)
             b = x[-1]
-            try:
-                Ainv = np.linalg.inv(A)
-            except np.linalg.LinAlgError:
-                Ainv = np.linalg.pinv(A)
-            # d det / dq_k = det * tr(A^-1 dA/dq_k),  dA/dq_k = H[:, y, k]
-            ddet = lu_det * np.einsum("ba,abk->k", Ainv, H[:, self.y, :])
+            # d det / dq_k = tr(adj(A) dA/dq_k) = det tr(A^-1 dA/dq_k),  dA/dq_k = H[:, y, k]
+            ddet = np.einsum("ba,abk->k", adjugate(A, lu_det), H[:, self.y, :])
             F = np.concatenate([phi, q[self.fixed_idx] - self.fixed_val, [lu_det * b - 1.0]])
             Fx[:ne, :nq] = J
             Fx[-1, :nq] = b * ddet
@@ -195,7 +205,7 @@ class Manifold:
         scale = max(1.0, float(np.max(np.abs(Fx))))
         if diag.size and diag.min() <= 1e-10 * scale:
             return None
-        return Q[:, self.nf:]
+        return np.ascontiguousarray(Q[:, self.nf:])
 
     def lift(self, q: np.ndarray) -> np.ndarray:
         """x = [q, b(q)] (eq. 7), or q when not avoiding singularities."""

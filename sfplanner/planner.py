@@ -130,7 +130,10 @@ def _empty(man: Manifold, status: str, message: str, atlas: Atlas, t0: float, pa
 def _follow(atlas: Atlas, legs, step: float) -> list[np.ndarray]:
     """Dense points along legs (chart, u0, u1, x0, x1, edge), ending with the last x1."""
     pts: list[np.ndarray] = []
+    man = atlas.manifold
     for chart_id, u0, u1, x0, x1, edge in legs:
+        if man.distance(x0, x1) == 0.0:
+            continue
         pts.extend(densify_leg(atlas, chart_id, u0, u1, x0, x1, step, edge))
     pts.append(legs[-1][4])
     return pts

@@ -18,6 +18,9 @@ import numpy as np
 
 #: Relative tolerance (times r) for "on the plane" and "outside the ball".
 REL_TOL = 1e-9
+#: Half-side of the initial box, times r: slightly more than the ball's radius, so
+#: that in d = 1 the interval's ends lie outside the ball (and the chart is open).
+BOX_MARGIN = 1.01
 
 
 class Polytope:
@@ -35,7 +38,8 @@ class Polytope:
         self.d = d
         self.r = float(r)
         signs = np.array(list(itertools.product((1.0, -1.0), repeat=d)))
-        self.vertices = signs * self.r  # (2^d, d)
+        half = BOX_MARGIN * self.r
+        self.vertices = signs * half  # (2^d, d)
         self.masks: list[int] = []
         for row in signs:
             m = 0
@@ -47,7 +51,7 @@ class Polytope:
         for k in range(d):
             self.normals.append(eye[k])
             self.normals.append(-eye[k])
-        self.offsets: list[float] = [self.r] * (2 * d)
+        self.offsets: list[float] = [half] * (2 * d)
         self.owners: list[int] = [-1] * (2 * d)
 
     # -- queries -----------------------------------------------------------------

@@ -104,8 +104,9 @@ class ImplicitMechanism:
         self.periodic = self.indices(periodic or [], "periodic")
 
         # A probe point inside the bounds: the midpoint, a finite bound, or 0.
-        q0 = np.where(np.isfinite(lo) & np.isfinite(hi), 0.5 * (lo + hi),
-                      np.where(np.isfinite(lo), lo, np.where(np.isfinite(hi), hi, 0.0)))
+        both = np.isfinite(lo) & np.isfinite(hi)
+        q0 = np.where(np.isfinite(lo), lo, np.where(np.isfinite(hi), hi, 0.0))
+        q0[both] = 0.5 * (lo[both] + hi[both])
         try:
             val = np.asarray(phi(q0), dtype=float).reshape(-1)
         except Exception as exc:  # the user's function failed: say where

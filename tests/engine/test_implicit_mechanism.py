@@ -32,6 +32,7 @@ def test_unknown_names_and_bad_bounds():
         sf.ImplicitMechanism(_sinusoid_phi, [0, 1], [1, -20, -20], [-1, 20, 20])
 
 
+@pytest.mark.filterwarnings("ignore:invalid value encountered in sqrt")
 def test_nan_from_user_phi_is_reported():
     m = sf.ImplicitMechanism(lambda q: np.array([q[0] - np.sqrt(q[1])]), [1], [-1, -1], [1, 1])
     with pytest.raises(sf.SfPlannerError, match="non-finite"):

@@ -1,0 +1,75 @@
+"""Exhaustive atlases cover their manifold, in d = 1, 2 and 3 (paper Sec. III-B, Fig. 6)."""
+import numpy as np
+import pytest
+
+import sfplanner as sf
+
+from tests.implicit_models import torus
+
+
+def _covered(atlas, samples, r):
+    """Every sample within r of some chart center (brute force, independent of the index)."""
+    C = atlas.centers[:, : samples.shape[1]]
+    d2 = ((samples[:, None, :] - C[None, :, :]) ** 2).sum(axis=2)
+    return np.sqrt(d2.min(axis=1))
+
+
+def test_torus_exhaustive_atlas_covers_it_and_closes_every_chart():
+    R1, R2, r = 0.8, 0.5, 0.1
+    atlas = sf.build_atlas(torus(R1, R2), [R1 + R2, 0.0, 0.0], avoid_singularities=False, r=r, epsilon=0.25)
+    assert atlas.complete and atlas.status == "complete"
+    assert not atlas.is_open.any()
+    assert atlas.in_domain.all()
+    rng = np.random.default_rng(0)
+    u, v = rng.uniform(0, 2 * np.pi, (2, 3000))
+    pts = np.stack([(R1 + R2 * np.cos(v)) * np.cos(u), (R1 + R2 * np.cos(v)) * np.sin(u), R2 * np.sin(v)], axis=1)
+    assert _covered(atlas, pts, r).max() <= r
+    # the charts tile rather than pile up: area of the torus / area of a hexagon of radius r
+    area = 4 * np.pi ** 2 * R1 * R2
+    assert len(atlas) < 2.0 * area / (1.5 * np.sqrt(3) * r ** 2 * 0.75)
+    # every center is on the torus
+    C = atlas.centers
+    res = (np.hypot(C[:, 0], C[:, 1]) - R1) ** 2 + C[:, 2] ** 2 - R2 ** 2
+    assert np.abs(res).max() < 1e-9
+
+
+def test_circle_d1_and_three_sphere_d3():
+    circle = sf.ImplicitMechanism(lambda q: np.array([q @ q - 1.0]), [0], [-2, -2], [2, 2],
+                                  jacobian=lambda q: 2 * q[None, :])
+    a1 = sf.build_atlas(circle, [1.0, 0.0], avoid_singularities=False, r=0.3)
+    assert a1.complete and not a1.is_open.any()
+    t = np.linspace(0, 2 * np.pi, 500)
+    assert _covered(a1, np.stack([np.cos(t), np.sin(t)], axis=1), 0.3).max() <= 0.3
+    assert 2 * np.pi / 0.6 <= len(a1) <= 2 * np.pi / 0.3 + 2
+
+    sphere3 = sf.ImplicitMechanism(lambda q: np.array([q @ q - 1.0]), [0, 1, 2], [-2] * 4, [2] * 4,
+                                   jacobian=lambda q: 2 * q[None, :])
+    a3 = sf.build_atlas(sphere3, [1.0, 0, 0, 0], avoid_singularities=False, r=0.5)
+    assert a3.complete and not a3.is_open.any()
+    rng = np.random.default_rng(1)
+    s = rng.normal(size=(2000, 4))
+    s /= np.linalg.norm(s, axis=1, keepdims=True)
+    assert _covered(a3, s, 0.5).max() <= 0.5
+
+
+def test_parent_is_always_a_neighbour_and_graph_is_symmetric(sinusoid_result):
+    atlas = sinusoid_result.atlas
+    for i, c in enumerate(atlas.charts):
+        nb = set(atlas.neighbors(i).tolist())
+        if c.parent >= 0:
+            assert c.parent in nb
+        for j in nb:
+            assert i in atlas.neighbors(j)
+
+
+def test_charts_out_of_the_domain_are_closed_and_never_expanded(sinusoid_result):
+    atlas = sinusoid_result.atlas
+    out = ~atlas.in_domain
+    assert out.any(), "the sinusoid query touches |b| = b_max"
+    C = atlas.centers[out]
+    violates = (np.abs(C[:, -1]) > 12) | (np.abs(C[:, 0]) > 1) | (np.abs(C[:, 1:3]) > 20).any(axis=1)
+    assert violates.all()
+    for i in np.nonzero(out)[0]:
+        # an out-of-domain chart is a leaf: its only children would come from expanding it
+        assert not any(c.parent == i for c in atlas.charts)
+        assert not atlas.is_open[i]

@@ -1,0 +1,97 @@
+"""F(x) and its exact Jacobian (eqs. 5-7), the domain D and periodic differences."""
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+import sfplanner as sf
+from sfplanner.manifold import Manifold
+
+from tests.implicit_models import make_sinusoid, sinusoid_phi
+
+
+def _fd_jacobian(man, x, h=1e-6):
+    J = np.zeros((man.nf, man.nx))
+    for k in range(man.nx):
+        e = np.zeros(man.nx)
+        e[k] = h
+        J[:, k] = (man.F(x + e) - man.F(x - e)) / (2 * h)
+    return J
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.floats(-1, 1), st.floats(-6, 6), st.floats(-6, 6), st.floats(-12, 12))
+def test_jacobian_of_F_matches_finite_differences(q1, q2, q3, b):
+    man = Manifold(make_sinusoid(), b_max=12)
+    x = np.array([q1, q2, q3, b])
+    F, Fx = man.F_and_jacobian(x)
+    np.testing.assert_allclose(F, man.F(x), atol=1e-14)
+    np.testing.assert_allclose(Fx, _fd_jacobian(man, x), atol=1e-6 * (1 + abs(b)))
+
+
+def test_three_rrr_style_fixed_rows_and_dimensions():
+    # a 2-loop planar mechanism with a fixed coordinate: d = nq - ne - nfix
+    mech = make_sinusoid()
+    man = Manifold(mech, b_max=12, fixed={"q2": 1.0})
+    assert (man.nx, man.nf, man.d) == (4, 3, 1)
+    x = np.array([0.1, 1.0, 0.5, 3.0])
+    F, Fx = man.F_and_jacobian(x)
+    assert F[1] == pytest.approx(0.0)
+    np.testing.assert_allclose(Fx, _fd_jacobian(man, x), atol=1e-6)
+
+
+def test_last_row_is_det_times_b_minus_one():
+    mech = make_sinusoid()
+    man = Manifold(mech, b_max=12)
+    q = np.array([0.2, 3.0, -1.0])
+    det = np.linalg.det(mech.jacobian(q)[:, [2]])
+    assert man.F(np.append(q, 2.0))[-1] == pytest.approx(det * 2.0 - 1.0)
+    assert man.lift(q)[-1] == pytest.approx(1 / det)
+
+
+def test_tangent_basis_is_orthonormal_kernel():
+    man = Manifold(make_sinusoid(), b_max=12)
+    x = man.lift(np.array([0.0, 4.0, -1.3]))
+    _, Fx = man.F_and_jacobian(x)
+    B = man.tangent_basis(Fx)
+    assert B.shape == (4, 2)
+    np.testing.assert_allclose(B.T @ B, np.eye(2), atol=1e-12)
+    np.testing.assert_allclose(Fx @ B, 0, atol=1e-12)
+
+
+def test_domain_and_periodic_difference():
+    m = sf.ImplicitMechanism(lambda q: np.array([q[0] ** 2 + q[1] ** 2 - 1.0]), [1], [-2, -np.inf],
+                             [2, np.inf], periodic=[1])
+    man = Manifold(m, b_max=5)
+    assert man.in_domain(np.array([1.0, 100.0, 1.0]))
+    assert not man.in_domain(np.array([1.0, 0.0, 6.0]))
+    assert "b_max" in man.domain_violation(np.array([1.0, 0.0, 6.0]))
+    d = man.diff(np.array([0.0, np.pi - 0.1, 0.0]), np.array([0.0, -np.pi + 0.1, 0.0]))
+    assert d[1] == pytest.approx(-0.2)
+    # a periodic coordinate with a finite range narrower than a turn is checked modulo 2 pi
+    m2 = sf.ImplicitMechanism(lambda q: np.array([q[0] - np.sin(q[1])]), [1], [-2, -1], [2, 1], periodic=[1])
+    man2 = Manifold(m2, b_max=None, avoid_singularities=False)
+    assert man2.in_domain(np.array([0.0, 2 * np.pi + 0.5]))
+    assert not man2.in_domain(np.array([0.0, 2.0]))
+
+
+def test_fixed_errors_name_the_coordinate():
+    with pytest.raises(sf.QueryError, match="unknown coordinate 'zz'"):
+        Manifold(make_sinusoid(), b_max=12, fixed={"zz": 0.0})
+    with pytest.raises(sf.QueryError, match="no freedom"):
+        Manifold(make_sinusoid(), b_max=12, fixed={0: 0.0, 1: 0.0})
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(0, 2 ** 31 - 1), st.integers(1, 4))
+def test_adjugate_including_singular_matrices(seed, n):
+    from sfplanner.manifold import adjugate
+
+    rng = np.random.default_rng(seed)
+    A = rng.normal(size=(n, n))
+    np.testing.assert_allclose(adjugate(A), np.linalg.det(A) * np.linalg.inv(A), atol=1e-8)
+    if n > 1:
+        A[:, 0] = A[:, 1]  # singular: adj(A) A = det(A) I = 0, and adj is the cofactor transpose
+        adj = adjugate(A)
+        np.testing.assert_allclose(adj @ A, 0, atol=1e-9)
+        minor = np.linalg.det(np.delete(np.delete(A, 0, axis=0), 0, axis=1))
+        assert adj[0, 0] == pytest.approx(minor, abs=1e-9)

@@ -1,0 +1,180 @@
+"""The paper's Sec. IV-A example and the planner's contract (statuses, errors, determinism)."""
+import numpy as np
+import pytest
+
+import sfplanner as sf
+
+from tests.implicit_models import Q_G, Q_S, det_y_sinusoid, make_sinusoid, sinusoid_phi
+
+B_MAX = 12.0
+
+
+def _project_q3(q):
+    """Independent Newton on Phi = 0 for q3 (the unactuated coordinate), q1 and q2 held."""
+    q = np.array(q, dtype=float)
+    for _ in range(30):
+        a = 0.25 * (q[1] ** 2 + q[2] ** 2)
+        f = q[0] - 0.5 * np.cos(a)
+        q[2] -= f / (0.25 * q[2] * np.sin(a))
+    return q
+
+
+def test_paper_sinusoid_query_is_found_and_singularity_free(sinusoid_result):
+    res = sinusoid_result
+    assert res.status == "found", res.message
+    path = res.path
+    assert path.shape[1] == 3 and len(path) > 10
+    # start and goal (the start as projected: within snap_tol of the given one)
+    assert np.linalg.norm(path[0] - Q_S) < 0.05 and np.linalg.norm(path[-1] - Q_G) < 0.05
+    assert abs(sinusoid_phi(path[0])[0]) < 1e-9 and abs(sinusoid_phi(path[-1])[0]) < 1e-9
+    # every point on the C-space, b consistent with det, |b| <= b_max
+    assert max(abs(sinusoid_phi(q)[0]) for q in path) <= 1e-9
+    det = det_y_sinusoid(path)
+    np.testing.assert_allclose(res.b * det, 1.0, atol=1e-8)
+    assert np.all(np.abs(1 / det) <= B_MAX * (1 + 1e-9))
+    # consecutive points at most path_step = r / 4 apart (x-space)
+    X = np.column_stack([path, res.b])
+    assert np.linalg.norm(np.diff(X, axis=0), axis=1).max() <= 0.25 / 4 + 1e-12
+    # independent resampling: midpoints projected onto C keep the sign of det
+    mids = np.array([_project_q3(0.5 * (a + b)) for a, b in zip(path[:-1], path[1:])])
+    assert max(abs(sinusoid_phi(q)[0]) for q in mids) < 1e-10
+    dm = det_y_sinusoid(mids)
+    assert np.all(np.sign(dm) == np.sign(det[0])) and np.all(np.sign(det) == np.sign(det[0]))
+    # the reported length is the x-space length of the path
+    assert res.length == pytest.approx(np.linalg.norm(np.diff(X, axis=0), axis=1).sum())
+    assert sf.verify_path(res.atlas.mechanism, path, b_max=B_MAX)["ok"]
+
+
+def test_without_avoidance_the_path_is_shorter_and_crosses_the_locus(sinusoid, sinusoid_result):
+    free = sf.plan(sinusoid, Q_S, Q_G, r=0.25, epsilon=0.25, avoid_singularities=False)
+    assert free.status == "found"
+    assert np.isnan(free.b).all()
+    qlen = lambda p: np.linalg.norm(np.diff(p, axis=0), axis=1).sum()
+    assert qlen(free.path) < qlen(sinusoid_result.path)
+    det = det_y_sinusoid(free.path)
+    assert det.min() < 0 < det.max(), "the C-space path crosses the singularity locus"
+
+
+def test_different_components_give_no_path_after_exhausting_the_atlas(sinusoid):
+    # same sign of det (> 0), separated by the singular line q3 = 0 and the circle w rho^2 = pi
+    goal = np.array([0.5 * np.cos(0.5), 1.0, 1.0])
+    assert det_y_sinusoid(goal)[0] > 0 and det_y_sinusoid(Q_S)[0] > 0
+    res = sf.plan(sinusoid, Q_S, goal, b_max=B_MAX, r=0.25, epsilon=0.25)
+    assert res.status == "no_path", res.message
+    assert res.path.shape == (0, 3)
+    atlas = res.atlas
+    # every chart is closed but the goal's own (chart 1, in the other component)
+    assert np.nonzero(atlas.is_open)[0].tolist() == [1], "no_path only once the start's charts are closed"
+    # the exhausted component lies where det > 0 and q3 < 0
+    C = np.delete(atlas.centers, 1, axis=0)[np.delete(atlas.in_domain, 1)]
+    assert np.all(C[:, 2] < 0) and np.all(det_y_sinusoid(C[:, :3]) > 0)
+
+
+def test_tiny_budgets_are_budget_exhausted_not_no_path(sinusoid):
+    res = sf.plan(sinusoid, Q_S, Q_G, b_max=B_MAX, max_charts=20)
+    assert res.status == "budget_exhausted" and "max_charts" in res.message
+    assert res.n_charts <= 20
+    res = sf.plan(sinusoid, Q_S, Q_G, b_max=B_MAX, time_limit=1e-4)
+    assert res.status == "budget_exhausted" and "time_limit" in res.message
+
+
+def test_same_inputs_same_atlas_and_path(sinusoid, sinusoid_result):
+    again = sf.plan(sinusoid, Q_S, Q_G, b_max=12, r=0.25, epsilon=0.25)
+    assert again.n_charts == sinusoid_result.n_charts
+    np.testing.assert_array_equal(again.path, sinusoid_result.path)
+    np.testing.assert_array_equal(again.atlas.centers, sinusoid_result.atlas.centers)
+
+
+def test_fixed_coordinate_is_held_along_the_path(sinusoid):
+    # q2 fixed: a 1-D curve q1 = f(q3) at q2 = 4.33
+    res = sf.plan(sinusoid, Q_S, [0.5 * np.cos(0.25 * (4.33 ** 2 + 1.3 ** 2)), 4.33, -1.3], b_max=B_MAX,
+                  r=0.1, fixed={"q2": 4.33})
+    assert res.status == "found", res.message
+    assert np.all(res.path[:, 1] == pytest.approx(4.33, abs=1e-9))
+    assert sf.verify_path(sinusoid, res.path, b_max=B_MAX, fixed={"q2": 4.33})["ok"]
+
+
+def test_periodic_goal_is_reached_modulo_two_pi():
+    # a circle parametrised by an angle: q = [x, t] with x - cos(t) = 0, v = t; y = x
+    # det(Phi_y) = 1 everywhere; the goal is given 2 pi away from its nearest copy
+    circle = sf.ImplicitMechanism(lambda q: np.array([q[0] - np.cos(q[1])]), [1], [-2, -np.inf], [2, np.inf],
+                                  jacobian=lambda q: np.array([[1.0, np.sin(q[1])]]),
+                                  hessian=lambda q: np.array([[[0, 0], [0, np.cos(q[1])]]]), periodic=[1],
+                                  names=["x", "t"])
+    res = sf.plan(circle, [np.cos(3.0), 3.0], [np.cos(-3.0), -3.0 + 4 * np.pi], b_max=2, r=0.2)
+    assert res.status == "found"
+    t = res.path[:, 1]
+    assert t[0] == pytest.approx(3.0)
+    assert np.abs(np.diff(t)).max() < 0.1, "continuous (unwrapped)"
+    assert (t[-1] - (-3.0)) / (2 * np.pi) == pytest.approx(round((t[-1] + 3.0) / (2 * np.pi)), abs=1e-9)
+    # the short way across the wrap (3 -> 2 pi - 3), not the long way back through 0
+    assert abs(t[-1] - t[0]) < 1.0
+
+
+def test_atlas_save_load_round_trip_answers_identically(sinusoid, tmp_path):
+    atlas = sf.build_atlas(sinusoid, Q_S, b_max=B_MAX, r=0.5, epsilon=0.25)
+    assert atlas.complete
+    goal = _project_q3([0.3, -3.6, -2.0])
+    assert det_y_sinusoid(goal)[0] > 0
+    res1 = atlas.plan(Q_S, goal)
+    assert res1.status == "found", res1.message
+    assert res1.n_charts == len(atlas), "planning on an atlas does not grow it"
+    f = tmp_path / "sin.atlas"
+    atlas.save(f)
+    loaded = sf.Atlas.load(f, mechanism=sinusoid)
+    np.testing.assert_array_equal(loaded.centers, atlas.centers)
+    res2 = loaded.plan(Q_S, goal)
+    np.testing.assert_array_equal(res2.path, res1.path)
+    assert sf.verify_path(sinusoid, res2.path, b_max=B_MAX)["ok"]
+    # the other component: exhaustive atlas -> no_path
+    other = np.array([0.5 * np.cos(0.5), 1.0, 1.0])
+    assert loaded.plan(Q_S, other).status == "no_path"
+    with pytest.raises(sf.QueryError, match="pass it"):
+        sf.Atlas.load(f)
+    wrong = sf.ImplicitMechanism(lambda q: sinusoid_phi(q) + 0.1, [0, 1], [-1, -20, -20], [1, 20, 20],
+                                 names=["q1", "q2", "q3"])
+    with pytest.raises(sf.QueryError, match="differ"):
+        sf.Atlas.load(f, mechanism=wrong)
+    (tmp_path / "junk").write_bytes(b"not an atlas")
+    with pytest.raises(sf.QueryError, match="not an sfplanner atlas"):
+        sf.Atlas.load(tmp_path / "junk", mechanism=sinusoid)
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(q_start=[0, 4.33]), "start has 2 coordinates"),
+        (dict(q_goal=[0, 4.33, -0.38, 1]), "goal has 4 coordinates"),
+        (dict(q_start=[0, 25.0, 0.0]), "start is off the C-space|outside"),
+        (dict(q_goal=[0.5, 0.0, 0.0]), "goal is a forward singularity"),
+        (dict(q_goal=[0.0, 3.0, 1.0]), "off the C-space"),
+        (dict(b_max=5.0), r"start is outside the domain: \|b\|.*b_max"),
+        (dict(r=0.0), "option r must be"),
+        (dict(r=-1.0), "option r must be"),
+        (dict(epsilon=1.5), "epsilon"),
+        (dict(max_charts=0), "max_charts"),
+        (dict(b_max=None), "b_max is required"),
+        (dict(q_start=[np.nan, 0, 0]), "non-finite"),
+    ],
+)
+def test_bad_queries_raise_query_errors(sinusoid, kwargs, match):
+    args = dict(q_start=Q_S, q_goal=Q_G, b_max=B_MAX)
+    args.update(kwargs)
+    with pytest.raises(sf.QueryError, match=match):
+        sf.plan(sinusoid, args.pop("q_start"), args.pop("q_goal"), **args)
+
+
+def test_start_outside_bounds_is_named():
+    m = sf.ImplicitMechanism(lambda q: np.array([q[0] - q[1]]), [1], [-1, -1], [1, 1])
+    with pytest.raises(sf.QueryError, match=r"start is outside the domain: q0 = 1.5"):
+        sf.plan(m, [1.5, 1.5], [0.0, 0.0], b_max=2)
+
+
+def test_nan_inside_user_function_is_reported_not_a_hang():
+    def phi(q):
+        return np.array([q[0] - q[1] + (np.nan if q[1] > 0.3 else 0.0)])
+
+    m = sf.ImplicitMechanism(phi, [1], [-1, -1], [1, 1], jacobian=lambda q: np.array([[1.0, -1.0]]),
+                             hessian=lambda q: np.zeros((1, 2, 2)))
+    with pytest.raises(sf.SfPlannerError, match="non-finite"):
+        sf.plan(m, [0.0, 0.0], [0.9, 0.9], b_max=2, r=0.1)

@@ -1,0 +1,84 @@
+"""Henderson's polytope: exact cuts, checked against Qhull's half-space intersection."""
+import itertools
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+from scipy.spatial import HalfspaceIntersection
+
+from sfplanner.atlas.polytope import Polytope
+
+
+def _qhull_vertices(p: Polytope) -> np.ndarray:
+    N = np.asarray(p.normals)
+    hs = np.hstack([N, -np.asarray(p.offsets)[:, None]])  # N u - o <= 0
+    hi = HalfspaceIntersection(hs, np.zeros(p.d))
+    return hi.intersections
+
+
+def _same_sets(a: np.ndarray, b: np.ndarray, tol=1e-7) -> bool:
+    a = np.unique(np.round(a / tol) * tol, axis=0)
+    b = np.unique(np.round(b / tol) * tol, axis=0)
+    if a.shape != b.shape:
+        return False
+    return all(np.min(np.linalg.norm(b - v, axis=1)) < 10 * tol for v in a)
+
+
+centers = st.lists(
+    st.tuples(st.floats(0.3, 1.9), st.floats(0, 2 * np.pi), st.floats(0, np.pi)), min_size=1, max_size=12
+)
+
+
+@pytest.mark.parametrize("d", [1, 2, 3])
+def test_box_encloses_ball_and_is_open(d):
+    p = Polytope(d, 0.5)
+    assert p.n_vertices() == 2 ** d
+    assert np.allclose(np.abs(p.vertices), 0.5 * 1.01)
+    assert p.is_open()
+
+
+@settings(max_examples=60, deadline=None)
+@given(centers, st.sampled_from([2, 3]))
+def test_cuts_match_qhull_and_vertices_are_tight(cs, d):
+    r = 1.0
+    p = Polytope(d, r)
+    for rho, a, b in cs:
+        if d == 2:
+            c = rho * np.array([np.cos(a), np.sin(a)])
+        else:
+            c = rho * np.array([np.sin(b) * np.cos(a), np.sin(b) * np.sin(a), np.cos(b)])
+        p.cut_by_ball(c)
+    V = p.vertices
+    N, o = np.asarray(p.normals), np.asarray(p.offsets)
+    # every vertex satisfies every face, and lies on at least d of them
+    slack = V @ N.T - o
+    assert np.all(slack <= 1e-9)
+    assert np.all((np.abs(slack) <= 1e-7).sum(axis=1) >= d)
+    # the recorded incidences are right
+    for v, faces in zip(V, p.face_lists()):
+        assert np.allclose(N[faces] @ v, o[faces], atol=1e-7)
+    assert _same_sets(V, _qhull_vertices(p))
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.floats(-1.9, 1.9).filter(lambda c: abs(c) > 1e-3), min_size=1, max_size=6))
+def test_interval_cuts(cs):
+    p = Polytope(1, 1.0)
+    lo, hi = -1.01, 1.01
+    for c in cs:
+        p.cut_by_ball(np.array([c]))
+        if c > 0:
+            hi = min(hi, c / 2)
+        else:
+            lo = max(lo, c / 2)
+    assert sorted(p.vertices[:, 0].tolist()) == pytest.approx([lo, hi])
+
+
+def test_closed_when_surrounded():
+    p = Polytope(2, 1.0)
+    assert p.cut_by_ball(np.array([1.5, 0.0]))
+    assert not p.cut_by_ball(np.array([1.9, 0.0])), "a cut beyond the polytope changes nothing"
+    for a in np.linspace(0, 2 * np.pi, 7)[:-1]:
+        p.cut_by_ball(np.array([np.cos(a), np.sin(a)]))
+    assert not p.is_open()
+    assert np.allclose(np.linalg.norm(p.vertices, axis=1), 1 / np.sqrt(3))
