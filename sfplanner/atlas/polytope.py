@@ -30,7 +30,7 @@ class Polytope:
     box faces, later faces are cuts and remember the chart that made them (``owner``).
     """
 
-    __slots__ = ("d", "r", "vertices", "masks", "normals", "offsets", "owners")
+    __slots__ = ("d", "r", "vertices", "masks", "normals", "offsets", "owners", "_n2")
 
     def __init__(self, d: int, r: float) -> None:
         if d < 1:
@@ -53,6 +53,7 @@ class Polytope:
             self.normals.append(-eye[k])
         self.offsets: list[float] = [half] * (2 * d)
         self.owners: list[int] = [-1] * (2 * d)
+        self._n2 = np.einsum("ij,ij->i", self.vertices, self.vertices)
 
     # -- queries -----------------------------------------------------------------
     def n_vertices(self) -> int:
@@ -60,7 +61,9 @@ class Polytope:
 
     def outside_vertex(self) -> int:
         """Index of a vertex outside the ball of radius r (the farthest), or -1 if closed."""
-        n2 = np.einsum("ij,ij->i", self.vertices, self.vertices)
+        n2 = self._n2
+        if n2.size == 0:
+            return -1
         k = int(np.argmax(n2))
         return k if n2[k] > (self.r * (1.0 + REL_TOL)) ** 2 else -1
 
@@ -111,6 +114,7 @@ class Polytope:
         else:  # the whole polytope was cut away (cannot happen for bisector cuts)
             self.vertices = np.zeros((0, self.d))
         self.masks = new_m
+        self._n2 = np.einsum("ij,ij->i", self.vertices, self.vertices)
         return True
 
     def cut_by_ball(self, center: np.ndarray, owner: int = -1, radius: float | None = None) -> bool:
@@ -121,7 +125,13 @@ class Polytope:
         """
         rj = self.r if radius is None else float(radius)
         c = np.asarray(center, dtype=float)
-        return self.cut(c, 0.5 * (float(c @ c) + self.r * self.r - rj * rj), owner)
+        cc = float(c @ c)
+        offset = 0.5 * (cc + self.r * self.r - rj * rj)
+        # quick rejection: the plane lies at distance offset/|c| from the origin, beyond
+        # every vertex when (offset/|c|)^2 exceeds the largest squared vertex norm
+        if offset > 0 and self._n2.size and offset * offset > float(self._n2.max()) * cc * (1 + 1e-6):
+            return False
+        return self.cut(c, offset, owner)
 
     # -- (de)serialisation ---------------------------------------------------------
     def face_lists(self) -> list[list[int]]:
@@ -148,4 +158,5 @@ class Polytope:
         p.normals = [np.asarray(n, dtype=float) for n in np.asarray(normals, dtype=float).reshape(-1, p.d)]
         p.offsets = [float(o) for o in offsets]
         p.owners = [int(o) for o in owners]
+        p._n2 = np.einsum("ij,ij->i", p.vertices, p.vertices)
         return p

@@ -7,6 +7,7 @@ the Pinocchio layer (:mod:`sfplanner.mechanism.pinocchio_model`) provides one.
 """
 from __future__ import annotations
 
+import math
 from typing import Callable, Iterable, Mapping, Sequence
 
 import numpy as np
@@ -22,12 +23,14 @@ FD_STEP_HESSIAN = 1e-5
 
 
 def _finite(name: str, value: np.ndarray, q: np.ndarray) -> np.ndarray:
-    if not np.all(np.isfinite(value)):
-        raise NumericalError(
-            f"the mechanism's {name} returned a non-finite value (NaN or inf) at q = "
-            f"{np.array2string(np.asarray(q), precision=6)}"
-        )
-    return value
+    # one reduction first: the sum is finite when every entry is (or, for entries near
+    # the float limit, overflows: then look entry by entry)
+    if math.isfinite(float(value.sum())) or np.all(np.isfinite(value)):
+        return value
+    raise NumericalError(
+        f"the mechanism's {name} returned a non-finite value (NaN or inf) at q = "
+        f"{np.array2string(np.asarray(q), precision=6)}"
+    )
 
 
 class ImplicitMechanism:
