@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Mapping, Sequence
+from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -168,14 +168,16 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], *, b_max: floa
          r: float = 0.25, epsilon: float = 0.25, avoid_singularities: bool = True,
          fixed: Mapping[int | str, float] | None = None, max_charts: int = 200_000,
          time_limit: float | None = None, path_step: float | None = None,
-         snap_tol: float = 1e-2) -> PlanResult:
+         snap_tol: float = 1e-2, progress: Callable[[dict], None] | None = None) -> PlanResult:
     """Plan a singularity-free path from q_start to q_goal (paper Algorithm 1).
 
     Parameters are those of :class:`~sfplanner.options.AtlasOptions` and
     :class:`~sfplanner.options.QueryOptions`; ``fixed`` maps coordinate names or
     indices to values held constant (extra equations ``q_k - value = 0``, not part of
-    Phi_y).  Returns a :class:`PlanResult`; "no_path" only when the start's component
-    was exhausted, "budget_exhausted" when ``max_charts``/``time_limit`` ran out.
+    Phi_y).  ``progress``, if given, is called about every 0.25 s with a dict
+    ``{"charts", "frontier", "seconds"}``.  Returns a :class:`PlanResult`; "no_path"
+    only when the start's component was exhausted, "budget_exhausted" when
+    ``max_charts``/``time_limit`` ran out.
     """
     t0 = time.perf_counter()
     opts = _options(b_max, r, epsilon, avoid_singularities, max_charts, time_limit)
@@ -187,6 +189,7 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], *, b_max: floa
     x_g = project_query(man, q_goal, "goal", qopts.snap_tol)
     q_s = x_s[: man.nq].copy()
     atlas = Atlas(man, opts)
+    atlas.progress = progress
     if opts.time_limit is not None:
         atlas.deadline = t0 + opts.time_limit
     s = atlas.chart_at(x_s)
@@ -197,6 +200,9 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], *, b_max: floa
     except BudgetExhausted as exc:
         return _empty(man, "budget_exhausted", f"budget exhausted after {len(atlas)} charts ({exc}); "
                       "no conclusion: raise max_charts/time_limit", atlas, t0, params)
+    finally:
+        atlas.deadline = None
+        atlas.progress = None
     if chain is None:
         msg = f"no path: the start's singularity-free component was exhausted ({len(atlas)} charts) at r = {opts.r:g}"
         if not opts.avoid_singularities:
@@ -218,7 +224,8 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], *, b_max: floa
 def build_atlas(mech, q_start: Sequence[float], *, b_max: float | None = None, r: float = 0.25,
                 epsilon: float = 0.25, avoid_singularities: bool = True,
                 fixed: Mapping[int | str, float] | None = None, max_charts: int = 200_000,
-                time_limit: float | None = None, snap_tol: float = 1e-2) -> Atlas:
+                time_limit: float | None = None, snap_tol: float = 1e-2,
+                progress: Callable[[dict], None] | None = None) -> Atlas:
     """The exhaustive atlas of the component of M that contains q_start.
 
     ``atlas.complete`` is True when every chart was closed (the component is covered);
@@ -229,6 +236,7 @@ def build_atlas(mech, q_start: Sequence[float], *, b_max: float | None = None, r
     man = Manifold(mech, b_max=opts.b_max, avoid_singularities=opts.avoid_singularities, fixed=fixed)
     x_s = project_query(man, q_start, "start", QueryOptions(snap_tol=snap_tol).snap_tol)
     atlas = Atlas(man, opts)
+    atlas.progress = progress
     if opts.time_limit is not None:
         atlas.deadline = t0 + opts.time_limit
     atlas.chart_at(x_s)
@@ -240,6 +248,7 @@ def build_atlas(mech, q_start: Sequence[float], *, b_max: float | None = None, r
         atlas.status = "budget_exhausted"
         atlas.message = f"budget exhausted after {len(atlas)} charts ({exc}): the atlas is partial"
     atlas.deadline = None
+    atlas.progress = None
     atlas.seconds = time.perf_counter() - t0
     return atlas
 

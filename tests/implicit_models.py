@@ -4,33 +4,19 @@ from __future__ import annotations
 import numpy as np
 
 import sfplanner as sf
+from sfplanner.paper import sinusoid
 
 SIGMA, OMEGA = 0.5, 0.25
 
 
 def sinusoid_phi(q):
+    """Phi of Sec. IV-A, written out again for independent checks."""
     return np.array([q[0] - SIGMA * np.cos(OMEGA * (q[1] ** 2 + q[2] ** 2))])
 
 
-def sinusoid_jac(q):
-    a = OMEGA * (q[1] ** 2 + q[2] ** 2)
-    c = 2 * SIGMA * OMEGA * np.sin(a)
-    return np.array([[1.0, c * q[1], c * q[2]]])
-
-
-def sinusoid_hess(q):
-    a = OMEGA * (q[1] ** 2 + q[2] ** 2)
-    H = np.zeros((1, 3, 3))
-    for j in (1, 2):
-        for k in (1, 2):
-            H[0, j, k] = 2 * SIGMA * OMEGA * ((j == k) * np.sin(a) + q[j] * np.cos(a) * 2 * OMEGA * q[k])
-    return H
-
-
-def make_sinusoid(analytic: bool = True) -> sf.ImplicitMechanism:
-    """Sec. IV-A: Phi = q1 - sigma cos(omega (q2^2 + q3^2)), v = [q1, q2]."""
-    kw = dict(jacobian=sinusoid_jac, hessian=sinusoid_hess) if analytic else {}
-    return sf.ImplicitMechanism(sinusoid_phi, [0, 1], [-1, -20, -20], [1, 20, 20], names=["q1", "q2", "q3"], **kw)
+def make_sinusoid() -> sf.ImplicitMechanism:
+    """Sec. IV-A as shipped by the package (exact Jacobian and Hessian)."""
+    return sinusoid()
 
 
 #: The paper's query (Sec. IV-A, Fig. 8).

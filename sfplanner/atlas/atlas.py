@@ -46,6 +46,13 @@ class Atlas:
         self.complete = False  # set when an exhaustive build closed every chart
         self.n_failed_expansions = 0
         self.deadline: float | None = None
+        #: Optional callable taking a dict {"charts", "frontier", "seconds"}; called
+        #: about every 0.25 s while the atlas grows (for progress displays).
+        self.progress = None
+        self._t_start = time.perf_counter()
+        self._t_progress = self._t_start
+        self.n_expanded = 0
+        self.n_in_domain = 0
         self.stats = {"newton_failures": 0, "eq11_rejections": 0, "eq12_rejections": 0,
                       "not_neighbor": 0, "singular_basis": 0}
 
@@ -104,6 +111,13 @@ class Atlas:
             cand.append(parent)
         self.charts.append(chart)
         self.index.add(x)
+        self.n_in_domain += chart.in_domain
+        if self.progress is not None and (j & 63) == 0:
+            now = time.perf_counter()
+            if now - self._t_progress >= 0.25:
+                self._t_progress = now
+                self.progress({"charts": j + 1, "frontier": self.n_in_domain - self.n_expanded,
+                               "seconds": now - self._t_start})
         for k in cand:
             other = self.charts[k]
             dx = man.diff(x, other.center)
@@ -144,6 +158,7 @@ class Atlas:
         while True:
             k = chart.polytope.outside_vertex()
             if k < 0:
+                self.n_expanded += 1
                 return added
             self._check_budget()
             s = chart.polytope.vertices[k]
@@ -161,6 +176,7 @@ class Atlas:
                     # give up on this vertex: cut it away so the loop ends, and say so
                     chart.failed = True
                     self.n_failed_expansions += 1
+                    self.n_expanded += 1
                     return added
 
     def _try_neighbor(self, i: int, u: np.ndarray):

@@ -1,0 +1,380 @@
+"""The ``sfplanner`` command line: a thin layer over the Python API.
+
+Exit codes: 0 path found; 1 no path (the start's component was exhausted); 2 budget
+exhausted (no conclusion); 64 usage error; 65 bad input (mechanism, configuration,
+option); 66 an input file is missing; 70 internal error.  Errors are one line on
+stderr, never a traceback (set SFPLANNER_DEBUG=1 to see one).
+"""
+from __future__ import annotations
+
+import argparse
+import ast
+import json
+import math
+import operator
+import os
+import sys
+import time
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+EXIT = {"found": 0, "no_path": 1, "budget_exhausted": 2}
+EXIT_USAGE, EXIT_DATA, EXIT_NOINPUT, EXIT_SOFTWARE = 64, 65, 66, 70
+
+
+class CliError(Exception):
+    def __init__(self, message: str, code: int = EXIT_DATA) -> None:
+        super().__init__(message)
+        self.code = code
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # argparse's own exit code 2 would mean "budget exhausted"
+        self.print_usage(sys.stderr)
+        print(f"sfplanner: error: {message}", file=sys.stderr)
+        raise SystemExit(EXIT_USAGE)
+
+
+# -- values --------------------------------------------------------------------------
+_OPS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul, ast.Div: operator.truediv,
+        ast.USub: operator.neg, ast.UAdd: operator.pos, ast.Pow: operator.pow}
+
+
+def parse_number(text: str, what: str) -> float:
+    """A float from text such as ``0.4``, ``-pi/2`` or ``2*pi/3`` (no other names)."""
+
+    def ev(node):
+        if isinstance(node, ast.Expression):
+            return ev(node.body)
+        if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)):
+            return float(node.value)
+        if isinstance(node, ast.Name) and node.id == "pi":
+            return math.pi
+        if isinstance(node, ast.BinOp) and type(node.op) in _OPS:
+            return _OPS[type(node.op)](ev(node.left), ev(node.right))
+        if isinstance(node, ast.UnaryOp) and type(node.op) in _OPS:
+            return _OPS[type(node.op)](ev(node.operand))
+        raise ValueError
+
+    try:
+        value = ev(ast.parse(str(text).strip(), mode="eval"))
+    except (SyntaxError, ValueError, ZeroDivisionError, TypeError):
+        raise CliError(f"{what}: {text!r} is not a number (numbers, pi, + - * / are allowed)") from None
+    if not math.isfinite(value):
+        raise CliError(f"{what}: {text!r} is not finite")
+    return value
+
+
+def parse_assignments(text: str, what: str) -> dict[str, float]:
+    """``name=value,name=value`` -> dict."""
+    out: dict[str, float] = {}
+    for part in [p for p in text.split(",") if p.strip()]:
+        if "=" not in part:
+            raise CliError(f"{what}: expected name=value, got {part.strip()!r}")
+        name, value = part.split("=", 1)
+        out[name.strip()] = parse_number(value, f"{what} {name.strip()}")
+    return out
+
+
+def _load_data_file(path: Path, what: str) -> Any:
+    import yaml
+
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise CliError(f"{what}: cannot read {path}: {exc.strerror}", EXIT_NOINPUT) from None
+    try:
+        return json.loads(text) if path.suffix.lower() == ".json" else yaml.safe_load(text)
+    except Exception as exc:
+        raise CliError(f"{what}: {path} is not valid {'JSON' if path.suffix == '.json' else 'YAML'}: "
+                       f"{str(exc).splitlines()[0]}") from None
+
+
+def parse_configuration(text: str, mech, what: str, fixed: dict[str, float]) -> np.ndarray:
+    """A configuration from a YAML/JSON file or ``name=value,...`` or ``v0,v1,...``.
+
+    A file holds a mapping of coordinate names to values, optionally under ``values:``
+    with a full ``guess:`` beside it.  A partial configuration is completed with
+    ``mech.complete`` (the guess picks the branch / working mode).
+    """
+    names = list(mech.names)
+    guess = None
+    p = Path(text)
+    if p.suffix.lower() in (".yaml", ".yml", ".json") or p.is_file():
+        if not p.is_file():
+            raise CliError(f"{what}: file {text!r} does not exist", EXIT_NOINPUT)
+        data = _load_data_file(p, what)
+        if isinstance(data, dict) and "values" in data:
+            guess = data.get("guess")
+            data = data["values"]
+        if isinstance(data, list):
+            values = {n: parse_number(v, f"{what} {n}") for n, v in zip(names, data)}
+            if len(data) != len(names):
+                raise CliError(f"{what}: {p} lists {len(data)} values, expected {len(names)} ({names})")
+        elif isinstance(data, dict):
+            values = {str(k): parse_number(v, f"{what} {k}") for k, v in data.items()}
+        else:
+            raise CliError(f"{what}: {p} must hold a mapping of coordinate names to values")
+        if isinstance(guess, dict):
+            guess = [parse_number(guess[n], f"{what} guess {n}") if n in guess else 0.0 for n in names]
+        elif guess is not None:
+            guess = [parse_number(v, f"{what} guess") for v in guess]
+    elif "=" in text:
+        values = parse_assignments(text, what)
+    else:
+        items = [t for t in text.split(",") if t.strip()]
+        if len(items) != len(names):
+            raise CliError(f"{what}: {len(items)} values given, expected {len(names)} ({names}), "
+                           "or use name=value,...")
+        values = {n: parse_number(v, f"{what} {n}") for n, v in zip(names, items)}
+    unknown = [k for k in values if k not in names]
+    if unknown:
+        raise CliError(f"{what}: unknown coordinate(s) {unknown}; known: {names}")
+    for k, v in fixed.items():
+        values.setdefault(k, v)
+    if len(values) == len(names):
+        return np.array([values[n] for n in names])
+    if not hasattr(mech, "complete"):
+        missing = [n for n in names if n not in values]
+        raise CliError(f"{what}: missing coordinate(s) {missing}, and this mechanism cannot complete a "
+                       "partial configuration")
+    q = mech.complete(fixed=values, guess=guess)
+    return np.asarray(q, dtype=float)
+
+
+def load_mech(spec: str):
+    """A mechanism from a YAML file, or one of the built-in names (``sinusoid``)."""
+    from . import paper
+
+    if spec in ("sinusoid", "builtin:sinusoid"):
+        return paper.sinusoid()
+    p = Path(spec)
+    if not p.is_file():
+        raise CliError(f"mechanism file {spec!r} does not exist (give a YAML file, or 'sinusoid')", EXIT_NOINPUT)
+    from . import load_mechanism
+
+    return load_mechanism(p)
+
+
+# -- progress ------------------------------------------------------------------------
+class Progress:
+    """Charts, frontier and elapsed time on stderr; silent when not a terminal or quiet."""
+
+    def __init__(self, quiet: bool) -> None:
+        self.enabled = (not quiet) and sys.stderr.isatty()
+        self.shown = False
+
+    def __call__(self, info: dict) -> None:
+        if not self.enabled:
+            return
+        sys.stderr.write(f"\r  charts {info['charts']:>8d}   open {info['frontier']:>7d}   "
+                         f"{info['seconds']:7.1f} s ")
+        sys.stderr.flush()
+        self.shown = True
+
+    def done(self) -> None:
+        if self.shown:
+            sys.stderr.write("\n")
+            sys.stderr.flush()
+
+
+def say(args, text: str) -> None:
+    if not getattr(args, "quiet", False):
+        print(text)
+
+
+# -- commands --------------------------------------------------------------------------
+def _common_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--fix", action="append", default=[], metavar="NAME=VALUE",
+                   help="hold a coordinate at a value (repeatable), e.g. --fix theta=0")
+    p.add_argument("--b-max", type=float, help="clearance |b| <= b_max (default: the YAML's defaults.b_max)")
+    p.add_argument("--r", type=float, help="chart radius (default: the YAML's defaults.r, else 0.25)")
+    p.add_argument("--eps", type=float, help="epsilon of eqs. (11)-(12) (default: YAML, else 0.25)")
+    p.add_argument("--no-avoid", action="store_true", help="plan on the C-space, crossing singularities")
+    p.add_argument("--max-charts", type=int, default=200_000, help="chart budget (default 200000)")
+    p.add_argument("--time-limit", type=float, help="time budget in seconds (default: none)")
+    p.add_argument("--quiet", "-q", action="store_true", help="no progress display and no summary")
+
+
+def _atlas_kwargs(args, mech) -> dict:
+    defaults = dict(getattr(mech, "defaults", {}) or {})
+    fixed: dict[str, float] = {}
+    for item in args.fix:
+        fixed.update(parse_assignments(item, "--fix"))
+    b_max = args.b_max if args.b_max is not None else defaults.get("b_max")
+    if b_max is None and not args.no_avoid:
+        raise CliError("--b-max is required (the mechanism's YAML has no defaults.b_max)")
+    return dict(b_max=b_max, r=args.r if args.r is not None else defaults.get("r", 0.25),
+                epsilon=args.eps if args.eps is not None else defaults.get("epsilon", 0.25),
+                avoid_singularities=not args.no_avoid, fixed=fixed or None,
+                max_charts=args.max_charts, time_limit=args.time_limit)
+
+
+def _write_outputs(args, mech, res) -> None:
+    if getattr(args, "json", None):
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(res.to_dict(), indent=1))
+        say(args, f"  json: {args.json}")
+    if getattr(args, "html", None):
+        if not res.found:
+            say(args, "  html: not written (no path)")
+        else:
+            from . import export_html
+
+            export_html(mech, res, args.html, frame=getattr(args, "frame", None))
+            say(args, f"  html: {args.html}")
+    if getattr(args, "plot", None):
+        import matplotlib
+
+        matplotlib.use("Agg")
+        from . import plot_atlas
+
+        coords = tuple(args.plot_coords.split(",")) if args.plot_coords else None
+        fig = plot_atlas(res, coords=coords) if coords else plot_atlas(res)
+        fig = getattr(fig, "figure", fig)
+        fig.savefig(args.plot, dpi=120)
+        say(args, f"  plot: {args.plot}")
+
+
+def _summary(args, res) -> None:
+    say(args, res.message)
+    if res.found:
+        say(args, f"  {len(res.path)} points, length {res.length:.4g} (x-space), {res.n_charts} charts, "
+                  f"{res.seconds:.3f} s")
+
+
+def cmd_plan(args) -> int:
+    from . import Atlas, plan
+
+    mech = load_mech(args.mechanism)
+    prog = Progress(args.quiet)
+    if args.atlas:
+        atlas = Atlas.load(args.atlas, mechanism=mech)
+        fixed = {mech.names[k]: float(v) for k, v in zip(atlas.manifold.fixed_idx, atlas.manifold.fixed_val)}
+        q_s = parse_configuration(args.start, mech, "--start", fixed)
+        q_g = parse_configuration(args.goal, mech, "--goal", fixed)
+        res = atlas.plan(q_s, q_g, path_step=args.path_step)
+    else:
+        kw = _atlas_kwargs(args, mech)
+        q_s = parse_configuration(args.start, mech, "--start", kw["fixed"] or {})
+        q_g = parse_configuration(args.goal, mech, "--goal", kw["fixed"] or {})
+        try:
+            res = plan(mech, q_s, q_g, path_step=args.path_step, progress=prog, **kw)
+        finally:
+            prog.done()
+    _summary(args, res)
+    _write_outputs(args, mech, res)
+    return EXIT[res.status]
+
+
+def cmd_atlas(args) -> int:
+    from . import build_atlas
+
+    mech = load_mech(args.mechanism)
+    kw = _atlas_kwargs(args, mech)
+    q_s = parse_configuration(args.start, mech, "--start", kw["fixed"] or {})
+    prog = Progress(args.quiet)
+    try:
+        atlas = build_atlas(mech, q_s, progress=prog, **kw)
+    finally:
+        prog.done()
+    atlas.save(args.output)
+    say(args, f"{atlas.status}: {atlas.message}; {atlas.seconds:.2f} s; written to {args.output}")
+    return 0 if atlas.complete else EXIT["budget_exhausted"]
+
+
+def cmd_demo(args) -> int:
+    from . import demos
+
+    out = Path(args.output)
+    out.mkdir(parents=True, exist_ok=True)
+    prog = Progress(args.quiet)
+    try:
+        mech, res = demos.run(args.name, progress=prog)
+    finally:
+        prog.done()
+    _summary(args, res)
+    args.html = str(out / f"{args.name}.html")
+    args.json = str(out / f"{args.name}.json")
+    args.frame = demos.DEMOS[args.name].get("frame")
+    args.plot = None
+    _write_outputs(args, mech, res)
+    return EXIT[res.status]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from . import __version__
+    from .demos import DEMOS
+
+    parser = _Parser(prog="sfplanner", description="Singularity-free path planning for closed-chain "
+                     "manipulators (Bohigas et al., IEEE T-RO 2013).",
+                     epilog="Exit codes: 0 found, 1 no path, 2 budget exhausted, 64 usage, 65 bad input, "
+                     "66 missing file, 70 internal error.")
+    parser.add_argument("--version", action="version", version=f"sfplanner {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    p = sub.add_parser("plan", help="plan a singularity-free path",
+                       description="Plan a path from START to GOAL. START/GOAL: a YAML/JSON file of named "
+                       "coordinate values, or name=value,... (a partial one is completed), or v0,v1,...")
+    p.add_argument("mechanism", help="mechanism YAML file (or 'sinusoid', the paper's Sec. IV-A example)")
+    p.add_argument("--start", required=True)
+    p.add_argument("--goal", required=True)
+    _common_options(p)
+    p.add_argument("--path-step", type=float, help="largest step between path points (default r/4)")
+    p.add_argument("--atlas", help="answer on a saved atlas (from 'sfplanner atlas') instead of building one")
+    p.add_argument("--html", help="write a standalone HTML animation of the path")
+    p.add_argument("--frame", help="frame whose trace the HTML draws")
+    p.add_argument("--json", help="write the result as JSON")
+    p.add_argument("--plot", help="write a PNG plot of the atlas and the path (needs matplotlib)")
+    p.add_argument("--plot-coords", help="two coordinate names for --plot, e.g. x,y")
+    p.set_defaults(func=cmd_plan)
+
+    a = sub.add_parser("atlas", help="build the exhaustive atlas of the start's component",
+                       description="Build the exhaustive atlas of the singularity-free component that "
+                       "contains START and save it (reuse it with 'plan --atlas').")
+    a.add_argument("mechanism")
+    a.add_argument("--start", required=True)
+    a.add_argument("-o", "--output", required=True, help="atlas file to write")
+    _common_options(a)
+    a.set_defaults(func=cmd_atlas)
+
+    d = sub.add_parser("demo", help="run one of the paper's examples and write its HTML",
+                       description="Run one of the paper's examples: " + ", ".join(DEMOS))
+    d.add_argument("name", choices=list(DEMOS))
+    d.add_argument("-o", "--output", default="sfplanner-demo", help="output folder (default ./sfplanner-demo)")
+    d.add_argument("--quiet", "-q", action="store_true")
+    d.set_defaults(func=cmd_demo)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    from .errors import SfPlannerError
+
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    debug = bool(os.environ.get("SFPLANNER_DEBUG"))
+    try:
+        return int(args.func(args))
+    except CliError as exc:
+        print(f"sfplanner: error: {exc}", file=sys.stderr)
+        return exc.code
+    except SfPlannerError as exc:
+        if debug:
+            raise
+        print(f"sfplanner: error: {exc}", file=sys.stderr)
+        return EXIT_DATA
+    except KeyboardInterrupt:
+        print("sfplanner: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # a bug: say so in one line
+        if debug:
+            raise
+        print(f"sfplanner: internal error: {type(exc).__name__}: {exc} (SFPLANNER_DEBUG=1 shows the traceback)",
+              file=sys.stderr)
+        return EXIT_SOFTWARE
+
+
+if __name__ == "__main__":
+    sys.exit(main())
