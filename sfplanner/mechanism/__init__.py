@@ -1,4 +1,8 @@
 """Mechanism definitions: implicit equations, and URDF/MJCF + YAML through Pinocchio."""
 from .implicit import ImplicitMechanism
+from .pinocchio_model import Mechanism, MechanismWarning, load_mechanism
+from .spec import MechanismSpec, read_spec
+from . import threerrr
 
-__all__ = ["ImplicitMechanism"]
+__all__ = ["ImplicitMechanism", "Mechanism", "MechanismWarning", "MechanismSpec", "load_mechanism",
+           "read_spec", "threerrr"]

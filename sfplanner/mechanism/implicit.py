@@ -104,8 +104,9 @@ class ImplicitMechanism:
         self.periodic = self.indices(periodic or [], "periodic")
 
         # A probe point inside the bounds: the midpoint, a finite bound, or 0.
-        q0 = np.where(np.isfinite(lo) & np.isfinite(hi), 0.5 * (lo + hi),
-                      np.where(np.isfinite(lo), lo, np.where(np.isfinite(hi), hi, 0.0)))
+        with np.errstate(invalid="ignore"):  # inf - inf in the discarded branch
+            q0 = np.where(np.isfinite(lo) & np.isfinite(hi), 0.5 * (lo + hi),
+                          np.where(np.isfinite(lo), lo, np.where(np.isfinite(hi), hi, 0.0)))
         try:
             val = np.asarray(phi(q0), dtype=float).reshape(-1)
         except Exception as exc:  # the user's function failed: say where
@@ -186,6 +187,22 @@ class ImplicitMechanism:
             e[k] = h
             H[:, :, k] = (self.jacobian(q + e) - self.jacobian(q - e)) / (2 * h)
         return 0.5 * (H + H.transpose(0, 2, 1))
+
+    def evaluate(self, q: np.ndarray, order: int = 1) -> tuple[np.ndarray, ...]:
+        """``(phi,)``, ``(phi, J)`` or ``(phi, J, H)`` for ``order`` 0, 1 or 2.
+
+        The fused entry point the engine calls; here it simply calls :meth:`phi`,
+        :meth:`jacobian` and :meth:`hessian` (the Pinocchio layer shares one kinematics pass).
+        """
+        if order not in (0, 1, 2):
+            raise ValueError(f"evaluate: order must be 0, 1 or 2, got {order!r}")
+        phi = self.phi(q)
+        if order == 0:
+            return (phi,)
+        J = self.jacobian(q)
+        if order == 1:
+            return phi, J
+        return phi, J, self.hessian(q)
 
     def __repr__(self) -> str:
         act = [self.names[i] for i in self.actuated]

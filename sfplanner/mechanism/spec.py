@@ -1,0 +1,258 @@
+"""The YAML mechanism description: parse and validate, naming the file and field in every error.
+
+A mechanism file looks like::
+
+    urdf: 3rrr.urdf                  # or  mjcf: model.xml   (relative to this file)
+    actuated: [A1, A2, A3]           # joint names, one per degree of freedom
+    loops:                           # each: two frames that must coincide
+      - {name: leg1, frames: [leg1_tip, platform_B1], constrain: [x, y]}
+    bounds: {theta: [-3.1416, 3.1416]}   # optional overrides of the model's joint limits
+    defaults: {b_max: 3.333, r: 0.2, epsilon: 0.25}   # optional planner defaults
+    locked: {left_driver_joint: 0.0}     # optional: joints frozen (Pinocchio reduced model)
+    home: {A1: 0.5}                       # optional: a configuration near an assembly
+
+This module knows nothing about Pinocchio: it checks the shape of the file only.  Names
+(joints, frames) are checked against the model by :mod:`.pinocchio_model`.  See docs/yaml.md.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+from ..errors import MechanismError
+
+#: Constraint components in canonical order: translation then rotation (world axes).
+COMPONENTS: tuple[str, ...] = ("x", "y", "z", "rx", "ry", "rz")
+#: Shorthands accepted by ``constrain``.
+SHORTHANDS: dict[str, tuple[str, ...]] = {
+    "position": ("x", "y", "z"),
+    "pose": COMPONENTS,
+    "orientation": ("rx", "ry", "rz"),
+}
+TOP_LEVEL_KEYS = ("urdf", "mjcf", "actuated", "loops", "bounds", "defaults", "locked", "home")
+LOOP_KEYS = ("name", "frames", "constrain")
+DEFAULT_KEYS = ("b_max", "r", "epsilon", "max_charts", "time_limit", "path_step")
+
+
+def error(source: str | Path, fieldname: str, message: str, fix: str) -> MechanismError:
+    """A :class:`MechanismError` in the house style: file, field, problem, fix."""
+    return MechanismError(f"{source}: field '{fieldname}': {message}. Fix: {fix}")
+
+
+@dataclass(frozen=True)
+class LoopSpec:
+    """One loop closure: frames[0] and frames[1] must coincide in the listed components.
+
+    ``frames`` is None for a YAML entry that only restricts an MJCF ``connect`` loop by name.
+    """
+
+    name: str
+    frames: tuple[str, str] | None
+    constrain: tuple[str, ...] | None
+    field: str  # where it came from, for messages ("loops[1]" or "mjcf connect #0")
+
+
+@dataclass(frozen=True)
+class MechanismSpec:
+    """A validated mechanism file (paths absolute)."""
+
+    source: Path
+    kind: str  # "urdf" or "mjcf"
+    model_path: Path
+    actuated: tuple[str, ...]
+    loops: tuple[LoopSpec, ...]
+    bounds: Mapping[str, tuple[float, float]] = field(default_factory=dict)
+    defaults: Mapping[str, float] = field(default_factory=dict)
+    locked: Mapping[str, float] = field(default_factory=dict)
+    home: Mapping[str, float] = field(default_factory=dict)
+
+
+def parse_constrain(value: Any, source: Path | str, fieldname: str) -> tuple[str, ...]:
+    """``position`` | ``pose`` | ``orientation`` | a list of components -> canonical tuple."""
+    if isinstance(value, str):
+        if value in SHORTHANDS:
+            return SHORTHANDS[value]
+        if value in COMPONENTS:
+            return (value,)
+        raise error(source, fieldname, f"unknown constraint {value!r}",
+                    "use 'position', 'pose', 'orientation' or a list drawn from "
+                    f"{list(COMPONENTS)}")
+    if not isinstance(value, (list, tuple)) or not value:
+        raise error(source, fieldname, f"expected a non-empty list of components, got {value!r}",
+                    f"write e.g. constrain: [x, y] (components: {list(COMPONENTS)}) or constrain: position")
+    out: list[str] = []
+    for c in value:
+        if not isinstance(c, str) or c not in COMPONENTS:
+            raise error(source, fieldname, f"unknown component {c!r}",
+                        f"use components from {list(COMPONENTS)}")
+        if c in out:
+            raise error(source, fieldname, f"component {c!r} is listed twice", "list it once")
+        out.append(c)
+    return tuple(c for c in COMPONENTS if c in out)
+
+
+def _number(value: Any, source: Path | str, fieldname: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        # YAML writes infinity as .inf; accept the strings inf / -inf as a convenience.
+        if isinstance(value, str) and value.strip().lower() in ("inf", "+inf", "-inf", ".inf", "-.inf"):
+            return -math.inf if value.strip().startswith("-") else math.inf
+        raise error(source, fieldname, f"expected a number, got {value!r}", "write a plain number")
+    v = float(value)
+    if math.isnan(v):
+        raise error(source, fieldname, "NaN is not allowed", "write a number")
+    return v
+
+
+def _name_map(value: Any, source: Path | str, fieldname: str) -> dict[str, Any]:
+    if value is None:
+        return {}
+    if not isinstance(value, Mapping):
+        raise error(source, fieldname, f"expected a mapping joint -> value, got {type(value).__name__}",
+                    f"write e.g. {fieldname}: {{joint_name: 0.0}}")
+    for k in value:
+        if not isinstance(k, str):
+            raise error(source, fieldname, f"key {k!r} is not a joint name", "use joint names as keys")
+    return dict(value)
+
+
+def parse_spec(data: Any, source: Path) -> MechanismSpec:
+    """Validate the already-parsed YAML document ``data`` read from ``source``."""
+    if not isinstance(data, Mapping):
+        raise error(source, "<document>", f"expected a mapping at the top level, got {type(data).__name__}",
+                    "start the file with 'urdf: <file>' (or 'mjcf:') and 'actuated: [...]'")
+    unknown = [k for k in data if k not in TOP_LEVEL_KEYS]
+    if unknown:
+        raise error(source, str(unknown[0]), f"unknown key {unknown[0]!r}",
+                    f"use only {list(TOP_LEVEL_KEYS)} (check the spelling)")
+    kinds = [k for k in ("urdf", "mjcf") if k in data]
+    if len(kinds) != 1:
+        raise error(source, "urdf", "exactly one of 'urdf' and 'mjcf' must be given"
+                    + (" (both are)" if len(kinds) == 2 else ""),
+                    "name the model file with 'urdf: file.urdf' or 'mjcf: file.xml', relative to this file")
+    kind = kinds[0]
+    rel = data[kind]
+    if not isinstance(rel, str) or not rel.strip():
+        raise error(source, kind, f"expected a file name, got {rel!r}", "write a path relative to this YAML file")
+    model_path = (source.parent / rel).resolve()
+    if not model_path.is_file():
+        raise error(source, kind, f"model file {rel!r} not found (looked for {model_path})",
+                    "fix the path; it is relative to the directory of the YAML file")
+
+    act = data.get("actuated")
+    if act is None:
+        raise error(source, "actuated", "missing", "list the actuated joint names, one per degree of freedom")
+    if isinstance(act, str):
+        act = [act]
+    if not isinstance(act, (list, tuple)) or not all(isinstance(a, str) for a in act):
+        raise error(source, "actuated", f"expected a list of joint names, got {act!r}",
+                    "write e.g. actuated: [A1, A2, A3]")
+    dup = sorted({a for a in act if list(act).count(a) > 1})
+    if dup:
+        raise error(source, "actuated", f"joint {dup[0]!r} is listed twice", "list each actuator once")
+
+    raw_loops = data.get("loops")
+    if raw_loops is None:
+        raw_loops = []
+    if not isinstance(raw_loops, (list, tuple)):
+        raise error(source, "loops", f"expected a list of loops, got {type(raw_loops).__name__}",
+                    "write loops: [{name: l1, frames: [frame_a, frame_b], constrain: position}]")
+    if kind == "urdf" and not raw_loops:
+        raise error(source, "loops", "a URDF mechanism needs at least one loop closure",
+                    "add loops: [{name: l1, frames: [frame_a, frame_b], constrain: [x, y]}]")
+    loops: list[LoopSpec] = []
+    seen: set[str] = set()
+    for i, lp in enumerate(raw_loops):
+        fld = f"loops[{i}]"
+        if not isinstance(lp, Mapping):
+            raise error(source, fld, f"expected a mapping, got {lp!r}",
+                        "write {name: l1, frames: [frame_a, frame_b], constrain: position}")
+        bad = [k for k in lp if k not in LOOP_KEYS]
+        if bad:
+            raise error(source, f"{fld}.{bad[0]}", f"unknown key {bad[0]!r}", f"use only {list(LOOP_KEYS)}")
+        name = lp.get("name", f"loop{i}")
+        if not isinstance(name, str) or not name:
+            raise error(source, f"{fld}.name", f"expected a non-empty string, got {name!r}", "name the loop")
+        if name in seen:
+            raise error(source, f"{fld}.name", f"loop name {name!r} is used twice", "give each loop its own name")
+        seen.add(name)
+        frames = lp.get("frames")
+        if frames is None:
+            if kind == "urdf":
+                raise error(source, f"{fld}.frames", f"loop {name!r} has no frames",
+                            "give the two frames that must coincide: frames: [frame_a, frame_b]")
+        else:
+            if (not isinstance(frames, (list, tuple)) or len(frames) != 2
+                    or not all(isinstance(f, str) for f in frames)):
+                raise error(source, f"{fld}.frames", f"loop {name!r}: expected two frame names, got {frames!r}",
+                            "write frames: [frame_a, frame_b]")
+            if frames[0] == frames[1]:
+                raise error(source, f"{fld}.frames", f"loop {name!r} closes frame {frames[0]!r} on itself",
+                            "name two different frames")
+            frames = (frames[0], frames[1])
+        if "constrain" in lp:
+            constrain = parse_constrain(lp["constrain"], source, f"{fld}.constrain")
+        else:
+            constrain = None if frames is None else SHORTHANDS["position"]
+        if frames is None and constrain is None:
+            raise error(source, fld, f"loop {name!r} has neither frames nor constrain",
+                        "to restrict an MJCF connect give 'constrain'; to add a loop give 'frames'")
+        loops.append(LoopSpec(name=name, frames=frames, constrain=constrain, field=fld))
+
+    bounds: dict[str, tuple[float, float]] = {}
+    for jn, val in _name_map(data.get("bounds"), source, "bounds").items():
+        fld = f"bounds.{jn}"
+        if not isinstance(val, (list, tuple)) or len(val) != 2:
+            raise error(source, fld, f"expected [lower, upper], got {val!r}", f"write {jn}: [lower, upper]")
+        lo, hi = _number(val[0], source, fld), _number(val[1], source, fld)
+        if not lo < hi:
+            raise error(source, fld, f"lower {lo} is not below upper {hi}", "swap or widen the interval")
+        bounds[jn] = (lo, hi)
+
+    defaults: dict[str, float] = {}
+    for k, val in _name_map(data.get("defaults"), source, "defaults").items():
+        fld = f"defaults.{k}"
+        if k not in DEFAULT_KEYS:
+            raise error(source, fld, f"unknown planner default {k!r}", f"use only {list(DEFAULT_KEYS)}")
+        v = _number(val, source, fld)
+        if not v > 0:
+            raise error(source, fld, f"must be positive, got {v}", "give a positive value")
+        defaults[k] = v
+
+    locked = {k: _number(v, source, f"locked.{k}") for k, v in _name_map(data.get("locked"), source, "locked").items()}
+    home = {k: _number(v, source, f"home.{k}") for k, v in _name_map(data.get("home"), source, "home").items()}
+    for k in locked:
+        if k in act:
+            raise error(source, f"locked.{k}", f"joint {k!r} is both locked and actuated", "remove it from one list")
+        if k in bounds:
+            raise error(source, f"bounds.{k}", f"joint {k!r} is locked, bounds do not apply", "remove the bound")
+        if k in home:
+            raise error(source, f"home.{k}", f"joint {k!r} is locked", "remove it from home")
+    return MechanismSpec(source=source, kind=kind, model_path=model_path, actuated=tuple(act),
+                         loops=tuple(loops), bounds=bounds, defaults=defaults, locked=locked, home=home)
+
+
+def read_spec(path: str | Path) -> MechanismSpec:
+    """Read and validate a mechanism YAML file."""
+    import yaml
+
+    source = Path(path).expanduser().resolve()
+    if not source.is_file():
+        raise MechanismError(f"{source}: mechanism file not found. Fix: check the path "
+                             "(give the YAML file that names the URDF/MJCF model)")
+    try:
+        text = source.read_text()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise MechanismError(f"{source}: cannot read the file ({exc}). Fix: give a readable UTF-8 YAML file") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        where = ""
+        mark = getattr(exc, "problem_mark", None)
+        if mark is not None:
+            where = f" at line {mark.line + 1}, column {mark.column + 1}"
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise MechanismError(f"{source}: field '<document>': malformed YAML{where}: {problem}. "
+                             "Fix: correct the YAML syntax (indentation, brackets, colons)") from None
+    return parse_spec(data, source)

@@ -1,0 +1,11 @@
+# The planar 3-RRR manipulator of Bohigas et al. (IEEE T-RO 2013), Sec. IV-B, Table I.
+# q = one angle/length per joint (see Mechanism.names); v = [A1, A2, A3] (the paper's phi_i1),
+# y = [x, y, theta, C1, C2, C3] (C_i = phi_i2 - phi_i1), so det(Phi_y) is the paper's up to sign.
+urdf: 3rrr.urdf
+actuated: [A1, A2, A3]
+loops:
+  - {name: leg1, frames: [leg1_tip, platform_B1], constrain: [x, y]}
+  - {name: leg2, frames: [leg2_tip, platform_B2], constrain: [x, y]}
+  - {name: leg3, frames: [leg3_tip, platform_B3], constrain: [x, y]}
+bounds: {theta: [-3.1416, 3.1416]}
+defaults: {b_max: 3.333, r: 0.2, epsilon: 0.25}
