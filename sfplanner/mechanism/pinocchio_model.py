@@ -593,13 +593,109 @@ def _check_joint_types(model: Any, src: Path, fieldname: str) -> None:
         raise error(src, fieldname, f"joint {model.names[j]!r} has unsupported type {short}", hint)
 
 
+def _mjcf_default_joint_pos(xml_path: Path) -> dict[str, np.ndarray]:
+    """Joints whose ``pos`` comes from a ``<default>`` class (not written on the joint itself)."""
+    import xml.etree.ElementTree as ET
+
+    root = ET.parse(str(xml_path)).getroot()
+    classes: dict[str, dict[str, str]] = {}
+
+    def walk_defaults(elem: Any, inherited: dict[str, str], name: str) -> None:
+        attrs = dict(inherited)
+        j = elem.find("joint")
+        if j is not None:
+            attrs.update(j.attrib)
+        classes[name] = attrs
+        for child in elem.findall("default"):
+            walk_defaults(child, attrs, child.get("class", name))
+
+    for top in root.findall("default"):
+        walk_defaults(top, {}, top.get("class", "main"))
+    out: dict[str, np.ndarray] = {}
+
+    def walk_bodies(elem: Any, childclass: str) -> None:
+        for body in elem.findall("body"):
+            cc = body.get("childclass", childclass)
+            for j in body.findall("joint"):
+                if "pos" in j.attrib or j.get("name") is None:
+                    continue
+                pos = classes.get(j.get("class", cc), {}).get("pos")
+                if pos is not None:
+                    v = np.array([float(t) for t in pos.split()])
+                    if v.shape == (3,) and np.abs(v).max() > 0:
+                        out[j.get("name")] = v
+            walk_bodies(body, cc)
+
+    for wb in root.findall("worldbody"):
+        walk_bodies(wb, "main")
+    return out
+
+
+def _fix_mjcf_joint_offsets(pin: Any, model: Any, constraints: Sequence[Any], xml_path: Path) -> list[str]:
+    """Re-apply joint ``pos`` inherited from MJCF defaults, which Pinocchio 4.1.0's parser drops.
+
+    The joint axis is moved to ``pos`` in its body; everything placed relative to the joint
+    (body frame, child joints, inertia, constraint anchors) is shifted back by ``pos`` so that
+    bodies stay where they are at q = 0.  Applied only where the body frame shows the offset
+    missing, so a fixed parser is left alone.  Returns the corrected joint names.
+    """
+    try:
+        offsets = _mjcf_default_joint_pos(xml_path)
+    except Exception:  # the file parsed in Pinocchio; a failure here only skips the fix
+        return []
+    fixed: list[str] = []
+    for jname, o in offsets.items():
+        if not model.existJointName(jname):
+            continue
+        j = int(model.getJointId(jname))
+        body_frames = [i for i, f in enumerate(model.frames)
+                       if f.parentJoint == j and str(f.type).endswith("BODY")]
+        if not body_frames or np.abs(model.frames[body_frames[0]].placement.translation).max() > 1e-12:
+            continue
+        shift = pin.SE3(np.eye(3), -o)
+        model.jointPlacements[j] = model.jointPlacements[j] * pin.SE3(np.eye(3), o)
+        for i, f in enumerate(model.frames):
+            if f.parentJoint == j and not (str(f.type).endswith(".JOINT") and f.name == jname):
+                f.placement = shift * f.placement
+                model.frames[i] = f
+        for c in range(1, model.njoints):
+            if model.parents[c] == j:
+                model.jointPlacements[c] = shift * model.jointPlacements[c]
+        model.inertias[j] = shift.act(model.inertias[j])
+        for con in constraints:
+            if con.joint1_id == j:
+                con.joint1_placement = shift * con.joint1_placement
+            if con.joint2_id == j:
+                con.joint2_placement = shift * con.joint2_placement
+        fixed.append(jname)
+    return fixed
+
+
+def _body_name(model: Any, jid: int) -> str:
+    for f in model.frames:
+        if f.parentJoint == jid and str(f.type).endswith("BODY"):
+            return f.name
+    return model.names[jid]
+
+
+def _joint_frame(model: Any, jid: int) -> int:
+    """Id of the frame of joint ``jid`` (the universe frame for 0): the parent frame of its frames."""
+    if jid == 0:
+        return 0
+    for i, f in enumerate(model.frames):
+        if f.parentJoint == jid and str(f.type).endswith("JOINT") and f.name == model.names[jid]:
+            return i
+    return 0
+
+
 def _simple_shapes(pin: Any, model: Any) -> Any:
     """Spheres at the joints and rods to the child joints: a stand-in when meshes are missing."""
     import coal
 
     geom = pin.GeometryModel()
     for j in range(1, model.njoints):
-        geom.addGeometryObject(pin.GeometryObject(f"{model.names[j]}_sphere", j, pin.SE3.Identity(),
+        pf = _joint_frame(model, j)
+        geom.addGeometryObject(pin.GeometryObject(f"{model.names[j]}_sphere", j, pf, pin.SE3.Identity(),
                                                   coal.Sphere(0.004)))
         for c in range(1, model.njoints):
             if model.parents[c] != j:
@@ -612,7 +708,7 @@ def _simple_shapes(pin: Any, model: Any) -> Any:
             x = np.cross(z, [1.0, 0.0, 0.0] if abs(z[0]) < 0.9 else [0.0, 1.0, 0.0])
             x /= np.linalg.norm(x)
             R = np.column_stack([x, np.cross(z, x), z])
-            geom.addGeometryObject(pin.GeometryObject(f"{model.names[j]}_to_{model.names[c]}", j,
+            geom.addGeometryObject(pin.GeometryObject(f"{model.names[j]}_to_{model.names[c]}", j, pf,
                                                       pin.SE3(R, 0.5 * p), coal.Cylinder(0.002, L)))
     return geom
 
@@ -641,13 +737,18 @@ def load_mechanism(path: str | Path) -> Mechanism:
         model, point_cons, frame_cons = _wrap_parse(src, fieldname, pin.buildModelAndConstraintsFromMJCF,
                                                     str(spec.model_path))
         _check_joint_types(model, src, fieldname)
+        moved = _fix_mjcf_joint_offsets(pin, model, list(point_cons) + list(frame_cons), spec.model_path)
+        if moved:
+            warnings.warn(f"{src}: Pinocchio's MJCF parser ignored the joint 'pos' inherited from <default> "
+                          f"classes for {moved}; sfplanner re-applied it", MechanismWarning, stacklevel=2)
         for kind, cons in (("position", point_cons), ("pose", frame_cons)):
             for c in cons:
                 i = len(mjcf_loops)
-                name = c.name or f"connect{i}"
+                name = c.name or f"{_body_name(model, int(c.joint1_id))}-{_body_name(model, int(c.joint2_id))}"
                 fa, fb = f"{name}_anchor1", f"{name}_anchor2"
                 for fname, jid, M in ((fa, c.joint1_id, c.joint1_placement), (fb, c.joint2_id, c.joint2_placement)):
-                    model.addFrame(pin.Frame(fname, int(jid), pin.SE3(M), pin.FrameType.OP_FRAME))
+                    model.addFrame(pin.Frame(fname, int(jid), _joint_frame(model, int(jid)), pin.SE3(M),
+                                             pin.FrameType.OP_FRAME))
                 mjcf_loops.append(LoopSpec(name=name, frames=(fa, fb),
                                            constrain=("x", "y", "z") if kind == "position" else COMPONENTS,
                                            field=f"mjcf <equality> #{i} ({name})"))
@@ -658,7 +759,7 @@ def load_mechanism(path: str | Path) -> Mechanism:
                           "drawing simple shapes instead", MechanismWarning, stacklevel=2)
             visual = _simple_shapes(pin, model)
         q_ref = pin.neutral(model)
-        if "qpos0" in list(model.referenceConfigurations.keys()):
+        if "qpos0" in model.referenceConfigurations:
             q_ref = np.array(model.referenceConfigurations["qpos0"])
 
     # Loops: YAML entries add loops, or restrict MJCF ones by name.

@@ -1,0 +1,6 @@
+# Robotiq 2F-85 gripper from MuJoCo Menagerie (model in ../shared/models, beside the repository).
+# Loops come from the MJCF <equality><connect> constraints (one per finger); the planar connects'
+# redundant row is detected and dropped, leaving mobility 4 (two per finger).
+# The <joint> equality coupling the two drivers is not a loop closure and is not used.
+mjcf: ../../shared/models/robotiq_2f85.xml
+actuated: [right_driver_joint, right_spring_link_joint, left_driver_joint, left_spring_link_joint]
