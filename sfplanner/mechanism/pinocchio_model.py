@@ -143,6 +143,7 @@ class Mechanism:
         home: Mapping[str, float] | np.ndarray | None = None,
         home_pinocchio: np.ndarray | None = None,
         mjcf_loops: Sequence[str] = (),
+        phi_scale: float = 1.0,
         seed: int = 0,
     ) -> None:
         import pinocchio as pin
@@ -152,6 +153,8 @@ class Mechanism:
         self.pin_model = model
         self.visual_model = visual_model
         self.defaults: dict[str, float] = dict(defaults or {})
+        #: Factor on the translational rows of Phi (their length unit; rotation rows are radians).
+        self.phi_scale = float(phi_scale)
         self._data = model.createData()
         src = self.source
 
@@ -432,6 +435,9 @@ class Mechanism:
         ta, tb, tc, trows = self._tr
         phi = np.empty(self._ne_rows)
         phi[trows] = pos[ta, tc] - pos[tb, tc]
+        sc = self.phi_scale
+        if sc != 1.0:
+            phi[trows] *= sc
         rot_data = []
         for sa, sb, axes, rows in self._rot:
             Ra, Rb = placements[sa].rotation, placements[sb].rotation
@@ -444,6 +450,8 @@ class Mechanism:
         Jf = np.array([pin.getFrameJacobian(m, d, f, LWA) for f in fids])  # (nf, 6, nv)
         J = np.empty((self._ne_rows, self.nq))
         J[trows] = Jf[ta, tc] - Jf[tb, tc]
+        if sc != 1.0:
+            J[trows] *= sc
         rot_jac = []
         for (sa, sb, axes, rows), (theta, Rb) in zip(self._rot, rot_data):
             W = Jf[sb, 3:] - Jf[sa, 3:]
@@ -459,6 +467,8 @@ class Mechanism:
                        .reshape((6, nv, nv), order="F") for f in fids])  # (nf, 6, nv, nv)
         H = np.empty((self._ne_rows, nv, nv))
         H[trows] = Hf[ta, tc] - Hf[tb, tc]
+        if sc != 1.0:
+            H[trows] *= sc
         for (sa, sb, axes, rows), (theta, Rb), (A, AB, W, JR) in zip(self._rot, rot_data, rot_jac):
             dA = np.einsum("mab,mk->kab", jlog3_derivative(theta), JR)
             BW = Rb.T @ W
@@ -810,4 +820,5 @@ def load_mechanism(path: str | Path) -> Mechanism:
         q_ref = q_ref_reduced
     home_pin = q_ref if spec.kind == "mjcf" and home is None else None
     return Mechanism(model, loops, spec.actuated, source=src, bounds=dict(spec.bounds), visual_model=visual,
-                     defaults=spec.defaults, home=home, home_pinocchio=home_pin, mjcf_loops=auto_drop)
+                     defaults=spec.defaults, home=home, home_pinocchio=home_pin, mjcf_loops=auto_drop,
+                     phi_scale=spec.phi_scale)

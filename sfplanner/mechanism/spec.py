@@ -10,6 +10,7 @@ A mechanism file looks like::
     defaults: {b_max: 3.333, r: 0.2, epsilon: 0.25}   # optional planner defaults
     locked: {left_driver_joint: 0.0}     # optional: joints frozen (Pinocchio reduced model)
     home: {A1: 0.5}                       # optional: a configuration near an assembly
+    phi_scale: 1000                       # optional: unit of the translational rows of Phi
 
 This module knows nothing about Pinocchio: it checks the shape of the file only.  Names
 (joints, frames) are checked against the model by :mod:`.pinocchio_model`.  See docs/yaml.md.
@@ -31,7 +32,7 @@ SHORTHANDS: dict[str, tuple[str, ...]] = {
     "pose": COMPONENTS,
     "orientation": ("rx", "ry", "rz"),
 }
-TOP_LEVEL_KEYS = ("urdf", "mjcf", "actuated", "loops", "bounds", "defaults", "locked", "home")
+TOP_LEVEL_KEYS = ("urdf", "mjcf", "actuated", "loops", "bounds", "defaults", "locked", "home", "phi_scale")
 LOOP_KEYS = ("name", "frames", "constrain")
 DEFAULT_KEYS = ("b_max", "r", "epsilon", "max_charts", "time_limit", "path_step")
 
@@ -67,6 +68,7 @@ class MechanismSpec:
     defaults: Mapping[str, float] = field(default_factory=dict)
     locked: Mapping[str, float] = field(default_factory=dict)
     home: Mapping[str, float] = field(default_factory=dict)
+    phi_scale: float = 1.0
 
 
 def parse_constrain(value: Any, source: Path | str, fieldname: str) -> tuple[str, ...]:
@@ -229,8 +231,15 @@ def parse_spec(data: Any, source: Path) -> MechanismSpec:
             raise error(source, f"bounds.{k}", f"joint {k!r} is locked, bounds do not apply", "remove the bound")
         if k in home:
             raise error(source, f"home.{k}", f"joint {k!r} is locked", "remove it from home")
+    phi_scale = 1.0
+    if "phi_scale" in data:
+        phi_scale = _number(data["phi_scale"], source, "phi_scale")
+        if not (phi_scale > 0 and math.isfinite(phi_scale)):
+            raise error(source, "phi_scale", f"must be a finite positive number, got {phi_scale}",
+                        "give e.g. phi_scale: 1000 to write the translational loop rows in millimetres")
     return MechanismSpec(source=source, kind=kind, model_path=model_path, actuated=tuple(act),
-                         loops=tuple(loops), bounds=bounds, defaults=defaults, locked=locked, home=home)
+                         loops=tuple(loops), bounds=bounds, defaults=defaults, locked=locked, home=home,
+                         phi_scale=phi_scale)
 
 
 def read_spec(path: str | Path) -> MechanismSpec:

@@ -47,37 +47,42 @@ def paper_phi(q: np.ndarray) -> np.ndarray:
     return np.column_stack([ex, ey]).reshape(-1)
 
 
+_ROWS_X = np.arange(0, 6, 2)
+_ROWS_Y = _ROWS_X + 1
+_LEGS = np.arange(3)
+
+
 def paper_jacobian(q: np.ndarray) -> np.ndarray:
+    """d(eq. 13)/dq, shape (6, 9)."""
     t = q[2]
     p1, p2 = q[3:6], q[6:9]
     c, s = math.cos(t), math.sin(t)
+    bx, by = B_POINTS[:, 0], B_POINTS[:, 1]
     J = np.zeros((6, 9))
-    for i in range(3):
-        bx, by = B_POINTS[i]
-        J[2 * i, 0] = -1.0
-        J[2 * i + 1, 1] = -1.0
-        J[2 * i, 2] = s * bx + c * by          # -d(R b)_x / dtheta
-        J[2 * i + 1, 2] = -(c * bx - s * by)   # -d(R b)_y / dtheta
-        J[2 * i, 3 + i] = -L1[i] * math.sin(p1[i])
-        J[2 * i + 1, 3 + i] = L1[i] * math.cos(p1[i])
-        J[2 * i, 6 + i] = -L2[i] * math.sin(p2[i])
-        J[2 * i + 1, 6 + i] = L2[i] * math.cos(p2[i])
+    J[_ROWS_X, 0] = -1.0
+    J[_ROWS_Y, 1] = -1.0
+    J[_ROWS_X, 2] = s * bx + c * by          # -d(R b)_x / dtheta
+    J[_ROWS_Y, 2] = -(c * bx - s * by)       # -d(R b)_y / dtheta
+    J[_ROWS_X, 3 + _LEGS] = -L1 * np.sin(p1)
+    J[_ROWS_Y, 3 + _LEGS] = L1 * np.cos(p1)
+    J[_ROWS_X, 6 + _LEGS] = -L2 * np.sin(p2)
+    J[_ROWS_Y, 6 + _LEGS] = L2 * np.cos(p2)
     return J
 
 
 def paper_hessian(q: np.ndarray) -> np.ndarray:
+    """Second derivatives of eq. 13, H[i, j, k] = d^2 Phi_i / dq_j dq_k, shape (6, 9, 9)."""
     t = q[2]
     p1, p2 = q[3:6], q[6:9]
     c, s = math.cos(t), math.sin(t)
+    bx, by = B_POINTS[:, 0], B_POINTS[:, 1]
     H = np.zeros((6, 9, 9))
-    for i in range(3):
-        bx, by = B_POINTS[i]
-        H[2 * i, 2, 2] = c * bx - s * by       # -d^2(R b)/dtheta^2 = R b
-        H[2 * i + 1, 2, 2] = s * bx + c * by
-        H[2 * i, 3 + i, 3 + i] = -L1[i] * math.cos(p1[i])
-        H[2 * i + 1, 3 + i, 3 + i] = -L1[i] * math.sin(p1[i])
-        H[2 * i, 6 + i, 6 + i] = -L2[i] * math.cos(p2[i])
-        H[2 * i + 1, 6 + i, 6 + i] = -L2[i] * math.sin(p2[i])
+    H[_ROWS_X, 2, 2] = c * bx - s * by       # -d^2(R b)/dtheta^2 = R b
+    H[_ROWS_Y, 2, 2] = s * bx + c * by
+    H[_ROWS_X, 3 + _LEGS, 3 + _LEGS] = -L1 * np.cos(p1)
+    H[_ROWS_Y, 3 + _LEGS, 3 + _LEGS] = -L1 * np.sin(p1)
+    H[_ROWS_X, 6 + _LEGS, 6 + _LEGS] = -L2 * np.cos(p2)
+    H[_ROWS_Y, 6 + _LEGS, 6 + _LEGS] = -L2 * np.sin(p2)
     return H
 
 
