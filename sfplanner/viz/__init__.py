@@ -1,0 +1,14 @@
+"""Visualization of mechanisms, paths and atlases (optional extras).
+
+* :func:`show` - live meshcat viewer playing a path (needs only meshcat).
+* :func:`export_html` - one self-contained animated HTML file (needs only meshcat).
+* :func:`plot_atlas`, :func:`plot_workspace` - matplotlib figures (extra ``plot``);
+  matplotlib is imported only when one of them is called.
+"""
+from __future__ import annotations
+
+from .html_export import export_html
+from .meshcat_scene import SceneInfo, show
+
+
+__all__ = ["show", "export_html", "SceneInfo"]
