@@ -453,7 +453,7 @@ def build_scene(
                 rgb = colormap(b[sel], *robust_range(b, 5.0, 95.0))
             geom = mg.PointsGeometry(norm(cols_atlas[sel]).T.astype(np.float32), color=rgb.T.astype(np.float32))
             node = vis[f"{base}/atlas"]
-            node.set_object(mg.Points(geom, mg.PointsMaterial(size=0.03 * size)))
+            node.set_object(mg.Points(geom, mg.PointsMaterial(size=0.022 * size)))
             info.objects.append(node.path.lower())
             info.atlas_coords = tuple(view_coords)
         if len(cols_path):
@@ -463,7 +463,7 @@ def build_scene(
                 node.set_object(_line_object(pts, TRACE_COLOR))
                 info.objects.append(node.path.lower())
             node = vis[f"{base}/marker"]
-            node.set_object(mg.Sphere(0.025 * size), mg.MeshPhongMaterial(color=MARKER_COLOR))
+            node.set_object(mg.Sphere(0.045 * size), mg.MeshPhongMaterial(color=MARKER_COLOR))
             node.set_transform(_translation(pts[0]))
             info.objects.append(node.path.lower())
             if animated:

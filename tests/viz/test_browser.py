@@ -1,0 +1,165 @@
+"""Open the exported HTML in a real headless Chromium (Debian package) and check what it shows.
+
+Needs /usr/bin/chromium (`apt-get install -y chromium`) and playwright from PyPI (the `test`
+extra); playwright only drives the system Chromium (no `playwright install`).  Every browser
+step is bounded by a timeout.
+"""
+from __future__ import annotations
+
+import io
+import os
+import shutil
+import time
+
+import numpy as np
+import pytest
+
+from sfplanner.viz import export_html
+
+from viz_standins import FiveBar, SinusoidAtlas, five_bar_result, sinusoid_mechanism, sinusoid_result
+
+pytestmark = pytest.mark.browser
+
+CHROMIUM_FLAGS = [
+    "--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
+    "--disable-sync", "--no-first-run", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+]
+STEP_MS = 20_000  # bound of every single browser operation
+#: Where a screenshot of each page is copied for a person to look at (optional).
+SHOT_DIR = os.environ.get("SFPLANNER_SCREENSHOT_DIR")
+
+
+def _chromium() -> str:
+    path = shutil.which("chromium") or ("/usr/bin/chromium" if os.path.exists("/usr/bin/chromium") else None)
+    if path is None:
+        pytest.fail("chromium is not installed: run `apt-get install -y chromium` "
+                    "(the browser test of the HTML export needs the Debian package)")
+    return path
+
+
+@pytest.fixture(scope="module")
+def browser():
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        pytest.fail("playwright is not installed: run `pip install -e '.[test]'` (or `pip install playwright`); "
+                    "no `playwright install` is needed, the test drives /usr/bin/chromium")
+    exe = _chromium()
+    # playwright gives the browser a fresh temporary profile (it refuses --user-data-dir here)
+    with sync_playwright() as pw:
+        br = pw.chromium.launch(executable_path=exe, headless=True, timeout=STEP_MS, args=CHROMIUM_FLAGS)
+        try:
+            yield br
+        finally:
+            br.close()
+
+
+def _open(browser, html_path):
+    page = browser.new_page(viewport={"width": 640, "height": 480})
+    page.set_default_timeout(STEP_MS)
+    errors, requests = [], []
+    page.on("pageerror", lambda e: errors.append(f"pageerror: {e}"))
+    page.on("console", lambda m: errors.append(f"console.error: {m.text}") if m.type == "error" else None)
+    page.on("request", lambda r: requests.append(r.url))
+    page.goto("file://" + str(html_path), timeout=STEP_MS)
+    page.wait_for_function("window.sfplanner_commands_replayed > 0 && viewer.animator.duration > 0",
+                           timeout=STEP_MS)
+    return page, errors, requests
+
+
+def _png(page, path) -> np.ndarray:
+    from PIL import Image
+
+    data = page.screenshot(path=str(path), timeout=STEP_MS)
+    if SHOT_DIR:
+        os.makedirs(SHOT_DIR, exist_ok=True)
+        shutil.copy(path, os.path.join(SHOT_DIR, os.path.basename(path)))
+    return np.asarray(Image.open(io.BytesIO(data)).convert("RGB")).astype(int)
+
+
+def _orange(img: np.ndarray) -> np.ndarray:
+    """Pixels of the stick figure's links (LINK_COLOR 0xE07B00 under phong lighting)."""
+    r, g, b = img[..., 0], img[..., 1], img[..., 2]
+    return (r > 150) & (g > 50) & (g < 0.8 * r) & (b < 0.35 * r) & (r - b > 100)
+
+
+def _seek(page, fraction):
+    page.evaluate(f"viewer.animator.pause(); viewer.animator.seek(viewer.animator.duration * {fraction});")
+    # let requestAnimationFrame render the new pose (two frames are enough; wait generously)
+    page.wait_for_function("new Promise(r => requestAnimationFrame(() => requestAnimationFrame(() => r(true))))",
+                           timeout=STEP_MS)
+    time.sleep(0.2)
+
+
+def test_five_bar_page_renders_and_plays(browser, tmp_path):
+    mech, res = FiveBar(), five_bar_result(n=60)
+    html = tmp_path / "five_bar.html"
+    export_html(mech, res, html)
+    page, errors, requests = _open(browser, html)
+    try:
+        # the WebGL scene holds the mechanism's bodies, each with its meshes
+        counts = page.evaluate("""() => {
+            const root = viewer.scene_tree.find(["meshcat", "sfplanner", "mechanism", "bodies"]);
+            const out = {};
+            for (const name of Object.keys(root.children)) {
+                let meshes = 0;
+                root.children[name].object.traverse(o => { if (o.isMesh) meshes += 1; });
+                out[name] = meshes;
+            }
+            let gl = viewer.renderer.getContext();
+            out.__webgl = !!gl && !gl.isContextLost();
+            return out;
+        }""")
+        assert counts.pop("__webgl") is True
+        assert sorted(counts) == ["01_a1", "02_b1", "03_a2", "04_b2"]
+        assert all(n >= 3 for n in counts.values()), counts  # joint sphere, link cylinder, end sphere
+        # the animation plays: its time advances
+        t1 = page.evaluate("viewer.animator.time")
+        page.wait_for_timeout(600)
+        t2 = page.evaluate("viewer.animator.time")
+        assert page.evaluate("viewer.animator.playing") is True
+        assert t2 > t1 + 0.1, (t1, t2)
+        # two poses: the links' pixels differ
+        _seek(page, 0.05)
+        a = _png(page, tmp_path / "five_bar_start.png")
+        _seek(page, 0.95)
+        b = _png(page, tmp_path / "five_bar_end.png")
+        ma, mb = _orange(a), _orange(b)
+        assert ma.sum() > 300 and mb.sum() > 300, (ma.sum(), mb.sum())
+        changed = (ma ^ mb).sum()
+        assert changed > 0.2 * min(ma.sum(), mb.sum()), (changed, ma.sum(), mb.sum())
+        assert np.abs(a - b).sum(axis=2).astype(bool)[ma | mb].mean() > 0.2
+        assert errors == []
+        assert [u for u in requests if not u.startswith(("data:", "file://", "blob:"))] == []
+    finally:
+        page.close()
+
+
+def test_sinusoid_page_shows_path_and_atlas(browser, tmp_path):
+    atlas = SinusoidAtlas()
+    html = tmp_path / "sinusoid.html"
+    export_html(sinusoid_mechanism(), sinusoid_result(atlas), html, coords=("q1", "q2", "q0"))
+    page, errors, requests = _open(browser, html)
+    try:
+        n_points = page.evaluate("""() => {
+            const node = viewer.scene_tree.find(["meshcat", "sfplanner", "coordinates", "atlas", "<object>"]);
+            let n = 0;
+            node.object.traverse(o => { if (o.isPoints) n += o.geometry.attributes.position.count; });
+            return n;
+        }""")
+        assert n_points == len(atlas.centers)
+        marker = "viewer.scene_tree.find(['meshcat','sfplanner','coordinates','marker']).object.position.toArray()"
+        _seek(page, 0.1)
+        p1 = page.evaluate(marker)
+        img1 = _png(page, tmp_path / "sinusoid_a.png")
+        _seek(page, 0.9)
+        p2 = page.evaluate(marker)
+        img2 = _png(page, tmp_path / "sinusoid_b.png")
+        assert np.linalg.norm(np.subtract(p1, p2)) > 0.2
+        red1 = (img1[..., 0] > 150) & (img1[..., 1] < 60) & (img1[..., 2] < 60)
+        red2 = (img2[..., 0] > 150) & (img2[..., 1] < 60) & (img2[..., 2] < 60)
+        assert red1.sum() > 20 and red2.sum() > 20 and (red1 ^ red2).sum() > 20  # the marker moved
+        assert errors == []
+        assert [u for u in requests if not u.startswith(("data:", "file://", "blob:"))] == []
+    finally:
+        page.close()
