@@ -16,7 +16,7 @@ import pytest
 
 from sfplanner.viz import export_html
 
-from viz_standins import FiveBar, SinusoidAtlas, five_bar_result, sinusoid_mechanism, sinusoid_result
+from tests.viz.viz_standins import FiveBar, SinusoidAtlas, five_bar_result, sinusoid_mechanism, sinusoid_result
 
 pytestmark = pytest.mark.browser
 

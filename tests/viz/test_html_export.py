@@ -13,7 +13,7 @@ import sfplanner as sf
 from sfplanner.viz import export_html, show
 from sfplanner.viz.recording import RecordingWindow, recording_to_html
 
-from viz_standins import FiveBar, SinusoidAtlas, five_bar_result, sinusoid_mechanism, sinusoid_result, write_tetra_stl
+from tests.viz.viz_standins import FiveBar, SinusoidAtlas, five_bar_result, sinusoid_mechanism, sinusoid_result, write_tetra_stl
 
 _B64_COMMAND = re.compile(r'^"([A-Za-z0-9+/=]{8,})",?$', re.M)
 
