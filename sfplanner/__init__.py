@@ -1,17 +1,28 @@
 """sfplanner: singularity-free path planning for closed-chain manipulators.
 
-After Bohigas, Henderson, Ros, Manubens and Porta, IEEE T-RO 2013.
+After Bohigas, Henderson, Ros, Manubens and Porta, *Planning Singularity-free Paths on
+Closed-Chain Manipulators*, IEEE T-RO 2013.
+
+Typical use::
+
+    import sfplanner as sf
+    mech = sf.load_mechanism("urdf/3rrr.yaml")          # or sf.ImplicitMechanism(phi, ...)
+    res = sf.plan(mech, q_start, q_goal, b_max=3.333, r=0.2, fixed={"theta": 0.0})
+    sf.export_html(mech, res, "path.html")
 """
 from .atlas import Atlas
 from .errors import MechanismError, NumericalError, QueryError, SfPlannerError
 from .manifold import Manifold
 from .mechanism.implicit import ImplicitMechanism
+from .mechanism.pinocchio_model import Mechanism, MechanismWarning, load_mechanism
 from .options import AtlasOptions, QueryOptions
 from .path import PlanResult, verify_path
 from .planner import build_atlas, plan
+from .viz import export_html, show
 
 __all__ = [
-    "Atlas", "AtlasOptions", "ImplicitMechanism", "Manifold", "MechanismError", "NumericalError",
-    "PlanResult", "QueryError", "QueryOptions", "SfPlannerError", "build_atlas", "plan", "verify_path",
+    "Atlas", "AtlasOptions", "ImplicitMechanism", "Manifold", "Mechanism", "MechanismError",
+    "MechanismWarning", "NumericalError", "PlanResult", "QueryError", "QueryOptions", "SfPlannerError",
+    "build_atlas", "export_html", "load_mechanism", "plan", "show", "verify_path",
 ]
 __version__ = "0.1.0"

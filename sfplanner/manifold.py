@@ -14,6 +14,7 @@ nothing of URDF.
 """
 from __future__ import annotations
 
+import math
 from typing import Mapping
 
 import numpy as np
@@ -29,8 +30,7 @@ def adjugate(A: np.ndarray, det: float | None = None) -> np.ndarray:
     if n == 1:
         return np.ones((1, 1))
     det = np.linalg.det(A) if det is None else det
-    scale = float(np.max(np.abs(A))) or 1.0
-    if abs(det) > 1e-8 * scale ** n:
+    if abs(det) > 1e-10:  # inside D, |det| >= 1 / b_max: the plain formula is accurate
         return det * np.linalg.inv(A)
     U, S, Vt = np.linalg.svd(A)
     others = np.array([np.prod(np.delete(S, i)) for i in range(n)])
@@ -103,20 +103,25 @@ class Manifold:
         self._check_periodic_bound = self.is_periodic & np.isfinite(self.lower)
         self._plain_bound = ~self.is_periodic
         self._eval = getattr(mech, "evaluate", None)
+        self._fixed_rows = self.ne + np.arange(self.nfix)
+        self._any_periodic = bool(self.is_periodic.any())
+        self._periodic_idx = np.nonzero(self.is_periodic)[0]
         names = list(mech.names)
         self.coordinate_names: tuple[str, ...] = tuple(names + (["b"] if self.avoid else []))
 
     # -- geometry ------------------------------------------------------------------
     def diff(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """a - b with periodic coordinates wrapped into [-pi, pi)."""
-        d = np.asarray(a, dtype=float) - b
-        if self.is_periodic.any():
-            p = d[..., self.is_periodic]
-            d[..., self.is_periodic] = p - TWO_PI * np.round(p / TWO_PI)
+        d = np.subtract(a, b, dtype=float)
+        if self._any_periodic:
+            idx = self._periodic_idx
+            p = d[..., idx]
+            d[..., idx] = p - TWO_PI * np.round(p / TWO_PI)
         return d
 
     def distance(self, a: np.ndarray, b: np.ndarray) -> float:
-        return float(np.linalg.norm(self.diff(a, b)))
+        d = self.diff(a, b)
+        return math.sqrt(float(d @ d))
 
     def in_domain(self, x: np.ndarray) -> bool:
         """Whether x lies in D (bounds, |b| <= b_max), periodic bounds modulo 2 pi."""
@@ -165,37 +170,48 @@ class Manifold:
     def F(self, x: np.ndarray) -> np.ndarray:
         """F(x), shape (nf,)."""
         q = x[: self.nq]
+        ne = self.ne
+        out = np.empty(self.nf)
         if self.avoid:
             phi, J = self._mech_eval(q, 1)
-            last = np.linalg.det(J[:, self.y]) * x[-1] - 1.0
-            return np.concatenate([phi, q[self.fixed_idx] - self.fixed_val, [last]])
-        (phi,) = self._mech_eval(q, 0)[:1]
-        return np.concatenate([phi, q[self.fixed_idx] - self.fixed_val])
+            out[:ne] = phi
+            out[-1] = np.linalg.det(J[:, self.y]) * x[-1] - 1.0
+        else:
+            out[:ne] = self._mech_eval(q, 0)[0]
+        if self.nfix:
+            out[ne:ne + self.nfix] = q[self.fixed_idx] - self.fixed_val
+        return out
 
     def F_and_jacobian(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """F(x) (nf,) and its exact Jacobian F_x (nf, nx)."""
         q = x[: self.nq]
-        nq, ne = self.nq, self.ne
+        nq, ne, nfix = self.nq, self.ne, self.nfix
+        F = np.empty(self.nf)
         Fx = np.zeros((self.nf, self.nx))
         if self.avoid:
             phi, J, H = self._mech_eval(q, 2)
             A = J[:, self.y]
-            lu_det = np.linalg.det(A)
+            det = np.linalg.det(A)
             b = x[-1]
             # d det / dq_k = tr(adj(A) dA/dq_k) = det tr(A^-1 dA/dq_k),  dA/dq_k = H[:, y, k]
-            ddet = np.einsum("ba,abk->k", adjugate(A, lu_det), H[:, self.y, :])
-            F = np.concatenate([phi, q[self.fixed_idx] - self.fixed_val, [lu_det * b - 1.0]])
+            adj = adjugate(A, det)
+            ddet = adj.T.reshape(-1) @ H[:, self.y, :].reshape(ne * ne, nq)
+            F[:ne] = phi
+            F[-1] = det * b - 1.0
             Fx[:ne, :nq] = J
             Fx[-1, :nq] = b * ddet
-            Fx[-1, -1] = lu_det
+            Fx[-1, -1] = det
         else:
             phi, J = self._mech_eval(q, 1)
-            F = np.concatenate([phi, q[self.fixed_idx] - self.fixed_val])
+            F[:ne] = phi
             Fx[:ne, :nq] = J
-        if self.nfix:
-            Fx[ne + np.arange(self.nfix), self.fixed_idx] = 1.0
-        if not (np.all(np.isfinite(F)) and np.all(np.isfinite(Fx))):
-            raise NumericalError(f"F or its Jacobian is not finite at x = {np.array2string(x, precision=6)}")
+        if nfix:
+            F[ne:ne + nfix] = q[self.fixed_idx] - self.fixed_val
+            Fx[self._fixed_rows, self.fixed_idx] = 1.0
+        # one reduction: NaN/inf anywhere makes the sum non-finite
+        if not math.isfinite(float(F.sum()) + float(Fx.sum())):
+            if not (np.isfinite(F).all() and np.isfinite(Fx).all()):
+                raise NumericalError(f"F or its Jacobian is not finite at x = {np.array2string(x, precision=6)}")
         return F, Fx
 
     def tangent_basis(self, Fx: np.ndarray) -> np.ndarray | None:

@@ -53,6 +53,9 @@ class Atlas:
         self._t_progress = self._t_start
         self.n_expanded = 0
         self.n_in_domain = 0
+        # contiguous copies of the centers and bases, for vectorised neighbour work
+        self._C = np.empty((0, manifold.nx))
+        self._B = np.empty((0, manifold.nx, manifold.d))
         self.stats = {"newton_failures": 0, "eq11_rejections": 0, "eq12_rejections": 0,
                       "not_neighbor": 0, "singular_basis": 0}
 
@@ -71,9 +74,7 @@ class Atlas:
     @property
     def centers(self) -> np.ndarray:
         """(M, nx) chart centers (periodic coordinates as created, not wrapped)."""
-        if not self.charts:
-            return np.zeros((0, self.manifold.nx))
-        return np.array([c.center for c in self.charts])
+        return self._C[: len(self.charts)].copy()
 
     @property
     def in_domain(self) -> np.ndarray:
@@ -99,8 +100,23 @@ class Atlas:
         if self.deadline is not None and time.perf_counter() > self.deadline:
             raise BudgetExhausted(f"time_limit = {self.options.time_limit} s reached")
 
+    def _grow(self) -> None:
+        cap = max(64, 2 * self._C.shape[0])
+        C = np.empty((cap, self.manifold.nx))
+        B = np.empty((cap,) + self._B.shape[1:])
+        n = len(self.charts)
+        C[:n] = self._C[:n]
+        B[:n] = self._B[:n]
+        self._C, self._B = C, B
+
     def add_chart(self, x: np.ndarray, basis: np.ndarray, parent: int = -1) -> int:
-        """Add a chart at x (on M) with tangent basis (nx, d), coordinated with its neighbours."""
+        """Add a chart at x (on M) with tangent basis (nx, d), coordinated with its neighbours.
+
+        Every chart whose center lies within 2r (ambient, periodic distance) and whose
+        ball overlaps in either tangent space is a candidate; each polytope is cut by
+        the other's ball, and the two become neighbours when a cut changed either (the
+        parent always is one).
+        """
         man = self.manifold
         r = self.options.r
         chart = Chart(center=np.array(x, dtype=float), basis=basis, polytope=Polytope(man.d, r),
@@ -109,30 +125,41 @@ class Atlas:
         cand = self.index.query_radius(x, 2.0 * r)
         if parent >= 0 and parent not in cand:
             cand.append(parent)
+        if j >= self._C.shape[0]:
+            self._grow()
+        self._C[j] = chart.center
+        self._B[j] = basis
         self.charts.append(chart)
         self.index.add(x)
         self.n_in_domain += chart.in_domain
+        if cand:
+            idx = np.asarray(cand)
+            dx = man.diff(x, self._C[idx])  # (k, nx)
+            u_k = np.einsum("kni,kn->ki", self._B[idx], dx)  # chart j seen from each k
+            u_j = -(dx @ basis)  # each k seen from j
+            n_k = np.einsum("ki,ki->k", u_k, u_k)
+            n_j = np.einsum("ki,ki->k", u_j, u_j)
+            near = 4.0 * r * r
+            cut_k = (n_k < near) & (n_k > 0)
+            cut_j = (n_j < near) & (n_j > 0)
+            same = np.einsum("kn,kn->k", dx, dx) == 0.0
+            own = chart.polytope
+            for t, k in enumerate(cand):
+                other = self.charts[k]
+                linked = k == parent or bool(same[t])
+                if cut_k[t] and other.polytope.cut_by_ball(u_k[t], owner=j):
+                    linked = True
+                if cut_j[t] and own.cut_by_ball(u_j[t], owner=k):
+                    linked = True
+                if linked:
+                    chart.neighbors.append(k)
+                    other.neighbors.append(j)
         if self.progress is not None and (j & 63) == 0:
             now = time.perf_counter()
             if now - self._t_progress >= 0.25:
                 self._t_progress = now
                 self.progress({"charts": j + 1, "frontier": self.n_in_domain - self.n_expanded,
                                "seconds": now - self._t_start})
-        for k in cand:
-            other = self.charts[k]
-            dx = man.diff(x, other.center)
-            u_k = other.basis.T @ dx  # j seen from k
-            u_j = -(basis.T @ dx)  # k seen from j
-            linked = k == parent
-            if float(u_k @ u_k) < 4 * r * r and float(u_k @ u_k) > 0:
-                linked |= other.polytope.cut_by_ball(u_k, owner=j)
-            if float(u_j @ u_j) < 4 * r * r and float(u_j @ u_j) > 0:
-                linked |= chart.polytope.cut_by_ball(u_j, owner=k)
-            if float(dx @ dx) == 0.0:
-                linked = True
-            if linked:
-                chart.neighbors.append(k)
-                other.neighbors.append(j)
         return j
 
     def chart_at(self, x: np.ndarray, parent: int = -1) -> int:
@@ -348,6 +375,11 @@ class Atlas:
                           in_domain=bool(data["in_domain"][i]), parent=int(data["parent"][i]),
                           neighbors=nbrs[ni:ni + nn].tolist(), failed=bool(data["failed"][i]))
             ni += nn
+            if i >= atlas._C.shape[0]:
+                atlas._grow()
+            atlas._C[i] = chart.center
+            atlas._B[i] = chart.basis
             atlas.charts.append(chart)
             atlas.index.add(chart.center)
+            atlas.n_in_domain += chart.in_domain
         return atlas

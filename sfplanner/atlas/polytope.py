@@ -1,12 +1,13 @@
 """Henderson's polytope: the domain P_i of a chart in its tangent space R^d.
 
-The polytope starts as the box ``[-r, r]^d`` that encloses the ball B_i of radius
-``r`` (paper Fig. 5 left) and is cut by one half-space per neighbouring chart (Fig. 5
-right).  Vertices are kept exactly, with the set of faces each lies on, so that a cut
-is an exact vertex-enumeration update: vertices beyond the plane are removed and a new
-vertex is created on every edge that the plane crosses.  Two vertices span an edge when
-they share at least ``d - 1`` faces (the polytope is simple in general position; a
-vertex lying on the cutting plane is kept and gains the new face).
+The polytope starts as the box ``[-r, r]^d`` (times :data:`BOX_MARGIN`) that encloses
+the ball B_i of radius ``r`` (paper Fig. 5 left) and is cut by one half-space per
+neighbouring chart (Fig. 5 right).  Vertices are kept exactly, with the set of faces
+each lies on (a bit set), so that a cut is an exact vertex-enumeration update: the
+vertices beyond the plane are removed and a new vertex is created on every edge the
+plane crosses.  Two vertices span an edge when they share at least ``d - 1`` faces (the
+polytope is simple in general position; a vertex lying on the cutting plane is kept
+and gains the new face).  The update is a compiled kernel (numba, when installed).
 
 A chart is *open* while some vertex lies outside the ball (``|v| > r``).
 """
@@ -16,18 +17,24 @@ import itertools
 
 import numpy as np
 
+from .._jit import njit
+
 #: Relative tolerance (times r) for "on the plane" and "outside the ball".
 REL_TOL = 1e-9
 #: Half-side of the initial box, times r: slightly more than the ball's radius, so
 #: that in d = 1 the interval's ends lie outside the ball (and the chart is open).
 BOX_MARGIN = 1.01
 
+_ONE = np.uint64(1)
+
 
 class Polytope:
     """A convex polytope in R^d given by its vertices and their incident faces.
 
-    Faces ``k`` are half-spaces ``normal_k . u <= offset_k``; faces ``0..2d-1`` are the
-    box faces, later faces are cuts and remember the chart that made them (``owner``).
+    Faces ``k`` are half-spaces ``normals[k] . u <= offsets[k]``; faces ``0..2d-1``
+    are the box faces, later faces are cuts and remember the chart that made them
+    (``owners``).  ``masks`` is a (V, W) uint64 array: bit k of a row says the vertex
+    lies on face k.
     """
 
     __slots__ = ("d", "r", "vertices", "masks", "normals", "offsets", "owners", "_n2")
@@ -37,15 +44,15 @@ class Polytope:
             raise ValueError("polytope dimension must be >= 1")
         self.d = d
         self.r = float(r)
-        signs = np.array(list(itertools.product((1.0, -1.0), repeat=d)))
         half = BOX_MARGIN * self.r
+        signs = np.array(list(itertools.product((1.0, -1.0), repeat=d)))
         self.vertices = signs * half  # (2^d, d)
-        self.masks: list[int] = []
-        for row in signs:
-            m = 0
+        words = (2 * d + 63) // 64
+        self.masks = np.zeros((len(signs), words), dtype=np.uint64)
+        for v, row in enumerate(signs):
             for k, sgn in enumerate(row):
-                m |= 1 << (2 * k if sgn > 0 else 2 * k + 1)
-            self.masks.append(m)
+                face = 2 * k if sgn > 0 else 2 * k + 1
+                self.masks[v, face // 64] |= _ONE << np.uint64(face % 64)
         eye = np.eye(d)
         self.normals: list[np.ndarray] = []
         for k in range(d):
@@ -57,14 +64,19 @@ class Polytope:
 
     # -- queries -----------------------------------------------------------------
     def n_vertices(self) -> int:
-        return len(self.masks)
+        return int(self.vertices.shape[0])
+
+    def max_norm2(self) -> float:
+        """Largest squared vertex norm (0 when empty)."""
+        n2 = self._n2
+        return float(n2.max()) if n2.size else 0.0
 
     def outside_vertex(self) -> int:
         """Index of a vertex outside the ball of radius r (the farthest), or -1 if closed."""
         n2 = self._n2
         if n2.size == 0:
             return -1
-        k = int(np.argmax(n2))
+        k = int(n2.argmax())
         return k if n2[k] > (self.r * (1.0 + REL_TOL)) ** 2 else -1
 
     def is_open(self) -> bool:
@@ -82,39 +94,24 @@ class Polytope:
 
         Returns True when the polytope changed (some vertex was beyond the plane).
         """
-        V = self.vertices
-        s = V @ normal - offset
-        tol = REL_TOL * self.r * max(1.0, float(np.linalg.norm(normal)))
-        outside = s > tol
-        if not outside.any():
-            return False
+        normal = np.ascontiguousarray(normal, dtype=float)
+        return self._apply(normal, float(offset), float(np.sqrt(normal @ normal)), owner)
+
+    def _apply(self, normal: np.ndarray, offset: float, norm: float, owner: int) -> bool:
+        tol = REL_TOL * self.r * (norm if norm > 1.0 else 1.0)
         face = len(self.offsets)
-        bit = 1 << face
-        self.normals.append(np.array(normal, dtype=float))
-        self.offsets.append(float(offset))
-        self.owners.append(int(owner))
+        word = face // 64
         masks = self.masks
-        inside_idx = np.nonzero(s < -tol)[0].tolist()
-        out_idx = np.nonzero(outside)[0].tolist()
-        keep = np.nonzero(~outside)[0].tolist()
-        new_v = [V[i] for i in keep]
-        new_m = [masks[i] | bit if s[i] >= -tol else masks[i] for i in keep]
-        need = self.d - 1
-        for i in inside_idx:
-            mi = masks[i]
-            si = s[i]
-            for k in out_idx:
-                common = mi & masks[k]
-                if common.bit_count() >= need:
-                    t = si / (si - s[k])
-                    new_v.append(V[i] + t * (V[k] - V[i]))
-                    new_m.append(common | bit)
-        if new_v:
-            self.vertices = np.array(new_v)
-        else:  # the whole polytope was cut away (cannot happen for bisector cuts)
-            self.vertices = np.zeros((0, self.d))
-        self.masks = new_m
-        self._n2 = np.einsum("ij,ij->i", self.vertices, self.vertices)
+        if word >= masks.shape[1]:
+            masks = np.hstack([masks, np.zeros((masks.shape[0], 1), dtype=np.uint64)])
+        changed, V, M, n2 = _cut_kernel(self.vertices, masks, normal, offset, word,
+                                        np.uint64(1) << np.uint64(face % 64), tol, self.d - 1)
+        if not changed:
+            return False
+        self.vertices, self.masks, self._n2 = V, M, n2
+        self.normals.append(normal.copy())
+        self.offsets.append(offset)
+        self.owners.append(int(owner))
         return True
 
     def cut_by_ball(self, center: np.ndarray, owner: int = -1, radius: float | None = None) -> bool:
@@ -124,27 +121,22 @@ class Polytope:
         bisector of the centers when the radii are equal): ``2 u.c <= |c|^2 + r^2 - r_j^2``.
         """
         rj = self.r if radius is None else float(radius)
-        c = np.asarray(center, dtype=float)
+        c = np.ascontiguousarray(center, dtype=float)
         cc = float(c @ c)
         offset = 0.5 * (cc + self.r * self.r - rj * rj)
         # quick rejection: the plane lies at distance offset/|c| from the origin, beyond
         # every vertex when (offset/|c|)^2 exceeds the largest squared vertex norm
-        if offset > 0 and self._n2.size and offset * offset > float(self._n2.max()) * cc * (1 + 1e-6):
+        if offset > 0 and offset * offset > self.max_norm2() * cc * (1 + 1e-6):
             return False
-        return self.cut(c, offset, owner)
+        return self._apply(c, offset, cc ** 0.5, owner)
 
     # -- (de)serialisation ---------------------------------------------------------
     def face_lists(self) -> list[list[int]]:
         """For each vertex, the indices of the faces it lies on."""
         out = []
-        for m in self.masks:
-            faces = []
-            k = 0
-            while m:
-                if m & 1:
-                    faces.append(k)
-                m >>= 1
-                k += 1
+        nf = len(self.offsets)
+        for row in self.masks:
+            faces = [k for k in range(nf) if int(row[k // 64]) >> (k % 64) & 1]
             out.append(faces)
         return out
 
@@ -154,9 +146,90 @@ class Polytope:
         p.d = int(d)
         p.r = float(r)
         p.vertices = np.asarray(vertices, dtype=float).reshape(-1, p.d)
-        p.masks = [sum(1 << int(f) for f in faces) for faces in face_lists]
         p.normals = [np.asarray(n, dtype=float) for n in np.asarray(normals, dtype=float).reshape(-1, p.d)]
         p.offsets = [float(o) for o in offsets]
         p.owners = [int(o) for o in owners]
+        words = max(1, (len(p.offsets) + 63) // 64)
+        p.masks = np.zeros((p.vertices.shape[0], words), dtype=np.uint64)
+        for v, faces in enumerate(face_lists):
+            for f in faces:
+                p.masks[v, int(f) // 64] |= _ONE << np.uint64(int(f) % 64)
         p._n2 = np.einsum("ij,ij->i", p.vertices, p.vertices)
         return p
+
+
+@njit
+def _popcount(x):
+    x = x - ((x >> np.uint64(1)) & np.uint64(0x5555555555555555))
+    x = (x & np.uint64(0x3333333333333333)) + ((x >> np.uint64(2)) & np.uint64(0x3333333333333333))
+    x = (x + (x >> np.uint64(4))) & np.uint64(0x0F0F0F0F0F0F0F0F)
+    return int((x * np.uint64(0x0101010101010101)) >> np.uint64(56))
+
+
+@njit
+def _cut_kernel(V, M, normal, offset, word, bit, tol, need):
+    """Cut (V, M) by ``normal . u <= offset``: (changed, V', M', squared norms of V').
+
+    V (n, d) vertices, M (n, W) face bit sets.  Vertices beyond the plane (by more than
+    tol) go; those on it gain ``bit`` in ``word``; each (inside, outside) pair sharing
+    at least ``need`` faces is an edge and yields its intersection with the plane.
+    """
+    n, d = V.shape
+    W = M.shape[1]
+    s = np.empty(n)
+    n_out = 0
+    for i in range(n):
+        acc = -offset
+        for k in range(d):
+            acc += V[i, k] * normal[k]
+        s[i] = acc
+        if acc > tol:
+            n_out += 1
+    if n_out == 0:
+        return False, V, M, np.empty(0)
+    # count the edges crossing the plane
+    n_new = 0
+    for i in range(n):
+        if s[i] < -tol:
+            for o in range(n):
+                if s[o] > tol:
+                    c = 0
+                    for w in range(W):
+                        c += _popcount(M[i, w] & M[o, w])
+                    if c >= need:
+                        n_new += 1
+    m = n - n_out + n_new
+    V2 = np.empty((m, d))
+    M2 = np.empty((m, W), dtype=np.uint64)
+    t = 0
+    for i in range(n):
+        if s[i] <= tol:
+            for k in range(d):
+                V2[t, k] = V[i, k]
+            for w in range(W):
+                M2[t, w] = M[i, w]
+            if s[i] >= -tol:
+                M2[t, word] |= bit
+            t += 1
+    for i in range(n):
+        if s[i] < -tol:
+            for o in range(n):
+                if s[o] > tol:
+                    c = 0
+                    for w in range(W):
+                        c += _popcount(M[i, w] & M[o, w])
+                    if c >= need:
+                        a = s[i] / (s[i] - s[o])
+                        for k in range(d):
+                            V2[t, k] = V[i, k] + a * (V[o, k] - V[i, k])
+                        for w in range(W):
+                            M2[t, w] = M[i, w] & M[o, w]
+                        M2[t, word] |= bit
+                        t += 1
+    n2 = np.empty(m)
+    for i in range(m):
+        acc = 0.0
+        for k in range(d):
+            acc += V2[i, k] * V2[i, k]
+        n2[i] = acc
+    return True, V2, M2, n2

@@ -8,10 +8,24 @@ from tests.implicit_models import torus
 
 
 def _covered(atlas, samples, r):
-    """Every sample within r of some chart center (brute force, independent of the index)."""
+    """Distance from each sample to its nearest chart center (brute force, not the index)."""
     C = atlas.centers[:, : samples.shape[1]]
     d2 = ((samples[:, None, :] - C[None, :, :]) ** 2).sum(axis=2)
     return np.sqrt(d2.min(axis=1))
+
+
+def _tangent_covered(atlas, samples, r):
+    """For each sample, the smallest tangent-space distance |Psi_i^T (p - c_i)| over the
+    charts i near it: the sample lies in chart i's ball of radius r when it is <= r."""
+    C = atlas.centers
+    best = np.full(len(samples), np.inf)
+    for i in range(len(atlas)):
+        dx = samples - C[i]
+        near = np.einsum("ij,ij->i", dx, dx) <= (2 * r) ** 2
+        if near.any():
+            u = dx[near] @ atlas.basis(i)
+            best[near] = np.minimum(best[near], np.linalg.norm(u, axis=1))
+    return best
 
 
 def test_torus_exhaustive_atlas_covers_it_and_closes_every_chart():
@@ -24,6 +38,7 @@ def test_torus_exhaustive_atlas_covers_it_and_closes_every_chart():
     u, v = rng.uniform(0, 2 * np.pi, (2, 3000))
     pts = np.stack([(R1 + R2 * np.cos(v)) * np.cos(u), (R1 + R2 * np.cos(v)) * np.sin(u), R2 * np.sin(v)], axis=1)
     assert _covered(atlas, pts, r).max() <= r
+    assert _tangent_covered(atlas, pts, r).max() <= r
     # the charts tile rather than pile up: area of the torus / area of a hexagon of radius r
     area = 4 * np.pi ** 2 * R1 * R2
     assert len(atlas) < 2.0 * area / (1.5 * np.sqrt(3) * r ** 2 * 0.75)
@@ -39,7 +54,7 @@ def test_circle_d1_and_three_sphere_d3():
     a1 = sf.build_atlas(circle, [1.0, 0.0], avoid_singularities=False, r=0.3)
     assert a1.complete and not a1.is_open.any()
     t = np.linspace(0, 2 * np.pi, 500)
-    assert _covered(a1, np.stack([np.cos(t), np.sin(t)], axis=1), 0.3).max() <= 0.3
+    assert _tangent_covered(a1, np.stack([np.cos(t), np.sin(t)], axis=1), 0.3).max() <= 0.3
     assert 2 * np.pi / 0.6 <= len(a1) <= 2 * np.pi / 0.3 + 2
 
     sphere3 = sf.ImplicitMechanism(lambda q: np.array([q @ q - 1.0]), [0, 1, 2], [-2] * 4, [2] * 4,
@@ -49,7 +64,10 @@ def test_circle_d1_and_three_sphere_d3():
     rng = np.random.default_rng(1)
     s = rng.normal(size=(2000, 4))
     s /= np.linalg.norm(s, axis=1, keepdims=True)
-    assert _covered(a3, s, 0.5).max() <= 0.5
+    # tangent balls of radius r cover it; in the ambient space a point at tangent distance
+    # r lies up to sqrt(r^2 + (1 - sqrt(1 - r^2))^2) from the center (the chord)
+    assert _tangent_covered(a3, s, 0.5).max() <= 0.5
+    assert _covered(a3, s, 0.5).max() <= np.sqrt(0.25 + (1 - np.sqrt(0.75)) ** 2)
 
 
 def test_parent_is_always_a_neighbour_and_graph_is_symmetric(sinusoid_result):

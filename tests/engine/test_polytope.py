@@ -82,3 +82,17 @@ def test_closed_when_surrounded():
         p.cut_by_ball(np.array([np.cos(a), np.sin(a)]))
     assert not p.is_open()
     assert np.allclose(np.linalg.norm(p.vertices, axis=1), 1 / np.sqrt(3))
+
+
+def test_more_than_64_faces_use_a_second_mask_word():
+    p = Polytope(2, 1.0)
+    golden = np.pi * (3 - np.sqrt(5))
+    applied = 0
+    for k in range(150):
+        rho = 1.95 - 0.9 * k / 150
+        applied += p.cut_by_ball(rho * np.array([np.cos(k * golden), np.sin(k * golden)]))
+    assert len(p.offsets) > 64 and p.masks.shape[1] >= 2 and applied > 64
+    assert _same_sets(p.vertices, _qhull_vertices(p))
+    for v, faces in zip(p.vertices, p.face_lists()):
+        assert len(faces) >= 2
+        assert np.allclose(np.asarray(p.normals)[faces] @ v, np.asarray(p.offsets)[faces], atol=1e-7)
