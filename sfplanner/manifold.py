@@ -19,7 +19,13 @@ from typing import Mapping
 
 import numpy as np
 
+from scipy.linalg import lapack
+
+from ._jit import njit
 from .errors import NumericalError, QueryError
+
+_dgeqrf = lapack.dgeqrf
+_dorgqr = lapack.dorgqr
 
 TWO_PI = 2.0 * np.pi
 
@@ -101,6 +107,9 @@ class Manifold:
         self.lower = np.where(span_all, -np.inf, lo)
         self.upper = np.where(span_all, np.inf, hi)
         self._check_periodic_bound = self.is_periodic & np.isfinite(self.lower)
+        self._any_periodic_bound = bool(self._check_periodic_bound.any())
+        self._lo_plain = np.where(self.is_periodic, -np.inf, self.lower)
+        self._hi_plain = np.where(self.is_periodic, np.inf, self.upper)
         self._plain_bound = ~self.is_periodic
         self._eval = getattr(mech, "evaluate", None)
         self._fixed_rows = self.ne + np.arange(self.nfix)
@@ -125,11 +134,10 @@ class Manifold:
 
     def in_domain(self, x: np.ndarray) -> bool:
         """Whether x lies in D (bounds, |b| <= b_max), periodic bounds modulo 2 pi."""
-        pb = self._plain_bound
-        if np.any(x[pb] < self.lower[pb]) or np.any(x[pb] > self.upper[pb]):
+        if (x < self._lo_plain).any() or (x > self._hi_plain).any():
             return False
         cp = self._check_periodic_bound
-        if cp.any():
+        if self._any_periodic_bound:
             rel = np.mod(x[cp] - self.lower[cp], TWO_PI)
             if np.any(rel > self.upper[cp] - self.lower[cp]):
                 return False
@@ -185,29 +193,17 @@ class Manifold:
     def F_and_jacobian(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """F(x) (nf,) and its exact Jacobian F_x (nf, nx)."""
         q = x[: self.nq]
-        nq, ne, nfix = self.nq, self.ne, self.nfix
-        F = np.empty(self.nf)
-        Fx = np.zeros((self.nf, self.nx))
         if self.avoid:
             phi, J, H = self._mech_eval(q, 2)
-            A = J[:, self.y]
-            det = np.linalg.det(A)
-            b = x[-1]
-            # d det / dq_k = tr(adj(A) dA/dq_k) = det tr(A^-1 dA/dq_k),  dA/dq_k = H[:, y, k]
-            adj = adjugate(A, det)
-            ddet = adj.T.reshape(-1) @ H[:, self.y, :].reshape(ne * ne, nq)
-            F[:ne] = phi
-            F[-1] = det * b - 1.0
-            Fx[:ne, :nq] = J
-            Fx[-1, :nq] = b * ddet
-            Fx[-1, -1] = det
+            F, Fx, ok = _assemble_avoid(np.asarray(phi, dtype=float), np.asarray(J, dtype=float),
+                                        np.asarray(H, dtype=float), x, self.y, self.fixed_idx, self.fixed_val)
+            if not ok:  # det(Phi_y) ~ 0: the adjugate by the SVD
+                A = J[:, self.y]
+                Fx[-1, : self.nq] = x[-1] * (adjugate(A).T.reshape(-1) @ H[:, self.y, :].reshape(-1, self.nq))
         else:
             phi, J = self._mech_eval(q, 1)
-            F[:ne] = phi
-            Fx[:ne, :nq] = J
-        if nfix:
-            F[ne:ne + nfix] = q[self.fixed_idx] - self.fixed_val
-            Fx[self._fixed_rows, self.fixed_idx] = 1.0
+            F, Fx = _assemble_plain(np.asarray(phi, dtype=float), np.asarray(J, dtype=float), x,
+                                    self.fixed_idx, self.fixed_val)
         # one reduction: NaN/inf anywhere makes the sum non-finite
         if not math.isfinite(float(F.sum()) + float(Fx.sum())):
             if not (np.isfinite(F).all() and np.isfinite(Fx).all()):
@@ -215,13 +211,24 @@ class Manifold:
         return F, Fx
 
     def tangent_basis(self, Fx: np.ndarray) -> np.ndarray | None:
-        """Orthonormal basis (nx, d) of ker(F_x), or None when F_x is rank deficient."""
-        Q, R = np.linalg.qr(Fx.T, mode="complete")
-        diag = np.abs(np.diag(R))
-        scale = max(1.0, float(np.max(np.abs(Fx))))
-        if diag.size and diag.min() <= 1e-10 * scale:
+        """Orthonormal basis (nx, d) of ker(F_x), or None when F_x is rank deficient.
+
+        The last d columns of the complete Q of ``F_x^T = Q R`` (Householder QR).
+        """
+        nx, nf = self.nx, self.nf
+        qr, tau, _, info = _dgeqrf(Fx.T)
+        diag = np.abs(np.diagonal(qr)[:nf])
+        scale = max(1.0, float(np.abs(Fx).max()))
+        if info != 0 or diag.min() <= 1e-10 * scale:
             return None
-        return np.ascontiguousarray(Q[:, self.nf:])
+        full = np.zeros((nx, nx), order="F")
+        full[:, :nf] = qr
+        taus = np.zeros(nx)
+        taus[:nf] = tau
+        Q, _, info = _dorgqr(full, taus)
+        if info != 0:
+            return None
+        return np.ascontiguousarray(Q[:, nf:])
 
     def lift(self, q: np.ndarray) -> np.ndarray:
         """x = [q, b(q)] (eq. 7), or q when not avoiding singularities."""
@@ -231,3 +238,63 @@ class Manifold:
         det = self.det_y(q)
         b = np.inf if det == 0 else 1.0 / det
         return np.append(q, b)
+
+
+@njit
+def _assemble_avoid(phi, J, H, x, y, fixed_idx, fixed_val):
+    """F = [phi; q_f - value; det(A) b - 1] and F_x, A = J[:, y] (eq. 6).
+
+    The last row of F_x is ``[b tr(adj(A) dA/dq_k) ..., det(A)]``.  Returns
+    (F, F_x, ok); ok is False when |det(A)| is too small for ``det * inv(A)`` (the
+    caller then fills that row from the SVD adjugate).
+    """
+    ne, nq = J.shape
+    nfix = fixed_idx.shape[0]
+    nf = ne + nfix + 1
+    nx = nq + 1
+    F = np.empty(nf)
+    Fx = np.zeros((nf, nx))
+    for i in range(ne):
+        F[i] = phi[i]
+        for k in range(nq):
+            Fx[i, k] = J[i, k]
+    for t in range(nfix):
+        k = fixed_idx[t]
+        F[ne + t] = x[k] - fixed_val[t]
+        Fx[ne + t, k] = 1.0
+    A = np.empty((ne, ne))
+    for i in range(ne):
+        for j in range(ne):
+            A[i, j] = J[i, y[j]]
+    det = np.linalg.det(A)
+    b = x[nq]
+    F[nf - 1] = det * b - 1.0
+    Fx[nf - 1, nq] = det
+    ok = abs(det) > 1e-10
+    if ok:
+        adj = det * np.linalg.inv(A)
+        for k in range(nq):
+            acc = 0.0
+            for a in range(ne):
+                for c in range(ne):
+                    acc += adj[c, a] * H[a, y[c], k]
+            Fx[nf - 1, k] = b * acc
+    return F, Fx, ok
+
+
+@njit
+def _assemble_plain(phi, J, x, fixed_idx, fixed_val):
+    """F = [phi; q_f - value] and F_x (the C-space itself, no b)."""
+    ne, nq = J.shape
+    nfix = fixed_idx.shape[0]
+    F = np.empty(ne + nfix)
+    Fx = np.zeros((ne + nfix, nq))
+    for i in range(ne):
+        F[i] = phi[i]
+        for k in range(nq):
+            Fx[i, k] = J[i, k]
+    for t in range(nfix):
+        k = fixed_idx[t]
+        F[ne + t] = x[k] - fixed_val[t]
+        Fx[ne + t, k] = 1.0
+    return F, Fx

@@ -8,9 +8,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.linalg import lapack
 
 from ..manifold import Manifold
 from .polytope import Polytope
+
+_dgesv = lapack.dgesv
 
 
 @dataclass
@@ -52,16 +55,16 @@ def newton_project(manifold: Manifold, x0: np.ndarray, basis: np.ndarray, *, tol
         F, Fx = manifold.F_and_jacobian(x)
         rhs[:nf] = F
         rhs[nf:] = basis.T @ (x - x0)
-        if float(np.max(np.abs(rhs))) <= tol:
+        if float(np.abs(rhs).max()) <= tol:
             return x, Fx
         M[:nf] = Fx
-        try:
-            dx = np.linalg.solve(M, rhs)
-        except np.linalg.LinAlgError:
+        _, _, dx, info = _dgesv(M, rhs)
+        if info != 0:
             return None, None
         x -= dx
         if not np.all(np.isfinite(x)):
             return None, None
-        if max_dist < np.inf and float(np.linalg.norm(x - x0)) > max_dist:
+        step = x - x0
+        if float(step @ step) > max_dist * max_dist:
             return None, None
     return None, None

@@ -26,6 +26,8 @@ REL_TOL = 1e-9
 BOX_MARGIN = 1.01
 
 _ONE = np.uint64(1)
+#: The initial box for each (d, r), copied by new polytopes (normals are never mutated).
+_TEMPLATES: dict = {}
 
 
 class Polytope:
@@ -42,6 +44,17 @@ class Polytope:
     def __init__(self, d: int, r: float) -> None:
         if d < 1:
             raise ValueError("polytope dimension must be >= 1")
+        key = (d, float(r))
+        tpl = _TEMPLATES.get(key)
+        if tpl is not None:
+            self.d, self.r = d, float(r)
+            self.vertices = tpl.vertices.copy()
+            self.masks = tpl.masks.copy()
+            self.normals = list(tpl.normals)
+            self.offsets = list(tpl.offsets)
+            self.owners = list(tpl.owners)
+            self._n2 = tpl._n2.copy()
+            return
         self.d = d
         self.r = float(r)
         half = BOX_MARGIN * self.r
@@ -61,6 +74,12 @@ class Polytope:
         self.offsets: list[float] = [half] * (2 * d)
         self.owners: list[int] = [-1] * (2 * d)
         self._n2 = np.einsum("ij,ij->i", self.vertices, self.vertices)
+        if len(_TEMPLATES) < 64:
+            tpl = Polytope.__new__(Polytope)
+            tpl.d, tpl.r = self.d, self.r
+            tpl.vertices, tpl.masks, tpl._n2 = self.vertices.copy(), self.masks.copy(), self._n2.copy()
+            tpl.normals, tpl.offsets, tpl.owners = list(self.normals), list(self.offsets), list(self.owners)
+            _TEMPLATES[key] = tpl
 
     # -- queries -----------------------------------------------------------------
     def n_vertices(self) -> int:
