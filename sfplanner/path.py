@@ -127,6 +127,77 @@ def densify_leg(atlas: Atlas, chart_id: int, u0: np.ndarray, u1: np.ndarray, x0:
     return out_x[:-1]
 
 
+def walk(man: Manifold, xa: np.ndarray, xb: np.ndarray, step: float, *, tol: float, max_iter: int,
+         eps: float) -> list[np.ndarray] | None:
+    """A path on M inside D from xa straight toward xb, or None.
+
+    Each step moves ``0.9 step`` along the tangent projection of ``xb - p`` and projects
+    back onto M (eq. 9); the walk fails when it stops getting closer, leaves D, or a
+    projection fails.  Returns the points after xa, ending with xb.
+    """
+    p = xa
+    _, Fx = man.F_and_jacobian(p)
+    dn = man.distance(xb, p)
+    h = 0.9 * step
+    out: list[np.ndarray] = []
+    for _ in range(int(3 * dn / h) + 10):
+        if dn <= step:
+            out.append(xb)
+            return out
+        d = man.diff(xb, p)
+        B = man.tangent_basis(Fx)
+        if B is None:
+            return None
+        v = B @ (B.T @ d)
+        vn = math.sqrt(float(v @ v))
+        if vn <= 0.3 * dn:  # xb lies mostly off this tangent plane: no straight walk
+            return None
+        x, Fx = newton_project(man, p + (h / vn) * v, B, tol=tol, max_iter=max_iter, max_dist=eps)
+        if x is None or not man.in_domain(x) or man.distance(x, p) > step:
+            return None
+        new_dn = man.distance(xb, x)
+        if new_dn > dn - 0.25 * h:
+            return None
+        out.append(x)
+        p, dn = x, new_dn
+    return None
+
+
+def _polyline_length(man: Manifold, pts: list[np.ndarray]) -> float:
+    return float(sum(man.distance(a, b) for a, b in zip(pts[:-1], pts[1:])))
+
+
+def shortcut(man: Manifold, points: list[np.ndarray], step: float, *, tol: float, max_iter: int,
+             eps: float, sweeps: int = 1, min_span: int = 16) -> list[np.ndarray]:
+    """Shorten a dense path on M by straight walks between its points (deterministic).
+
+    For spans from half the path down to ``min_span`` points, the piece between points i and i+span
+    is replaced by :func:`walk` when the walk succeeds and is shorter.  Every point of a
+    replacement is on M and inside D, at most ``step`` from the previous one.
+    """
+    X = list(points)
+    for _ in range(sweeps):
+        improved = False
+        span = max(min_span, len(X) // 2)
+        while span >= min_span:
+            i = 0
+            while i + span < len(X):
+                j = i + span
+                seg = _polyline_length(man, X[i:j + 1])
+                if man.distance(X[i], X[j]) < 0.98 * seg:
+                    w = walk(man, X[i], X[j], step, tol=tol, max_iter=max_iter, eps=eps)
+                    if w is not None and _polyline_length(man, [X[i]] + w) < 0.995 * seg:
+                        X[i + 1:j + 1] = w
+                        improved = True
+                        i += len(w)
+                        continue
+                i += max(1, span // 2)
+            span //= 2
+        if not improved:
+            break
+    return X
+
+
 def assemble(man: Manifold, points: list[np.ndarray], q_start: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
     """(path (N, nq), b (N,), length) with periodic coordinates unwrapped from q_start."""
     X = np.array(points)

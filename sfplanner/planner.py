@@ -15,7 +15,7 @@ from .atlas.atlas import Atlas, BudgetExhausted
 from .errors import QueryError
 from .manifold import Manifold
 from .options import AtlasOptions, QueryOptions
-from .path import EdgeFailure, PlanResult, assemble, densify_leg
+from .path import EdgeFailure, PlanResult, assemble, densify_leg, shortcut
 from .search import astar
 
 #: |det(Phi_y)| below this (relative to the scale of Phi_y) is a singular query.
@@ -168,13 +168,15 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], *, b_max: floa
          r: float = 0.25, epsilon: float = 0.25, avoid_singularities: bool = True,
          fixed: Mapping[int | str, float] | None = None, max_charts: int = 200_000,
          time_limit: float | None = None, path_step: float | None = None,
-         snap_tol: float = 1e-2, progress: Callable[[dict], None] | None = None) -> PlanResult:
+         snap_tol: float = 1e-2, smooth: bool = True,
+         progress: Callable[[dict], None] | None = None) -> PlanResult:
     """Plan a singularity-free path from q_start to q_goal (paper Algorithm 1).
 
     Parameters are those of :class:`~sfplanner.options.AtlasOptions` and
     :class:`~sfplanner.options.QueryOptions`; ``fixed`` maps coordinate names or
     indices to values held constant (extra equations ``q_k - value = 0``, not part of
-    Phi_y).  ``progress``, if given, is called about every 0.25 s with a dict
+    Phi_y).  ``smooth`` shortens the path through chart centers by straight walks on M
+    (:func:`~sfplanner.path.shortcut`; every point stays on M inside D).  ``progress``, if given, is called about every 0.25 s with a dict
     ``{"charts", "frontier", "seconds"}``.  Returns a :class:`PlanResult`; "no_path"
     only when the start's component was exhausted, "budget_exhausted" when
     ``max_charts``/``time_limit`` ran out.
@@ -212,6 +214,8 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], *, b_max: floa
         return _empty(man, "no_path", msg, atlas, t0, params)
     if len(chain) == 1:
         pts = [x_s, x_g]
+    elif smooth:
+        pts = _smoothed(atlas, pts, step)
     q, bvals, length = assemble(man, pts, q_s)
     msg = f"found: {len(chain)} charts on the path, {len(atlas)} in the atlas"
     if n_blocked:
@@ -253,8 +257,23 @@ def build_atlas(mech, q_start: Sequence[float], *, b_max: float | None = None, r
     return atlas
 
 
+def _smoothed(atlas: Atlas, pts: list[np.ndarray], step: float) -> list[np.ndarray]:
+    """The shortcut path, kept only if every point checks out (on M, inside D, spacing)."""
+    man = atlas.manifold
+    opt = atlas.options
+    out = shortcut(man, pts, step, tol=min(opt.newton_tol, 1e-12), max_iter=max(opt.newton_max_iter, 30),
+                   eps=opt.epsilon)
+    for a, b in zip(out[:-1], out[1:]):
+        if man.distance(a, b) > step * (1 + 1e-9):
+            return pts
+    for x in out:
+        if not man.in_domain(x) or float(np.abs(man.F(x)).max()) > 1e-9:
+            return pts
+    return out
+
+
 def plan_on_atlas(atlas: Atlas, q_start, q_goal, *, path_step: float | None = None,
-                  snap_tol: float = 1e-2) -> PlanResult:
+                  snap_tol: float = 1e-2, smooth: bool = True) -> PlanResult:
     """Answer a query on an existing atlas without changing it (no rebuild)."""
     t0 = time.perf_counter()
     man = atlas.manifold
@@ -288,6 +307,8 @@ def plan_on_atlas(atlas: Atlas, q_start, q_goal, *, path_step: float | None = No
         if atlas.complete:
             return _empty(man, "no_path", "no path in this exhaustive atlas", atlas, t0, params)
         return _empty(man, "budget_exhausted", "no path in this partial atlas; no conclusion", atlas, t0, params)
+    if smooth:
+        pts = _smoothed(atlas, pts, step)
     q, bvals, length = assemble(man, pts, x_s[: man.nq])
     return PlanResult(status="found", path=q, b=bvals, length=length, n_charts=len(atlas),
                       seconds=time.perf_counter() - t0, message=f"found on the atlas: {len(chain)} charts on the path",
@@ -295,9 +316,10 @@ def plan_on_atlas(atlas: Atlas, q_start, q_goal, *, path_step: float | None = No
                       parameters=params)
 
 
-def _atlas_plan(self: Atlas, q_start, q_goal, *, path_step: float | None = None, snap_tol: float = 1e-2) -> PlanResult:
+def _atlas_plan(self: Atlas, q_start, q_goal, *, path_step: float | None = None, snap_tol: float = 1e-2,
+                smooth: bool = True) -> PlanResult:
     """Answer a query on this atlas (no rebuild); see :func:`plan_on_atlas`."""
-    return plan_on_atlas(self, q_start, q_goal, path_step=path_step, snap_tol=snap_tol)
+    return plan_on_atlas(self, q_start, q_goal, path_step=path_step, snap_tol=snap_tol, smooth=smooth)
 
 
 Atlas.plan = _atlas_plan

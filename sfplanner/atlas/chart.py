@@ -7,6 +7,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import math
+
 import numpy as np
 from scipy.linalg import lapack
 
@@ -62,7 +64,7 @@ def newton_project(manifold: Manifold, x0: np.ndarray, basis: np.ndarray, *, tol
         if info != 0:
             return None, None
         x -= dx
-        if not np.all(np.isfinite(x)):
+        if not math.isfinite(float(x.sum())):
             return None, None
         step = x - x0
         if float(step @ step) > max_dist * max_dist:

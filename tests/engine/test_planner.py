@@ -178,3 +178,16 @@ def test_nan_inside_user_function_is_reported_not_a_hang():
                              hessian=lambda q: np.zeros((1, 2, 2)))
     with pytest.raises(sf.SfPlannerError, match="non-finite"):
         sf.plan(m, [0.0, 0.0], [0.9, 0.9], b_max=2, r=0.1)
+
+
+def test_shortcutting_shortens_and_keeps_the_path_valid(sinusoid, sinusoid_result):
+    raw = sf.plan(sinusoid, Q_S, Q_G, b_max=B_MAX, smooth=False)
+    assert raw.status == "found"
+    assert sinusoid_result.length < 0.95 * raw.length
+    np.testing.assert_array_equal(raw.path[0], sinusoid_result.path[0])
+    np.testing.assert_allclose(raw.path[-1], sinusoid_result.path[-1], atol=1e-12)
+    X = np.column_stack([raw.path, raw.b])
+    assert np.linalg.norm(np.diff(X, axis=0), axis=1).max() <= 0.25 / 4 + 1e-12
+    for res in (raw, sinusoid_result):
+        det = det_y_sinusoid(res.path)
+        assert np.all(det > 0) and np.all(1 / det <= B_MAX)
