@@ -106,7 +106,7 @@ class Loop:
 
 
 def _closest(name: str, choices: Sequence[str]) -> str:
-    near = difflib.get_close_matches(name, list(choices), n=3)
+    near = difflib.get_close_matches(name, list(choices), n=3, cutoff=0.5)
     if near:
         return f"did you mean {', '.join(repr(n) for n in near)}?"
     shown = list(choices)[:12]
@@ -287,8 +287,8 @@ class Mechanism:
             raise error(src, f"{lp.field}.constrain",
                         f"the loop equations are dependent: Phi_q has rank {max(ranks)} < {self.ne} at every "
                         f"sampled configuration; rows {[self.rows[i] for i in dep]} are combinations of the others",
-                        f"remove component(s) {[self._row_info[i][1] for i in dep]} from loop "
-                        f"{lp.name!r}'s constrain list")
+                        f"remove component(s) {[self._row_info[i][1] for i in dep]} from the constrain list "
+                        f"of loop {lp.name!r}")
         d = self.nq - self.ne
         self.mobility = d
 

@@ -1,0 +1,115 @@
+"""Phi, Phi_q, the second derivatives and det(Phi_y)' of every shipped mechanism vs finite differences."""
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from sfplanner.mechanism.pinocchio_model import jlog3, jlog3_derivative
+
+from .conftest import SHIPPED
+
+H_STEP = 1e-6
+
+
+def random_q(mech, seed):
+    rng = np.random.default_rng(seed)
+    lo = np.where(np.isfinite(mech.lower), mech.lower, -np.pi)
+    hi = np.where(np.isfinite(mech.upper), mech.upper, np.pi)
+    return rng.uniform(lo, hi)
+
+
+def fd_jacobian(f, q, h=H_STEP):
+    return np.stack([(f(q + h * e) - f(q - h * e)) / (2 * h) for e in np.eye(q.size)], axis=-1)
+
+
+def scale(mech):
+    return max(1.0, mech.phi_scale)
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+@settings(max_examples=8, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_jacobian_and_hessian_match_finite_differences(mechanisms, name, seed):
+    mech = mechanisms[name]
+    q = random_q(mech, seed)
+    phi, J, H = mech.evaluate(q, 2)
+    assert phi.shape == (mech.ne,) and J.shape == (mech.ne, mech.nq) and H.shape == (mech.ne, mech.nq, mech.nq)
+    s = scale(mech)
+    np.testing.assert_allclose(J, fd_jacobian(mech.phi, q), atol=1e-7 * s)
+    np.testing.assert_allclose(H, fd_jacobian(mech.jacobian, q), atol=1e-7 * s)
+    np.testing.assert_allclose(H, H.transpose(0, 2, 1), atol=1e-12 * s)
+    # the fused evaluation agrees with the separate methods and with lower orders
+    np.testing.assert_array_equal(mech.evaluate(q, 0)[0], phi)
+    np.testing.assert_array_equal(mech.evaluate(q, 1)[1], J)
+    np.testing.assert_array_equal(mech.phi(q), phi)
+    np.testing.assert_array_equal(mech.hessian(q), H)
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_derivative_of_det_phi_y_from_hessians(mechanisms, name):
+    """d det(Phi_y)/dq_k = tr(adj(Phi_y) dPhi_y/dq_k), with dPhi_y/dq_k read from H, vs finite differences."""
+    mech = mechanisms[name]
+    for seed in range(3):
+        q = random_q(mech, 100 + seed)
+        _, J, H = mech.evaluate(q, 2)
+        Jy = J[:, mech.unactuated]
+        inv = np.linalg.inv(Jy)
+        det = np.linalg.det(Jy)
+        grad = np.array([det * np.trace(inv @ H[:, mech.unactuated, k]) for k in range(mech.nq)])
+        fd = fd_jacobian(lambda x: np.array([mech.det_phi_y(x)]), q)[0]
+        np.testing.assert_allclose(grad, fd, rtol=1e-5, atol=1e-8 * abs(det) + 1e-12)
+
+
+def test_phi_is_frame_translation_difference(mechanisms):
+    """Phi of the delta is tip - platform point in world axes, as frame_positions reports."""
+    mech = mechanisms["delta"]
+    q = random_q(mech, 7)
+    pos = mech.frame_positions(q)
+    expect = np.concatenate([pos[f"leg{i}_tip"] - pos[f"platform_P{i}"] for i in (1, 2, 3)])
+    np.testing.assert_allclose(mech.phi(q), expect, atol=1e-14)
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.lists(st.floats(-3.0, 3.0), min_size=3, max_size=3), st.floats(1e-9, 1.0))
+def test_jlog3_matches_pinocchio_and_its_derivative(v, shrink):
+    theta = np.array(v) * shrink  # includes tiny angles (the series branch)
+    if np.linalg.norm(theta) > 3.1:  # log3 is the principal value: stay below pi
+        theta *= 3.1 / np.linalg.norm(theta)
+    R = pin.exp3(theta)
+    np.testing.assert_allclose(pin.log3(R), theta, atol=1e-9)
+    if np.linalg.norm(theta) > 1e-6:  # pin.Jlog3 is fine away from identity
+        np.testing.assert_allclose(jlog3(theta), pin.Jlog3(R), atol=1e-9)
+    D = jlog3_derivative(theta)
+    h = 1e-6
+    for m in range(3):
+        e = np.zeros(3)
+        e[m] = h
+        np.testing.assert_allclose(D[m], (jlog3(theta + e) - jlog3(theta - e)) / (2 * h), atol=1e-7)
+
+
+def test_rotation_rows_are_exact(tmp_path):
+    """A loop with angular components (log3 of the relative rotation): Phi, J, H vs finite differences."""
+    from .conftest import URDF, load_quiet
+
+    y = tmp_path / "delta_pose.yaml"
+    y.write_text(f"urdf: {URDF / 'delta.urdf'}\nactuated: [motor1]\nloops:\n"
+                 "  - {name: leg1, frames: [leg1_tip, platform_P1], constrain: [x, y, z, rx]}\n"
+                 "  - {name: leg2, frames: [leg2_tip, platform_P2], constrain: position}\n"
+                 "  - {name: leg3, frames: [leg3_tip, platform_P3], constrain: [y, z, ry, rz]}\n")
+    mech = load_quiet(y)
+    assert mech.rows[-2:] == ("leg3.ry", "leg3.rz") and mech.ne == 12 - 1
+    for seed in range(4):
+        q = random_q(mech, seed)
+        pos = mech.pin_model
+        phi, J, H = mech.evaluate(q, 2)
+        # the rotation rows are log3(R_a^T R_b)
+        mech.frame_positions(q)
+        d = mech._data
+        Ra = d.oMf[pos.getFrameId("leg3_tip")].rotation
+        Rb = d.oMf[pos.getFrameId("platform_P3")].rotation
+        np.testing.assert_allclose(phi[-2:], pin.log3(Ra.T @ Rb)[1:], atol=1e-12)
+        np.testing.assert_allclose(J, fd_jacobian(mech.phi, q), atol=1e-7)
+        np.testing.assert_allclose(H, fd_jacobian(mech.jacobian, q), atol=1e-6)
+        np.testing.assert_allclose(H, H.transpose(0, 2, 1), atol=1e-10)
