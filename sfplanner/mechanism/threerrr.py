@@ -176,7 +176,7 @@ def configuration_from_pose(x: float, y: float, theta: float, modes: Sequence[in
     for i in range(3):
         d = B[i] - A_POINTS[i]
         L = float(np.hypot(*d))
-        c = (L1[i] ** 2 + L ** 2 - L2[i] ** 2) / (2.0 * L1[i] * L) if L > 0 else math.inf
+        c = (L1[i] ** 2 + L ** 2 - L2[i] ** 2) / (2.0 * L1[i] * L) if L > 1e-12 else math.inf
         if not -1.0 <= c <= 1.0:
             raise MechanismError(
                 f"3-RRR pose (x={x}, y={y}, theta={theta}): leg {i + 1} cannot reach B{i + 1} "
