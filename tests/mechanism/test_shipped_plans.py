@@ -1,0 +1,33 @@
+"""Short singularity-free plans on the planar shipped mechanisms (the five-bar and the four-bar)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import sfplanner as sf
+
+
+def continuation_goal(mech, fixed_end, steps=20):
+    """Walk the actuators to their goal values by continuation, staying on the home branch."""
+    q = mech.home.copy()
+    start = {n: q[mech.names.index(n)] for n in fixed_end}
+    for s in np.linspace(0.0, 1.0, steps):
+        q = mech.complete(fixed={n: (1 - s) * start[n] + s * v for n, v in fixed_end.items()}, guess=q)
+    return q
+
+
+@pytest.mark.parametrize("name, goal", [("fivebar", {"A1": 1.5, "A2": 1.6}), ("fourbar", {"crank": 4.0})])
+def test_plan_on_shipped_planar_mechanism(mechanisms, name, goal):
+    mech = mechanisms[name]
+    qg = continuation_goal(mech, goal)
+    d = mech.defaults
+    res = sf.plan(mech, mech.home, qg, b_max=d["b_max"], r=d["r"], epsilon=d["epsilon"])
+    assert res.status == "found", res.message
+    act = [mech.names[i] for i in mech.actuated]
+    sign = np.sign(mech.det_phi_y(mech.home))
+    for a, b in zip(res.path[:-1], res.path[1:]):
+        mid = 0.5 * (a + b)
+        q = mech.complete(fixed={n: mid[mech.names.index(n)] for n in act}, guess=mid)
+        det = mech.det_phi_y(q)
+        assert np.sign(det) == sign and abs(1 / det) <= d["b_max"] * (1 + 1e-6)
+    np.testing.assert_allclose(res.path[-1], qg, atol=1e-9)
