@@ -65,9 +65,11 @@ _E_SKEW = np.array([_skew(e) for e in np.eye(3)])  # [e_m]x, m = 0..2
 
 def _jlog3_coeffs(t: float) -> tuple[float, float]:
     """f(t) and f'(t)/t for Jlog3(theta) = I + S/2 + f(|theta|) S^2, S = [theta]x."""
-    if t < 1e-3:
+    if t < 0.3:  # Taylor series (the closed form of f'/t cancels catastrophically near 0)
         t2 = t * t
-        return 1.0 / 12.0 + t2 / 720.0 + t2 * t2 / 30240.0, 1.0 / 360.0 + t2 / 7560.0
+        f = 1.0 / 12.0 + t2 * (1.0 / 720.0 + t2 * (1.0 / 30240.0 + t2 * (1.0 / 1209600.0 + t2 / 47900160.0)))
+        g = 1.0 / 360.0 + t2 * (1.0 / 7560.0 + t2 * (1.0 / 201600.0 + t2 / 5987520.0))
+        return f, g
     half = 0.5 * t
     cot = math.cos(half) / math.sin(half)
     csc2 = 1.0 / math.sin(half) ** 2

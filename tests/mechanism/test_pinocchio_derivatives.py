@@ -79,7 +79,7 @@ def test_jlog3_matches_pinocchio_and_its_derivative(v, shrink):
         theta *= 3.1 / np.linalg.norm(theta)
     R = pin.exp3(theta)
     np.testing.assert_allclose(pin.log3(R), theta, atol=1e-9)
-    if np.linalg.norm(theta) > 1e-6:  # pin.Jlog3 is fine away from identity
+    if np.linalg.norm(theta) > 1e-2:  # near identity pin.Jlog3 uses a cruder series (error ~|theta|^2/12)
         np.testing.assert_allclose(jlog3(theta), pin.Jlog3(R), atol=1e-9)
     D = jlog3_derivative(theta)
     h = 1e-6
@@ -87,6 +87,15 @@ def test_jlog3_matches_pinocchio_and_its_derivative(v, shrink):
         e = np.zeros(3)
         e[m] = h
         np.testing.assert_allclose(D[m], (jlog3(theta + e) - jlog3(theta - e)) / (2 * h), atol=1e-7)
+
+
+def test_jlog3_series_branch_is_continuous():
+    from sfplanner.mechanism.pinocchio_model import _jlog3_coeffs
+
+    lo, hi = _jlog3_coeffs(0.3 * (1 - 1e-12)), _jlog3_coeffs(0.3 * (1 + 1e-12))
+    np.testing.assert_allclose(lo, hi, rtol=1e-9)
+    t = 0.5  # the closed form against f(t) = 1/t^2 - (1 + cos t) / (2 t sin t)
+    assert _jlog3_coeffs(t)[0] == pytest.approx(1 / t**2 - (1 + np.cos(t)) / (2 * t * np.sin(t)), rel=1e-12)
 
 
 def test_rotation_rows_are_exact(tmp_path):
