@@ -191,6 +191,22 @@ class ImplicitMechanism:
             H[:, :, k] = (self.jacobian(q + e) - self.jacobian(q - e)) / (2 * h)
         return 0.5 * (H + H.transpose(0, 2, 1))
 
+    def evaluate(self, q: np.ndarray, order: int = 1) -> tuple[np.ndarray, ...]:
+        """``(phi,)``, ``(phi, J)`` or ``(phi, J, H)`` for ``order`` 0, 1 or 2.
+
+        The fused entry point the engine calls; here it simply calls :meth:`phi`,
+        :meth:`jacobian` and :meth:`hessian` (the Pinocchio layer shares one kinematics pass).
+        """
+        if order not in (0, 1, 2):
+            raise ValueError(f"evaluate: order must be 0, 1 or 2, got {order!r}")
+        phi = self.phi(q)
+        if order == 0:
+            return (phi,)
+        J = self.jacobian(q)
+        if order == 1:
+            return phi, J
+        return phi, J, self.hessian(q)
+
     def __repr__(self) -> str:
         act = [self.names[i] for i in self.actuated]
         return f"ImplicitMechanism(nq={self.nq}, ne={self.ne}, actuated={act})"
