@@ -9,6 +9,6 @@ from __future__ import annotations
 
 from .html_export import export_html
 from .meshcat_scene import SceneInfo, show
+from .plots import plot_atlas, plot_workspace, sample_singular_points
 
-
-__all__ = ["show", "export_html", "SceneInfo"]
+__all__ = ["show", "export_html", "plot_atlas", "plot_workspace", "sample_singular_points", "SceneInfo"]

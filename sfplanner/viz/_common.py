@@ -79,13 +79,18 @@ def atlas_b(atlas: Any) -> np.ndarray | None:
     return np.asarray(atlas.centers, dtype=float)[:, names.index("b")]
 
 
-def chart_vertices_ambient(atlas: Any, i: int) -> np.ndarray:
-    """Vertices of chart i's polytope mapped to the x-space: centers[i] + basis(i) @ v. Shape (V, nx)."""
+def chart_vertices_ambient(atlas: Any, i: int, centers: np.ndarray | None = None) -> np.ndarray:
+    """Vertices of chart i's polytope mapped to the x-space: centers[i] + basis(i) @ v. Shape (V, nx).
+
+    Pass ``centers`` (``np.asarray(atlas.centers)``, read once) when looping over charts: an
+    atlas may build that array anew at every access."""
+    if centers is None:
+        centers = np.asarray(atlas.centers, dtype=float)
     V = np.asarray(atlas.polytope_vertices(i), dtype=float)
     if V.size == 0:
-        return np.zeros((0, np.asarray(atlas.centers).shape[1]))
+        return np.zeros((0, centers.shape[1]))
     B = np.asarray(atlas.basis(i), dtype=float)
-    return np.asarray(atlas.centers, dtype=float)[i][None, :] + V @ B.T
+    return centers[i][None, :] + V @ B.T
 
 
 def robust_range(values: np.ndarray, lo_pct: float = 2.0, hi_pct: float = 98.0) -> tuple[float, float]:

@@ -142,11 +142,13 @@ def default_frame(model) -> str | None:
     'platform' or 'tip', else the last frame of the model (usually the tip of the last body)."""
     import pinocchio as pin
 
-    names = [f.name for f in model.frames]
-    for hint in DEFAULT_FRAME_HINTS:
-        for n in reversed(names):
-            if hint in n.lower():
-                return n
+    rank = {pin.FrameType.OP_FRAME: 0, pin.FrameType.BODY: 1}
+    names = [f.name for f in sorted(model.frames, key=lambda f: rank.get(f.type, 2))]
+    for test in (lambda n, h: n.lower() == h, lambda n, h: n.lower().startswith(h), lambda n, h: h in n.lower()):
+        for hint in DEFAULT_FRAME_HINTS:
+            for n in names:
+                if test(n, hint):
+                    return n
     frames = [f for f in model.frames if f.name != "universe"]
     for kinds in ((pin.FrameType.OP_FRAME, pin.FrameType.FIXED_JOINT), (pin.FrameType.BODY,), None):
         for f in reversed(frames):

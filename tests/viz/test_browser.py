@@ -14,9 +14,11 @@ import time
 import numpy as np
 import pytest
 
+import sfplanner as sf
 from sfplanner.viz import export_html
 
-from tests.viz.viz_standins import FiveBar, SinusoidAtlas, five_bar_result, sinusoid_mechanism, sinusoid_result
+from tests.viz.viz_standins import FiveBar, SinusoidAtlas, five_bar_result, standin_sinusoid, standin_sinusoid_result
+from tests.viz.conftest import REPO
 
 pytestmark = pytest.mark.browser
 
@@ -91,6 +93,50 @@ def _seek(page, fraction):
     time.sleep(0.2)
 
 
+def _isolate_mechanism(page):
+    """White background, no grid/axes/trace/marker: every non-white pixel is the mechanism."""
+    page.evaluate("""() => {
+        viewer.scene.background = null;
+        viewer.renderer.setClearColor(0xffffff, 1);
+        for (const p of [["Grid"], ["Axes"], ["meshcat", "sfplanner", "mechanism", "trace"],
+                         ["meshcat", "sfplanner", "mechanism", "marker"]]) {
+            viewer.scene_tree.find(p).set_property("visible", false);
+        }
+        viewer.set_dirty();
+    }""")
+
+
+def test_shipped_five_bar_plan_renders_and_moves(browser, tmp_path, fivebar_plan):
+    """The real thing: urdf/fivebar.yaml (its URDF cylinders), a path planned by sf.plan."""
+    mech, res = fivebar_plan
+    html = tmp_path / "fivebar.html"
+    info = export_html(mech, res, html)
+    page, errors, requests = _open(browser, html)
+    try:
+        n_meshes = page.evaluate("""() => {
+            let n = 0;
+            viewer.scene_tree.find(["meshcat", "sfplanner", "mechanism"]).object
+                .traverse(o => { if (o.isMesh && o.geometry.type === "CylinderGeometry") n += 1; });
+            return n;
+        }""")
+        assert n_meshes == len(mech.visual_model.geometryObjects) == 5
+        t1 = page.evaluate("viewer.animator.time")
+        page.wait_for_timeout(500)
+        assert page.evaluate("viewer.animator.time") > t1 + 0.1
+        _isolate_mechanism(page)
+        _seek(page, 0.0)
+        a = _png(page, tmp_path / "fivebar_start.png")
+        _seek(page, 1.0)
+        b = _png(page, tmp_path / "fivebar_end.png")
+        ma, mb = (a < 235).any(axis=2), (b < 235).any(axis=2)
+        assert ma.sum() > 500 and mb.sum() > 500, (ma.sum(), mb.sum())
+        assert (ma ^ mb).sum() > 0.1 * min(ma.sum(), mb.sum()), ((ma ^ mb).sum(), ma.sum())
+        assert errors == [] and info.duration > 0
+        assert [u for u in requests if not u.startswith(("data:", "file://", "blob:"))] == []
+    finally:
+        page.close()
+
+
 def test_five_bar_page_renders_and_plays(browser, tmp_path):
     mech, res = FiveBar(), five_bar_result(n=60)
     html = tmp_path / "five_bar.html"
@@ -138,7 +184,7 @@ def test_five_bar_page_renders_and_plays(browser, tmp_path):
 def test_sinusoid_page_shows_path_and_atlas(browser, tmp_path):
     atlas = SinusoidAtlas()
     html = tmp_path / "sinusoid.html"
-    export_html(sinusoid_mechanism(), sinusoid_result(atlas), html, coords=("q1", "q2", "q0"))
+    export_html(standin_sinusoid(), standin_sinusoid_result(atlas), html, coords=("q1", "q2", "q0"))
     page, errors, requests = _open(browser, html)
     try:
         n_points = page.evaluate("""() => {

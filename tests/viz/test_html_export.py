@@ -13,7 +13,7 @@ import sfplanner as sf
 from sfplanner.viz import export_html, show
 from sfplanner.viz.recording import RecordingWindow, recording_to_html
 
-from tests.viz.viz_standins import FiveBar, SinusoidAtlas, five_bar_result, sinusoid_mechanism, sinusoid_result, write_tetra_stl
+from tests.viz.viz_standins import FiveBar, SinusoidAtlas, five_bar_result, standin_sinusoid, standin_sinusoid_result, write_tetra_stl
 
 _B64_COMMAND = re.compile(r'^"([A-Za-z0-9+/=]{8,})",?$', re.M)
 
@@ -88,9 +88,9 @@ def test_visual_model_meshes_are_inlined(tmp_path):
 
 def test_implicit_mechanism_path_and_atlas_view(tmp_path):
     atlas = SinusoidAtlas()
-    res = sinusoid_result(atlas)
+    res = standin_sinusoid_result(atlas)
     out = tmp_path / "sin.html"
-    info = export_html(sinusoid_mechanism(), res, out, coords=("q1", "q2", "q0"))
+    info = export_html(standin_sinusoid(), res, out, coords=("q1", "q2", "q0"))
     cmds = page_commands(out.read_text(encoding="utf-8"))
     paths = {c["path"] for c in cmds if c["type"] == "set_object"}
     assert {"/meshcat/sfplanner/coordinates/curve", "/meshcat/sfplanner/coordinates/marker",
@@ -119,9 +119,9 @@ def test_bad_arguments_are_query_errors(tmp_path):
     with pytest.raises(sf.QueryError, match="unknown frame 'nope'"):
         export_html(FiveBar(), five_bar_result(n=5), tmp_path / "x.html", frame="nope")
     with pytest.raises(sf.QueryError, match="unknown coordinate 'zz'"):
-        export_html(sinusoid_mechanism(), sinusoid_result(), tmp_path / "x.html", coords=("q0", "q1", "zz"))
+        export_html(standin_sinusoid(), standin_sinusoid_result(), tmp_path / "x.html", coords=("q0", "q1", "zz"))
     with pytest.raises(sf.QueryError, match="three coordinates"):
-        export_html(sinusoid_mechanism(), sinusoid_result(), tmp_path / "x.html", coords=("q0", "q1"))
+        export_html(standin_sinusoid(), standin_sinusoid_result(), tmp_path / "x.html", coords=("q0", "q1"))
     with pytest.raises(sf.QueryError, match="no atlas"):
         export_html(FiveBar(), five_bar_result(n=5), tmp_path / "x.html", atlas_coords=("a1", "b1", "b"))
 

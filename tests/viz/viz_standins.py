@@ -170,7 +170,7 @@ def sinusoid_jac(q):
     return np.array([[1.0, k * q[1], k * q[2]]])
 
 
-def sinusoid_mechanism():
+def standin_sinusoid():
     import sfplanner as sf
 
     return sf.ImplicitMechanism(sinusoid_phi, [0, 1], [-1, -6, -6], [1, 6, 6], jacobian=sinusoid_jac)
@@ -229,7 +229,7 @@ class SinusoidAtlas:
         return np.array([j for j in idx if j != i], dtype=int)
 
 
-def sinusoid_result(atlas: SinusoidAtlas | None = None, n: int = 80) -> FakeResult:
+def standin_sinusoid_result(atlas: SinusoidAtlas | None = None, n: int = 80) -> FakeResult:
     """A singularity-free path from (4.33, -0.38) to (-4.33, -0.38) (q1, q2) on the surface."""
     rad = np.hypot(4.33, 0.38)  # stays in the annulus between the singular circles, q2 < 0
     ang0 = np.arctan2(-0.38, 4.33)

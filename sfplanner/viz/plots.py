@@ -1,0 +1,438 @@
+"""Matplotlib figures of an atlas, a path and the singularity-free workspace (extra ``plot``).
+
+* :func:`plot_atlas` - the chart polygons projected on two coordinates, the path in green,
+  charts colored by b / open-closed / in-out of the domain, and sampled singular points in
+  red (the paper's Figs. 6, 8 and 11 left).
+* :func:`plot_workspace` - the singularity-free workspace of an exhaustive atlas: the union
+  of its charts projected on two coordinates (e.g. the platform's x, y).
+* :func:`sample_singular_points` - configurations on the forward-singularity locus
+  ``det(Phi_y) = 0``, found by sampling (see its docstring for the method).
+
+matplotlib is imported when a function is called, not when this module is imported.
+Nothing here plans: the figures only show what a ``PlanResult``/``Atlas`` holds, plus the
+singular points sampled from the mechanism's own equations.
+"""
+from __future__ import annotations
+
+from typing import Any, Sequence
+
+import numpy as np
+
+from ..errors import QueryError
+from ._common import atlas_b, chart_vertices_ambient, coord_indices, result_columns, robust_range, split_result_atlas
+
+#: Colors of the paper's figures.
+PATH_COLOR = "#00a000"
+SINGULAR_COLOR = "#e00000"
+OPEN_EDGE, CLOSED_EDGE = "#d02020", "#2050c0"  # Fig. 6: open red, closed blue
+IN_D_EDGE, OUT_D_EDGE = "#2050c0", "#d02020"  # Fig. 11: blue inside D, red outside
+
+
+def _plt():
+    try:
+        import matplotlib.pyplot as plt  # falls back to the Agg backend without a display
+    except ImportError as exc:  # pragma: no cover - depends on the environment
+        raise ImportError("sfplanner's plots need matplotlib: pip install 'sfplanner[plot]'") from exc
+    return plt
+
+
+# --------------------------------------------------------------------------------------
+# polygons of the charts
+# --------------------------------------------------------------------------------------
+def _order_convex(P: np.ndarray) -> np.ndarray:
+    """Vertices of a convex polygon in counter-clockwise order (2-D points)."""
+    c = P.mean(axis=0)
+    return P[np.argsort(np.arctan2(P[:, 1] - c[1], P[:, 0] - c[0]))]
+
+
+def chart_polygon(atlas: Any, i: int, idx: Sequence[int], centers: np.ndarray | None = None) -> np.ndarray | None:
+    """Chart i's polytope projected on coordinates ``idx`` (x-space indices) as a closed polygon
+    (K, 2), or None when it has no vertices.  For d = 2 the polygon's vertex order is taken in
+    the tangent plane (the exact image of the polygon); otherwise it is the 2-D convex hull of
+    the projected vertices."""
+    V = np.asarray(atlas.polytope_vertices(i), dtype=float)
+    if V.size == 0:
+        return None
+    X = chart_vertices_ambient(atlas, i, centers)[:, list(idx)]
+    if V.shape[1] == 2:
+        c = V.mean(axis=0)
+        order = np.argsort(np.arctan2(V[:, 1] - c[1], V[:, 0] - c[0]))
+        return X[order]
+    if V.shape[1] == 1:
+        return X[np.argsort(V[:, 0])]
+    try:
+        from scipy.spatial import ConvexHull
+
+        hull = ConvexHull(X)
+        return X[hull.vertices]
+    except Exception:  # degenerate projection (flat chart): keep the extreme points
+        return _order_convex(X)
+
+
+def _default_coords(names: Sequence[str], k: int = 2) -> tuple[str, ...]:
+    q_names = [n for n in names if n != "b"]
+    if len(q_names) < k:
+        raise QueryError(f"need {k} coordinates to plot, the atlas has {list(names)}")
+    return tuple(q_names[-k:])
+
+
+def _atlas_of(obj: Any):
+    result, atlas = split_result_atlas(obj)
+    if atlas is None:
+        raise QueryError(
+            "no atlas to plot: the result has atlas=None (pass the Atlas, or a PlanResult that keeps its atlas)"
+        )
+    return result, atlas
+
+
+# --------------------------------------------------------------------------------------
+# singular points
+# --------------------------------------------------------------------------------------
+def _newton(mech, q, held, tol=1e-9, max_iter=30):
+    """Minimum-norm Newton onto Phi(q) = 0 with the ``held`` coordinates fixed; None if it fails."""
+    free = ~held
+    for _ in range(max_iter):
+        phi = np.asarray(mech.phi(q), dtype=float)
+        if not np.all(np.isfinite(phi)):
+            return None
+        if np.max(np.abs(phi)) < tol:
+            return q
+        J = np.asarray(mech.jacobian(q), dtype=float)[:, free]
+        dq = np.linalg.lstsq(J, -phi, rcond=None)[0]
+        q = q.copy()
+        q[free] += dq
+        if not np.all(np.isfinite(q)):
+            return None
+    return q if np.max(np.abs(mech.phi(q))) < 1e-7 else None
+
+
+def _det_y(mech, q) -> float:
+    J = np.asarray(mech.jacobian(q), dtype=float)
+    return float(np.linalg.det(J[:, np.asarray(mech.unactuated, dtype=int)]))
+
+
+def sample_singular_points(
+    mech: Any,
+    n: int = 1500,
+    *,
+    lower: Sequence[float] | None = None,
+    upper: Sequence[float] | None = None,
+    fixed: dict | None = None,
+    neighbors: int = 8,
+    bisections: int = 10,
+    seed: int = 0,
+) -> np.ndarray:
+    """Sample configurations on the forward-singularity locus ``det(Phi_y) = 0``.
+
+    Method (simple, and only an illustration of the locus, not a certified one):
+
+    1. draw ``n`` uniform points in the box ``[lower, upper]`` (default: the mechanism's
+       bounds, one turn for unbounded periodic angles), with the coordinates in ``fixed``
+       (name or index -> value) held;
+    2. project each on ``Phi(q) = 0`` by minimum-norm Newton steps (non-converged ones and
+       ones leaving the box by more than its size are dropped);
+    3. link every projected point to its ``neighbors`` nearest others (distances scaled by
+       the box), and for each linked pair whose ``det(Phi_y)`` changes sign, bisect the
+       segment ``bisections`` times, projecting every midpoint back on ``Phi = 0``;
+    4. keep the bisection results whose bracket became short (the sign change was local, not
+       a jump between distant sheets of the C-space).
+
+    Returns an array (K, nq) of configurations (K may be 0).
+    """
+    nq = int(mech.nq)
+    lo = np.asarray(mech.lower if lower is None else lower, dtype=float).copy()
+    hi = np.asarray(mech.upper if upper is None else upper, dtype=float).copy()
+    if lo.shape != (nq,) or hi.shape != (nq,):
+        raise QueryError(f"lower/upper must have {nq} entries")
+    periodic = np.asarray(getattr(mech, "periodic", []), dtype=int).reshape(-1)
+    for i in periodic:  # angles: one turn
+        if lower is None and not np.isfinite(lo[i]):
+            lo[i] = -np.pi
+        if upper is None and not np.isfinite(hi[i]):
+            hi[i] = np.pi
+    held = np.zeros(nq, dtype=bool)
+    vals = np.zeros(nq)
+    for k, v in (fixed or {}).items():
+        i = list(mech.names).index(k) if isinstance(k, str) else int(k)
+        held[i], vals[i] = True, float(v)
+    bad = ~(np.isfinite(lo) & np.isfinite(hi)) & ~held
+    if np.any(bad):
+        raise QueryError(
+            f"the sampling box is unbounded in {[mech.names[i] for i in np.nonzero(bad)[0]]}: give lower/upper"
+        )
+    lo[held], hi[held] = vals[held], vals[held]
+    scale = np.where(hi > lo, hi - lo, 1.0)
+    rng = np.random.default_rng(seed)
+    pts, dets = [], []
+    for _ in range(int(n)):
+        q = lo + rng.random(nq) * (hi - lo)
+        q = _newton(mech, q, held)
+        if q is None or np.any(np.abs((q - 0.5 * (lo + hi)) / scale) > 1.0):
+            continue
+        pts.append(q)
+        dets.append(_det_y(mech, q))
+    if len(pts) < 2:
+        return np.zeros((0, nq))
+    P = np.array(pts)
+    D = np.array(dets)
+    from scipy.spatial import cKDTree
+
+    Z = P / scale
+    tree = cKDTree(Z)
+    k = min(neighbors + 1, len(P))
+    dist, nb = tree.query(Z, k=k)
+    typical = float(np.median(dist[:, 1:])) if k > 1 else 1.0
+    out = []
+    seen = set()
+    for a in range(len(P)):
+        for j in range(1, k):
+            b = int(nb[a, j])
+            if (b, a) in seen or np.sign(D[a]) == np.sign(D[b]) or dist[a, j] > 3 * typical:
+                continue
+            seen.add((a, b))
+            qa, qb, da = P[a], P[b], D[a]
+            ok = True
+            for _ in range(bisections):
+                qm = _newton(mech, 0.5 * (qa + qb), held)
+                if qm is None:
+                    ok = False
+                    break
+                dm = _det_y(mech, qm)
+                if np.sign(dm) == np.sign(da):
+                    qa, da = qm, dm
+                else:
+                    qb = qm
+            if ok and np.linalg.norm((qa - qb) / scale) < 0.05 * dist[a, j] + 1e-9:
+                qm = _newton(mech, 0.5 * (qa + qb), held)
+                out.append(qa if qm is None else qm)
+    return np.array(out) if out else np.zeros((0, nq))
+
+
+def _singular_for_atlas(mech, atlas, n, seed):
+    """Sample singular points in the q-box spanned by the atlas (10 % margin), holding the
+    coordinates that are constant over the atlas (e.g. theta fixed by the query)."""
+    names = tuple(atlas.coordinate_names)
+    C = np.asarray(atlas.centers, dtype=float)
+    qidx = coord_indices(names, list(mech.names))
+    Q = C[:, qidx]
+    lo, hi = Q.min(axis=0), Q.max(axis=0)
+    span = hi - lo
+    fixed = {i: float(lo[i]) for i in range(len(lo)) if span[i] <= 1e-9 * max(1.0, abs(lo[i]))}
+    margin = 0.1 * np.where(span > 0, span, 0.0)
+    lo2 = np.maximum(lo - margin, np.asarray(mech.lower, dtype=float))
+    hi2 = np.minimum(hi + margin, np.asarray(mech.upper, dtype=float))
+    return sample_singular_points(mech, n, lower=lo2, upper=hi2, fixed=fixed, seed=seed)
+
+
+# --------------------------------------------------------------------------------------
+# the figures
+# --------------------------------------------------------------------------------------
+def plot_atlas(
+    atlas_or_result: Any,
+    coords: Sequence[str] | None = None,
+    *,
+    ax=None,
+    color_by: str | None = None,
+    result: Any = None,
+    mech: Any = None,
+    singular: bool | np.ndarray | None = None,
+    n_singular: int = 1500,
+    show_path: bool = True,
+    show_centers: bool = False,
+    max_charts: int = 50_000,
+    b_range: tuple[float, float] | None = None,
+    colorbar: bool = True,
+    title: str | None = None,
+    seed: int = 0,
+):
+    """Draw an atlas's charts projected on two coordinates, with the path and singularities.
+
+    Parameters
+    ----------
+    atlas_or_result:
+        An ``Atlas``, or a ``PlanResult`` whose ``atlas`` is drawn and whose path is drawn in green.
+    coords:
+        Two coordinate names of the atlas (``"b"`` allowed), e.g. ``("q2", "q3")`` for the
+        paper's Fig. 8 or ``("x", "y")`` for Fig. 11 left.  Default: the last two q names.
+    color_by:
+        ``"b"`` (faces colored by the b of the chart center, with a colorbar; the default when the
+        atlas avoids singularities), ``"open"`` (white faces, red edges for open charts, blue for
+        closed, as Fig. 6), ``"domain"`` (white faces, blue edges inside D, red outside, as
+        Fig. 11), or ``"none"`` (light blue faces, as Fig. 8).
+    result:
+        A ``PlanResult`` whose path to draw when ``atlas_or_result`` is an Atlas.
+    mech, singular, n_singular:
+        Singular points (red dots) are drawn when ``singular`` is True, or an array (K, nq) of
+        configurations; by default (None) they are sampled with :func:`sample_singular_points`
+        (``n_singular`` samples in the atlas's q-box) whenever a mechanism is known: ``mech``,
+        or the atlas's ``mechanism`` attribute.
+    show_centers:
+        Also draw the chart centers as dots.
+    max_charts:
+        Draw at most this many charts (evenly subsampled beyond).
+
+    Returns the matplotlib Axes; the chart polygons are ``ax.sfplanner_charts`` (a
+    PolyCollection), the path line ``ax.sfplanner_path`` and the singular points
+    ``ax.sfplanner_singular`` (None when not drawn).
+    """
+    plt = _plt()
+    from matplotlib.collections import PolyCollection
+
+    res, atlas = _atlas_of(atlas_or_result)
+    res = result if result is not None else res
+    names = tuple(atlas.coordinate_names)
+    coords = _default_coords(names) if coords is None else tuple(coords)
+    if len(coords) != 2:
+        raise QueryError(f"coords must name two coordinates, got {coords}")
+    idx = coord_indices(names, coords)
+    b = atlas_b(atlas)
+    if color_by is None:
+        color_by = "b" if b is not None else "open"
+    if color_by not in ("b", "open", "domain", "none"):
+        raise QueryError(f"color_by must be 'b', 'open', 'domain' or 'none', got {color_by!r}")
+    if color_by == "b" and b is None:
+        raise QueryError("color_by='b' needs an atlas that avoids singularities (with a 'b' coordinate)")
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6.4, 5.6))
+    centers = np.asarray(atlas.centers, dtype=float)
+    M = len(centers)
+    sel = np.arange(M) if M <= max_charts else np.unique(np.linspace(0, M - 1, max_charts).astype(int))
+    polys, keep = [], []
+    for i in sel:
+        P = chart_polygon(atlas, int(i), idx, centers)
+        if P is not None and len(P) >= 2:
+            polys.append(P)
+            keep.append(int(i))
+    keep = np.asarray(keep, dtype=int)
+    coll = PolyCollection(polys, closed=True, linewidths=0.4)
+    if color_by == "b":
+        vmin, vmax = b_range if b_range is not None else robust_range(b[keep] if len(keep) else b)
+        coll.set_array(b[keep])
+        coll.set_cmap("viridis")
+        coll.set_clim(vmin, vmax)
+        coll.set_edgecolor("k")
+        coll.set_linewidth(0.15)
+    elif color_by == "open":
+        is_open = np.asarray(atlas.is_open, dtype=bool)[keep]
+        coll.set_facecolor("white")
+        coll.set_edgecolor([OPEN_EDGE if o else CLOSED_EDGE for o in is_open])
+    elif color_by == "domain":
+        in_d = np.asarray(atlas.in_domain, dtype=bool)[keep]
+        coll.set_facecolor("white")
+        coll.set_edgecolor([IN_D_EDGE if o else OUT_D_EDGE for o in in_d])
+    else:
+        coll.set_facecolor("#c8d8f0")
+        coll.set_edgecolor("#2050c0")
+    ax.add_collection(coll)
+    ax.sfplanner_charts = coll
+    if color_by == "b" and colorbar:
+        ax.figure.colorbar(coll, ax=ax, label="b = 1 / det(Phi_y)", shrink=0.85)
+    if show_centers:
+        C = centers[keep][:, idx]
+        ax.plot(C[:, 0], C[:, 1], ".", ms=2, color="k", zorder=3)
+
+    # singular points
+    ax.sfplanner_singular = None
+    if mech is None:
+        mech = getattr(atlas, "mechanism", None)
+    pts = None
+    if isinstance(singular, np.ndarray):
+        pts = singular
+    elif singular or (singular is None and mech is not None and hasattr(mech, "unactuated")):
+        if mech is None:
+            raise QueryError("singular=True needs the mechanism: pass mech=...")
+        pts = _singular_for_atlas(mech, atlas, n_singular, seed)
+    if pts is not None:
+        qnames = tuple(mech.names) if mech is not None else tuple(n for n in names if n != "b")
+        cols = []
+        for c in coords:
+            if c == "b":
+                cols.append(np.full(len(pts), np.nan))  # b is infinite on the locus
+            else:
+                cols.append(np.asarray(pts)[:, coord_indices(qnames, [c], "mechanism")[0]] if len(pts) else [])
+        (line,) = ax.plot(cols[0], cols[1], ".", ms=2.5, color=SINGULAR_COLOR, zorder=4, label="singular (sampled)")
+        ax.sfplanner_singular = line
+
+    # the path
+    ax.sfplanner_path = None
+    if show_path and res is not None and getattr(res, "path", None) is not None and len(res.path):
+        xy = result_columns(res, coords)
+        (line,) = ax.plot(xy[:, 0], xy[:, 1], "-", color=PATH_COLOR, lw=2.2, zorder=5, label="path")
+        ax.plot(xy[0, 0], xy[0, 1], "o", color=PATH_COLOR, ms=6, zorder=6)
+        ax.plot(xy[-1, 0], xy[-1, 1], "s", color=PATH_COLOR, ms=6, zorder=6)
+        ax.sfplanner_path = line
+
+    ax.autoscale_view()
+    allpts = np.concatenate(polys) if polys else np.zeros((0, 2))
+    if len(allpts):
+        lo, hi = allpts.min(axis=0), allpts.max(axis=0)
+        pad = 0.04 * np.where(hi > lo, hi - lo, 1.0)
+        ax.set_xlim(lo[0] - pad[0], hi[0] + pad[0])
+        ax.set_ylim(lo[1] - pad[1], hi[1] + pad[1])
+    ax.set_xlabel(coords[0])
+    ax.set_ylabel(coords[1])
+    if title is not None:
+        ax.set_title(title)
+    return ax
+
+
+def plot_workspace(
+    atlas_or_result: Any,
+    coords: Sequence[str] = ("x", "y"),
+    *,
+    ax=None,
+    color: str = "0.72",
+    in_domain_only: bool = True,
+    show_path: bool = True,
+    result: Any = None,
+    title: str | None = None,
+):
+    """The singularity-free workspace of an (exhaustive) atlas projected on two coordinates.
+
+    Every chart's polytope is mapped to the x-space and projected on ``coords`` (default the
+    platform position ``("x", "y")``); the union of these polygons, filled in ``color``, is the
+    part of the plane reachable without crossing a singularity from the atlas's start (when the
+    atlas is exhaustive, i.e. built by ``sf.build_atlas`` to completion).  Charts whose center
+    is outside the domain D are left out unless ``in_domain_only=False``.  A result's path is
+    drawn in green.  Returns the Axes (``ax.sfplanner_charts`` is the PolyCollection).
+    """
+    plt = _plt()
+    from matplotlib.collections import PolyCollection
+
+    res, atlas = _atlas_of(atlas_or_result)
+    res = result if result is not None else res
+    names = tuple(atlas.coordinate_names)
+    coords = tuple(coords)
+    if len(coords) != 2:
+        raise QueryError(f"coords must name two coordinates, got {coords}")
+    idx = coord_indices(names, coords)
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6.0, 5.6))
+    centers = np.asarray(atlas.centers, dtype=float)
+    M = len(centers)
+    inside = np.asarray(atlas.in_domain, dtype=bool) if in_domain_only else np.ones(M, dtype=bool)
+    polys = []
+    for i in np.nonzero(inside)[0]:
+        P = chart_polygon(atlas, int(i), idx, centers)
+        if P is not None and len(P) >= 3:
+            polys.append(P)
+    # the same color for faces and edges closes the hairline gaps between neighbouring charts
+    coll = PolyCollection(polys, closed=True, facecolor=color, edgecolor=color, linewidths=0.6)
+    ax.add_collection(coll)
+    ax.sfplanner_charts = coll
+    ax.sfplanner_path = None
+    if show_path and res is not None and getattr(res, "path", None) is not None and len(res.path):
+        xy = result_columns(res, coords)
+        (ax.sfplanner_path,) = ax.plot(xy[:, 0], xy[:, 1], "-", color=PATH_COLOR, lw=2.0, zorder=5)
+    if polys:
+        allpts = np.concatenate(polys)
+        lo, hi = allpts.min(axis=0), allpts.max(axis=0)
+        pad = 0.04 * np.where(hi > lo, hi - lo, 1.0)
+        ax.set_xlim(lo[0] - pad[0], hi[0] + pad[0])
+        ax.set_ylim(lo[1] - pad[1], hi[1] + pad[1])
+    ax.set_aspect("equal", adjustable="box")
+    ax.set_xlabel(coords[0])
+    ax.set_ylabel(coords[1])
+    if title is not None:
+        ax.set_title(title)
+    return ax

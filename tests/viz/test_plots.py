@@ -1,0 +1,138 @@
+"""matplotlib figures: atlas polygons, path, singular points, workspace."""
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+from matplotlib.colors import to_hex  # noqa: E402
+
+import sfplanner as sf  # noqa: E402
+from sfplanner.viz import plot_atlas, plot_workspace, sample_singular_points  # noqa: E402
+from sfplanner.viz.plots import CLOSED_EDGE, OPEN_EDGE, PATH_COLOR  # noqa: E402
+
+from tests.viz.conftest import REPO  # noqa: E402
+from tests.viz.viz_standins import (  # noqa: E402
+    SinusoidAtlas, sinusoid_det, standin_sinusoid, standin_sinusoid_result,
+)
+
+
+@pytest.fixture(autouse=True)
+def _close_figures():
+    yield
+    plt.close("all")
+
+
+def _png_ok(fig, path):
+    fig.savefig(path, dpi=60)
+    data = path.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 5_000
+    from PIL import Image
+
+    im = np.asarray(Image.open(path).convert("RGB"))
+    assert im.std() > 10  # not a blank canvas
+    return im
+
+
+def test_plot_atlas_colored_by_b_with_path(tmp_path):
+    atlas = SinusoidAtlas()
+    res = standin_sinusoid_result(atlas)
+    ax = plot_atlas(res, ("q1", "q2"), singular=False)
+    coll = ax.sfplanner_charts
+    assert len(coll.get_paths()) == len(atlas.centers)
+    np.testing.assert_allclose(coll.get_array(), atlas.centers[:, 3])
+    # each polygon is the hexagon of its chart: 6 vertices around the center's (q1, q2)
+    p0 = coll.get_paths()[0].vertices
+    assert len(np.unique(np.round(p0, 9), axis=0)) == 6
+    np.testing.assert_allclose(p0[:6].mean(axis=0), atlas.centers[0, 1:3], atol=0.05)
+    line = ax.sfplanner_path
+    assert to_hex(line.get_color()) == PATH_COLOR
+    np.testing.assert_allclose(line.get_xydata(), res.path[:, 1:3])
+    assert ax.get_xlabel() == "q1" and ax.get_ylabel() == "q2"
+    assert len(ax.figure.axes) == 2  # the colorbar
+    _png_ok(ax.figure, tmp_path / "atlas_b.png")
+
+
+def test_plot_atlas_open_closed_and_domain_edges():
+    atlas = SinusoidAtlas()
+    ax = plot_atlas(atlas, ("q1", "q2"), color_by="open", singular=False)
+    edges = [to_hex(c) for c in ax.sfplanner_charts.get_edgecolor()]
+    assert edges.count(OPEN_EDGE) == atlas.is_open.sum() > 0
+    assert edges.count(CLOSED_EDGE) == (~atlas.is_open).sum() > 0
+    assert ax.sfplanner_path is None
+    ax = plot_atlas(atlas, ("q1", "b"), color_by="domain", singular=False)
+    edges = [to_hex(c) for c in ax.sfplanner_charts.get_edgecolor()]
+    assert edges.count("#d02020") == (~atlas.in_domain).sum() > 0
+
+
+def test_sampled_singular_points_lie_on_the_locus():
+    mech = standin_sinusoid()
+    pts = sample_singular_points(mech, 300, lower=[-1, -5, -5], upper=[1, 5, 5], seed=1)
+    assert len(pts) > 30
+    phi = np.array([mech.phi(q)[0] for q in pts])
+    assert np.abs(phi).max() < 1e-7
+    dets = np.abs([sinusoid_det(q) for q in pts])
+    typical = np.median(np.abs([sinusoid_det(q) for q in np.random.default_rng(0).uniform(-5, 5, (200, 3))]))
+    assert np.median(dets) < 1e-2 * typical
+    # the locus: q2 = 0 or omega (q1^2 + q2^2) = n pi
+    s = 0.25 * (pts[:, 1] ** 2 + pts[:, 2] ** 2) / np.pi
+    near = (np.abs(pts[:, 2]) < 1e-2) | (np.abs(s - np.round(s)) < 1e-2)
+    assert near.mean() > 0.95
+
+
+def test_plot_atlas_draws_singular_points_of_the_mechanism():
+    atlas = SinusoidAtlas()
+    ax = plot_atlas(atlas, ("q1", "q2"), mech=standin_sinusoid(), n_singular=250)
+    xy = ax.sfplanner_singular.get_xydata()
+    assert len(xy) > 20
+    assert to_hex(ax.sfplanner_singular.get_color()) == "#e00000"
+
+
+def test_plot_workspace_fills_the_charts_in_domain(tmp_path):
+    atlas = SinusoidAtlas()
+    ax = plot_workspace(atlas, ("q1", "q2"))
+    assert len(ax.sfplanner_charts.get_paths()) == atlas.in_domain.sum()
+    assert ax.get_aspect() == 1.0
+    _png_ok(ax.figure, tmp_path / "ws.png")
+
+
+def test_plot_errors_are_query_errors():
+    atlas = SinusoidAtlas()
+    with pytest.raises(sf.QueryError, match="unknown coordinate 'x'"):
+        plot_workspace(atlas)  # default ("x", "y") does not exist on the sinusoid
+    with pytest.raises(sf.QueryError, match="no atlas to plot"):
+        plot_atlas(standin_sinusoid_result(None))
+    with pytest.raises(sf.QueryError, match="color_by"):
+        plot_atlas(atlas, color_by="rainbow", singular=False)
+
+
+def test_real_sinusoid_plan_fig8(sinusoid_result, tmp_path):
+    """The engine's plan of the paper's Sec. IV-A query, drawn as Fig. 8 (right)."""
+    res = sinusoid_result
+    ax = plot_atlas(res, ("q2", "q3"), n_singular=200)  # the atlas knows its mechanism
+    assert len(ax.sfplanner_charts.get_paths()) == len(res.atlas.centers) == res.n_charts
+    assert len(ax.sfplanner_path.get_xydata()) == len(res.path)
+    assert ax.sfplanner_singular is not None and len(ax.sfplanner_singular.get_xydata()) > 10
+    _png_ok(ax.figure, tmp_path / "fig8.png")
+
+
+def test_import_sfplanner_needs_no_matplotlib():
+    code = (
+        "import sys; sys.modules['matplotlib'] = None\n"
+        "import sfplanner as sf, sfplanner.viz as v\n"
+        "assert 'matplotlib.pyplot' not in sys.modules\n"
+        "try:\n"
+        "    v.plot_atlas(None)\n"
+        "except ImportError as e:\n"
+        "    assert 'sfplanner[plot]' in str(e), e\n"
+        "else:\n"
+        "    raise SystemExit('no ImportError')\n"
+        "print('ok')\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0 and out.stdout.strip() == "ok", out.stderr
