@@ -18,11 +18,12 @@ from .mechanism.pinocchio_model import Mechanism, MechanismWarning, load_mechani
 from .options import AtlasOptions, QueryOptions
 from .path import PlanResult, verify_path
 from .planner import build_atlas, plan
-from .viz import export_html, show
+from .viz import export_html, plot_atlas, plot_workspace, show
 
 __all__ = [
     "Atlas", "AtlasOptions", "ImplicitMechanism", "Manifold", "Mechanism", "MechanismError",
     "MechanismWarning", "NumericalError", "PlanResult", "QueryError", "QueryOptions", "SfPlannerError",
-    "build_atlas", "export_html", "load_mechanism", "plan", "show", "verify_path",
+    "build_atlas", "export_html", "load_mechanism", "plan", "plot_atlas", "plot_workspace", "show",
+    "verify_path",
 ]
 __version__ = "0.1.0"
