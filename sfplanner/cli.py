@@ -118,7 +118,7 @@ def parse_configuration(text: str, mech, what: str, fixed: dict[str, float]) -> 
         else:
             raise CliError(f"{what}: {p} must hold a mapping of coordinate names to values")
         if isinstance(guess, dict):
-            guess = [parse_number(guess[n], f"{what} guess {n}") if n in guess else 0.0 for n in names]
+            guess = {str(k): parse_number(v, f"{what} guess {k}") for k, v in guess.items()}
         elif guess is not None:
             guess = [parse_number(v, f"{what} guess") for v in guess]
     elif "=" in text:
