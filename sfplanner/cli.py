@@ -317,7 +317,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("plan", help="plan a singularity-free path",
                        description="Plan a path from START to GOAL. START/GOAL: a YAML/JSON file of named "
-                       "coordinate values, or name=value,... (a partial one is completed), or v0,v1,...")
+                       "coordinate values, or name=value,... (a partial one is completed), or v0,v1,... "
+                       "(write --start=-0.3,... when the value starts with a minus sign)")
     p.add_argument("mechanism", help="mechanism YAML file (or 'sinusoid', the paper's Sec. IV-A example)")
     p.add_argument("--start", required=True)
     p.add_argument("--goal", required=True)

@@ -64,7 +64,7 @@ def test_atlas_then_plan_on_it(tmp_path, capsys):
     assert main(["atlas", "sinusoid", "--start", "0,4.33,-0.38", "--b-max", "12", "--r", "0.5", "-o", str(f)]) == 0
     assert f.is_file() and "complete" in capsys.readouterr().out
     assert main(["plan", "sinusoid", "--atlas", str(f), "--start", "0,4.33,-0.38",
-                 "--goal", f"{0.5 * np.cos(0.25 * (3.6 ** 2 + 4.0)):.17g},-3.6,-2.0", "--json", str(tmp_path / "p.json")]) == 0
+                 f"--goal={0.5 * np.cos(0.25 * (3.6 ** 2 + 4.0)):.17g},-3.6,-2.0", "--json", str(tmp_path / "p.json")]) == 0
     path = np.array(json.loads((tmp_path / "p.json").read_text())["path"])
     assert np.all(det_y_sinusoid(path) > 0)
 
