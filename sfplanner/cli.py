@@ -320,8 +320,8 @@ def build_parser() -> argparse.ArgumentParser:
                        "coordinate values, or name=value,... (a partial one is completed), or v0,v1,... "
                        "(write --start=-0.3,... when the value starts with a minus sign)")
     p.add_argument("mechanism", help="mechanism YAML file (or 'sinusoid', the paper's Sec. IV-A example)")
-    p.add_argument("--start", required=True)
-    p.add_argument("--goal", required=True)
+    p.add_argument("--start", required=True, help="start configuration (file, name=value,..., or v0,v1,...)")
+    p.add_argument("--goal", required=True, help="goal configuration (same forms as --start)")
     _common_options(p)
     p.add_argument("--path-step", type=float, help="largest step between path points (default r/4)")
     p.add_argument("--atlas", help="answer on a saved atlas (from 'sfplanner atlas') instead of building one")
@@ -336,7 +336,7 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Build the exhaustive atlas of the singularity-free component that "
                        "contains START and save it (reuse it with 'plan --atlas').")
     a.add_argument("mechanism")
-    a.add_argument("--start", required=True)
+    a.add_argument("--start", required=True, help="start configuration (file, name=value,..., or v0,v1,...)")
     a.add_argument("-o", "--output", required=True, help="atlas file to write")
     _common_options(a)
     a.set_defaults(func=cmd_atlas)
