@@ -281,7 +281,7 @@ def cmd_atlas(args) -> int:
     finally:
         prog.done()
     atlas.save(args.output)
-    say(args, f"{atlas.status}: {atlas.message}; {atlas.seconds:.2f} s; written to {args.output}")
+    say(args, f"{atlas.message}; {atlas.seconds:.2f} s; written to {args.output}")
     return 0 if atlas.complete else EXIT["budget_exhausted"]
 
 
