@@ -255,13 +255,13 @@ def cmd_plan(args) -> int:
         fixed = {mech.names[k]: float(v) for k, v in zip(atlas.manifold.fixed_idx, atlas.manifold.fixed_val)}
         q_s = parse_configuration(args.start, mech, "--start", fixed)
         q_g = parse_configuration(args.goal, mech, "--goal", fixed)
-        res = atlas.plan(q_s, q_g, path_step=args.path_step)
+        res = atlas.plan(q_s, q_g, path_step=args.path_step, heuristic_weight=args.weight)
     else:
         kw = _atlas_kwargs(args, mech)
         q_s = parse_configuration(args.start, mech, "--start", kw["fixed"] or {})
         q_g = parse_configuration(args.goal, mech, "--goal", kw["fixed"] or {})
         try:
-            res = plan(mech, q_s, q_g, path_step=args.path_step, progress=prog, **kw)
+            res = plan(mech, q_s, q_g, path_step=args.path_step, heuristic_weight=args.weight, progress=prog, **kw)
         finally:
             prog.done()
     _summary(args, res)
@@ -324,6 +324,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--goal", required=True, help="goal configuration (same forms as --start)")
     _common_options(p)
     p.add_argument("--path-step", type=float, help="largest step between path points (default r/4)")
+    p.add_argument("--weight", type=float, default=1.0,
+                   help="A* heuristic weight: 1 = the paper's A* (default); e.g. 1.5 = far fewer charts")
     p.add_argument("--atlas", help="answer on a saved atlas (from 'sfplanner atlas') instead of building one")
     p.add_argument("--html", help="write a standalone HTML animation of the path")
     p.add_argument("--frame", help="frame whose trace the HTML draws")

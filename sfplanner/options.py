@@ -103,12 +103,21 @@ class QueryOptions:
     snap_tol:
         A start or goal with ``||Phi(q)|| <= snap_tol`` is projected onto the C-space
         keeping its actuated coordinates; one farther off is a QueryError.
+    heuristic_weight:
+        1 is the paper's A* (the shortest path through chart centers, at the atlas's
+        resolution).  A weight w > 1 inflates the heuristic (weighted A*): far fewer
+        charts, a chart path at most w times longer; found / no_path answers are the
+        same (exhaustion is still a proof).
     """
 
     path_step: float | None = None
     snap_tol: float = 1e-2
+    heuristic_weight: float = 1.0
 
     def __post_init__(self) -> None:
+        w = self.heuristic_weight
+        if isinstance(w, bool) or not isinstance(w, (int, float)) or not math.isfinite(w) or w < 1:
+            raise QueryError(f"option heuristic_weight must be a finite number >= 1, got {w!r}")
         for name in ("path_step", "snap_tol"):
             value = getattr(self, name)
             if value is None and name == "path_step":

@@ -115,6 +115,7 @@ def _options(b_max, r, epsilon, avoid_singularities, max_charts, time_limit) -> 
 
 
 def _params(opts: AtlasOptions, man: Manifold, step: float) -> dict:
+    """The options of a query, for reports (weight and smoothing are added by the caller)."""
     return {"b_max": opts.b_max, "r": opts.r, "epsilon": opts.epsilon,
             "avoid_singularities": opts.avoid_singularities, "max_charts": opts.max_charts,
             "time_limit": opts.time_limit, "path_step": step,
@@ -148,11 +149,11 @@ def _center_legs(atlas: Atlas, chain: list[int]):
     return legs
 
 
-def _search_and_follow(atlas, s, g, step, *, expand, legs_for):
+def _search_and_follow(atlas, s, g, step, *, expand, legs_for, weight=1.0):
     """Run A* and densify; on an unusable transition block it and search again."""
     blocked: set[tuple[int, int]] = set()
     for _ in range(MAX_REPLANS):
-        chain = astar(atlas, s, g, expand=expand, blocked=blocked)
+        chain = astar(atlas, s, g, expand=expand, blocked=blocked, weight=weight)
         if chain is None:
             return None, None, len(blocked)
         try:
@@ -168,14 +169,15 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], *, b_max: floa
          r: float = 0.25, epsilon: float = 0.25, avoid_singularities: bool = True,
          fixed: Mapping[int | str, float] | None = None, max_charts: int = 200_000,
          time_limit: float | None = None, path_step: float | None = None,
-         snap_tol: float = 1e-2, smooth: bool = True,
+         snap_tol: float = 1e-2, smooth: bool = True, heuristic_weight: float = 1.0,
          progress: Callable[[dict], None] | None = None) -> PlanResult:
     """Plan a singularity-free path from q_start to q_goal (paper Algorithm 1).
 
     Parameters are those of :class:`~sfplanner.options.AtlasOptions` and
     :class:`~sfplanner.options.QueryOptions`; ``fixed`` maps coordinate names or
     indices to values held constant (extra equations ``q_k - value = 0``, not part of
-    Phi_y).  ``smooth`` shortens the path through chart centers by straight walks on M
+    Phi_y).  ``heuristic_weight`` > 1 runs weighted A* (see
+    :class:`~sfplanner.options.QueryOptions`).  ``smooth`` shortens the path through chart centers by straight walks on M
     (:func:`~sfplanner.path.shortcut`; every point stays on M inside D).  ``progress``, if given, is called about every 0.25 s with a dict
     ``{"charts", "frontier", "seconds"}``.  Returns a :class:`PlanResult`; "no_path"
     only when the start's component was exhausted, "budget_exhausted" when
@@ -183,10 +185,11 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], *, b_max: floa
     """
     t0 = time.perf_counter()
     opts = _options(b_max, r, epsilon, avoid_singularities, max_charts, time_limit)
-    qopts = QueryOptions(path_step=path_step, snap_tol=snap_tol)
+    qopts = QueryOptions(path_step=path_step, snap_tol=snap_tol, heuristic_weight=heuristic_weight)
     man = Manifold(mech, b_max=opts.b_max, avoid_singularities=opts.avoid_singularities, fixed=fixed)
     step = qopts.path_step if qopts.path_step is not None else opts.r / 4
     params = _params(opts, man, step)
+    params.update(heuristic_weight=qopts.heuristic_weight, smooth=bool(smooth))
     x_s = project_query(man, q_start, "start", qopts.snap_tol)
     x_g = project_query(man, q_goal, "goal", qopts.snap_tol)
     q_s = x_s[: man.nq].copy()
@@ -198,7 +201,8 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], *, b_max: floa
     g = atlas.chart_at(x_g) if man.distance(x_s, x_g) > 0 else s
     try:
         chain, pts, n_blocked = _search_and_follow(atlas, s, g, step, expand=True,
-                                                   legs_for=lambda ch: _center_legs(atlas, ch))
+                                                   legs_for=lambda ch: _center_legs(atlas, ch),
+                                                   weight=qopts.heuristic_weight)
     except BudgetExhausted as exc:
         return _empty(man, "budget_exhausted", f"budget exhausted after {len(atlas)} charts ({exc}); "
                       "no conclusion: raise max_charts/time_limit", atlas, t0, params)
@@ -273,14 +277,15 @@ def _smoothed(atlas: Atlas, pts: list[np.ndarray], step: float) -> list[np.ndarr
 
 
 def plan_on_atlas(atlas: Atlas, q_start, q_goal, *, path_step: float | None = None,
-                  snap_tol: float = 1e-2, smooth: bool = True) -> PlanResult:
+                  snap_tol: float = 1e-2, smooth: bool = True, heuristic_weight: float = 1.0) -> PlanResult:
     """Answer a query on an existing atlas without changing it (no rebuild)."""
     t0 = time.perf_counter()
     man = atlas.manifold
     opts = atlas.options
-    qopts = QueryOptions(path_step=path_step, snap_tol=snap_tol)
+    qopts = QueryOptions(path_step=path_step, snap_tol=snap_tol, heuristic_weight=heuristic_weight)
     step = qopts.path_step if qopts.path_step is not None else opts.r / 4
     params = _params(opts, man, step)
+    params.update(heuristic_weight=qopts.heuristic_weight, smooth=bool(smooth))
     x_s = project_query(man, q_start, "start", qopts.snap_tol)
     x_g = project_query(man, q_goal, "goal", qopts.snap_tol)
     loc_s = atlas.locate(x_s)
@@ -302,7 +307,8 @@ def plan_on_atlas(atlas: Atlas, q_start, q_goal, *, path_step: float | None = No
         last = (cg, zero, ug, atlas.charts[cg].center, x_g, (cg, cg))
         return [first] + _center_legs(atlas, chain) + [last]
 
-    chain, pts, _ = _search_and_follow(atlas, cs, cg, step, expand=False, legs_for=legs_for)
+    chain, pts, _ = _search_and_follow(atlas, cs, cg, step, expand=False, legs_for=legs_for,
+                                       weight=qopts.heuristic_weight)
     if chain is None:
         if atlas.complete:
             return _empty(man, "no_path", "no path in this exhaustive atlas", atlas, t0, params)
@@ -317,9 +323,10 @@ def plan_on_atlas(atlas: Atlas, q_start, q_goal, *, path_step: float | None = No
 
 
 def _atlas_plan(self: Atlas, q_start, q_goal, *, path_step: float | None = None, snap_tol: float = 1e-2,
-                smooth: bool = True) -> PlanResult:
+                smooth: bool = True, heuristic_weight: float = 1.0) -> PlanResult:
     """Answer a query on this atlas (no rebuild); see :func:`plan_on_atlas`."""
-    return plan_on_atlas(self, q_start, q_goal, path_step=path_step, snap_tol=snap_tol, smooth=smooth)
+    return plan_on_atlas(self, q_start, q_goal, path_step=path_step, snap_tol=snap_tol, smooth=smooth,
+                         heuristic_weight=heuristic_weight)
 
 
 Atlas.plan = _atlas_plan

@@ -16,12 +16,14 @@ from .atlas.atlas import Atlas
 
 
 def astar(atlas: Atlas, start: int, goal: int, *, expand: bool = True,
-          blocked: set[tuple[int, int]] | None = None) -> list[int] | None:
+          blocked: set[tuple[int, int]] | None = None, weight: float = 1.0) -> list[int] | None:
     """Chart ids from start to goal, or None when the start's component is exhausted.
 
     ``expand`` grows the atlas from extracted charts (raises BudgetExhausted when the
     budget runs out); with ``expand=False`` only the existing graph is searched.
-    ``blocked`` holds directed edges ``(i, j)`` known to be unusable.
+    ``blocked`` holds directed edges ``(i, j)`` known to be unusable.  ``weight`` > 1
+    inflates the heuristic (weighted A*: fewer charts, a path at most ``weight`` times
+    longer than the shortest through chart centers); 1 is the paper's A*.
     """
     man = atlas.manifold
     charts = atlas.charts
@@ -30,7 +32,7 @@ def astar(atlas: Atlas, start: int, goal: int, *, expand: bool = True,
     g = {start: 0.0}
     parent = {start: -1}
     closed: set[int] = set()
-    heap = [(man.distance(charts[start].center, x_goal), 0, start)]
+    heap = [(weight * man.distance(charts[start].center, x_goal), 0, start)]
     tie = 1
     while heap:
         _, _, i = heapq.heappop(heap)
@@ -59,6 +61,6 @@ def astar(atlas: Atlas, start: int, goal: int, *, expand: bool = True,
             if t < g.get(j, np.inf):
                 g[j] = t
                 parent[j] = i
-                heapq.heappush(heap, (t + man.distance(cj.center, x_goal), tie, j))
+                heapq.heappush(heap, (t + weight * man.distance(cj.center, x_goal), tie, j))
                 tie += 1
     return None

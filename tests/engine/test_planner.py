@@ -191,3 +191,14 @@ def test_shortcutting_shortens_and_keeps_the_path_valid(sinusoid, sinusoid_resul
     for res in (raw, sinusoid_result):
         det = det_y_sinusoid(res.path)
         assert np.all(det > 0) and np.all(1 / det <= B_MAX)
+
+
+def test_weighted_astar_needs_fewer_charts_and_answers_alike(sinusoid, sinusoid_result):
+    w = sf.plan(sinusoid, Q_S, Q_G, b_max=B_MAX, heuristic_weight=2.0)
+    assert w.status == "found" and w.parameters["heuristic_weight"] == 2.0
+    assert w.n_charts < sinusoid_result.n_charts
+    assert sf.verify_path(sinusoid, w.path, b_max=B_MAX)["ok"]
+    other = np.array([0.5 * np.cos(0.5), 1.0, 1.0])
+    assert sf.plan(sinusoid, Q_S, other, b_max=B_MAX, heuristic_weight=2.0).status == "no_path"
+    with pytest.raises(sf.QueryError, match="heuristic_weight"):
+        sf.plan(sinusoid, Q_S, Q_G, b_max=B_MAX, heuristic_weight=0.5)
