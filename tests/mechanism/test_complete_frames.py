@@ -42,7 +42,7 @@ def test_complete_errors(rrr):
         rrr.complete(fixed={n: 0.0 for n in rrr.names})
 
 
-@pytest.mark.parametrize("name", ["fivebar", "fourbar", "delta", "robotiq_2f85", "robotiq_2f85_right"])
+@pytest.mark.parametrize("name", SHIPPED)
 def test_home_is_assembled_and_nonsingular(mechanisms, name):
     mech = mechanisms[name]
     assert mech.home is not None and mech.home.shape == (mech.nq,)
@@ -99,3 +99,10 @@ def test_frame_positions_close_the_loops(rrr):
         # the two links of a leg lie in different planes
         assert pos[f"leg{i}_link1"][2] != pos[f"leg{i}_link2"][2]
     np.testing.assert_allclose(pos["platform_B1"][:2], [0.4, -0.6], atol=1e-12)
+
+
+def test_3rrr_home_is_the_fig11_start(rrr):
+    np.testing.assert_allclose(rrr.home, threerrr.configuration_from_pose(0.4, -0.6, 0.0, "+++", rrr), atol=1e-6)
+    # completing a partial configuration from home keeps its working mode (what the CLI relies on)
+    q = rrr.complete(fixed={"x": 1.4, "y": 1.5, "theta": 0.0})
+    assert threerrr.working_mode(q, rrr) == (1, 1, 1)
