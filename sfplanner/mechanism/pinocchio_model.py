@@ -585,15 +585,56 @@ class Mechanism:
 
 # ---------------------------------------------------------------------------------------------
 # Loading
+class _CaptureStderr:
+    """Capture what C++ parsers (urdfdom's console bridge) print on file descriptor 2."""
+
+    def __enter__(self) -> "_CaptureStderr":
+        import os
+        import sys
+        import tempfile
+
+        self.text = ""
+        try:
+            sys.stderr.flush()
+            self._tmp = tempfile.TemporaryFile(mode="w+b")
+            self._saved = os.dup(2)
+            os.dup2(self._tmp.fileno(), 2)
+        except (OSError, ValueError, AttributeError):  # no real fd 2 (e.g. some notebooks)
+            self._saved = None
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        import os
+
+        if self._saved is None:
+            return
+        os.dup2(self._saved, 2)
+        os.close(self._saved)
+        self._tmp.seek(0)
+        self.text = self._tmp.read().decode("utf-8", "replace")
+        self._tmp.close()
+
+
 def _wrap_parse(src: Path, fieldname: str, fn, *args):
+    cap = _CaptureStderr()
     try:
-        return fn(*args)
+        with cap:
+            out = fn(*args)
     except MechanismError:
         raise
     except Exception as exc:  # Pinocchio raises ValueError/RuntimeError with C++ context
-        raise error(src, fieldname, f"Pinocchio could not read {Path(args[0]).name}: {_first_line(exc)}",
+        detail = _first_line(exc).rstrip(".")
+        errs = [ln.strip() for ln in cap.text.splitlines() if ln.strip() and not ln.strip().startswith("at line")]
+        if errs:
+            detail += f" ({errs[0].removeprefix('Error:').strip()})"
+        raise error(src, fieldname, f"Pinocchio could not read {Path(args[0]).name}: {detail}",
                     "check that the model file is well-formed (valid XML, known joint types, existing links)"
                     ) from None
+    if cap.text.strip():
+        import sys
+
+        sys.stderr.write(cap.text)
+    return out
 
 
 def _check_joint_types(model: Any, src: Path, fieldname: str) -> None:

@@ -157,9 +157,13 @@ def test_floating_and_planar_joints_are_rejected(tmp_path):
         assert "out of scope" in msg
 
 
-def test_malformed_urdf_is_not_a_pinocchio_traceback(tmp_path):
+def test_malformed_urdf_is_not_a_pinocchio_traceback(tmp_path, capfd):
     (tmp_path / "bad.urdf").write_text("<robot name='x'><link name='a'></robot")
-    expect_error(tmp_path, "urdf: bad.urdf\nactuated: [a]\nloops: [{name: l, frames: [a, b]}]\n", "urdf", "bad.urdf")
+    msg = expect_error(tmp_path, "urdf: bad.urdf\nactuated: [a]\nloops: [{name: l, frames: [a, b]}]\n", "urdf",
+                       "bad.urdf", "Line number=1")
+    assert "model.cpp" not in msg
+    out, err = capfd.readouterr()
+    assert err == "" and out == ""  # urdfdom's console output is folded into the message
 
 
 def test_bounds_errors(tmp_path):
