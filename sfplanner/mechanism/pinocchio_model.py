@@ -421,7 +421,7 @@ class Mechanism:
         pin = self._pin
         m, d = self.pin_model, self._data
         qp = self.to_pinocchio(q)
-        if not np.isfinite(qp).all():
+        if not math.isfinite(qp.sum()):
             from ..errors import NumericalError
 
             raise NumericalError(f"{self.source}: non-finite configuration q = {np.asarray(q)}")
@@ -465,8 +465,10 @@ class Mechanism:
         if order == 1:
             return phi, J
         nv = self.nq
-        Hf = np.array([np.asarray(pin.getFrameKinematicHessian(m, d, f, LWA)).ravel(order="C")
-                       .reshape((6, nv, nv), order="F") for f in fids])  # (nf, 6, nv, nv)
+        # Pinocchio 4.1.0 hands back Eigen's column-major (6, nv, nv) buffer seen with C strides: its
+        # C-order memory is the F-order tensor, i.e. the C-order (nv, nv, 6) one, transposed (a view).
+        Hf = (np.array([pin.getFrameKinematicHessian(m, d, f, LWA) for f in fids])
+              .reshape(len(fids), nv, nv, 6).transpose(0, 3, 2, 1))  # Hf[f, a, j, k] = dJ_f[a, j]/dq_k
         H = np.empty((self._ne_rows, nv, nv))
         H[trows] = Hf[ta, tc] - Hf[tb, tc]
         if sc != 1.0:
