@@ -118,7 +118,7 @@ def parse_configuration(text: str, mech, what: str, fixed: dict[str, float]) -> 
         else:
             raise CliError(f"{what}: {p} must hold a mapping of coordinate names to values")
         if isinstance(guess, dict):
-            guess = [parse_number(guess[n], f"{what} guess {n}") if n in guess else 0.0 for n in names]
+            guess = {str(k): parse_number(v, f"{what} guess {k}") for k, v in guess.items()}
         elif guess is not None:
             guess = [parse_number(v, f"{what} guess") for v in guess]
     elif "=" in text:
@@ -281,7 +281,7 @@ def cmd_atlas(args) -> int:
     finally:
         prog.done()
     atlas.save(args.output)
-    say(args, f"{atlas.status}: {atlas.message}; {atlas.seconds:.2f} s; written to {args.output}")
+    say(args, f"{atlas.message}; {atlas.seconds:.2f} s; written to {args.output}")
     return 0 if atlas.complete else EXIT["budget_exhausted"]
 
 
@@ -317,10 +317,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("plan", help="plan a singularity-free path",
                        description="Plan a path from START to GOAL. START/GOAL: a YAML/JSON file of named "
-                       "coordinate values, or name=value,... (a partial one is completed), or v0,v1,...")
+                       "coordinate values, or name=value,... (a partial one is completed), or v0,v1,... "
+                       "(write --start=-0.3,... when the value starts with a minus sign)")
     p.add_argument("mechanism", help="mechanism YAML file (or 'sinusoid', the paper's Sec. IV-A example)")
-    p.add_argument("--start", required=True)
-    p.add_argument("--goal", required=True)
+    p.add_argument("--start", required=True, help="start configuration (file, name=value,..., or v0,v1,...)")
+    p.add_argument("--goal", required=True, help="goal configuration (same forms as --start)")
     _common_options(p)
     p.add_argument("--path-step", type=float, help="largest step between path points (default r/4)")
     p.add_argument("--atlas", help="answer on a saved atlas (from 'sfplanner atlas') instead of building one")
@@ -335,7 +336,7 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Build the exhaustive atlas of the singularity-free component that "
                        "contains START and save it (reuse it with 'plan --atlas').")
     a.add_argument("mechanism")
-    a.add_argument("--start", required=True)
+    a.add_argument("--start", required=True, help="start configuration (file, name=value,..., or v0,v1,...)")
     a.add_argument("-o", "--output", required=True, help="atlas file to write")
     _common_options(a)
     a.set_defaults(func=cmd_atlas)
