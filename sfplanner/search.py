@@ -8,6 +8,7 @@ the heap (line 13), so a query only builds the part of the atlas it needs.
 from __future__ import annotations
 
 import heapq
+import math
 from typing import Callable
 
 import numpy as np
@@ -50,17 +51,18 @@ def astar(atlas: Atlas, start: int, goal: int, *, expand: bool = True,
         if expand and ci.is_open():
             atlas.expand(i)
         gi = g[i]
-        xi = ci.center
-        for j in ci.neighbors:
-            if j in closed or (i, j) in blocked:
-                continue
-            cj = charts[j]
-            if not cj.in_domain:
-                continue
-            t = gi + man.distance(xi, cj.center)
-            if t < g.get(j, np.inf):
+        nbrs = [j for j in ci.neighbors if j not in closed and charts[j].in_domain and (i, j) not in blocked]
+        if not nbrs:
+            continue
+        C = atlas._C[nbrs]
+        step = man.diff(C, ci.center)
+        to_goal = man.diff(C, x_goal)
+        cost = np.sqrt(np.einsum("ij,ij->i", step, step)) + gi
+        est = cost + weight * np.sqrt(np.einsum("ij,ij->i", to_goal, to_goal))
+        for j, t, f in zip(nbrs, cost.tolist(), est.tolist()):
+            if t < g.get(j, math.inf):
                 g[j] = t
                 parent[j] = i
-                heapq.heappush(heap, (t + weight * man.distance(cj.center, x_goal), tie, j))
+                heapq.heappush(heap, (f, tie, j))
                 tie += 1
     return None

@@ -144,12 +144,14 @@ class Atlas:
             cut_j = (n_j < near) & (n_j > 0)
             same = np.einsum("kn,kn->k", dx, dx) == 0.0
             own = chart.polytope
+            n_k, n_j = n_k.tolist(), n_j.tolist()
+            cut_k, cut_j, same = cut_k.tolist(), cut_j.tolist(), same.tolist()
             for t, k in enumerate(cand):
                 other = self.charts[k]
-                linked = k == parent or bool(same[t])
-                if cut_k[t] and other.polytope.cut_by_ball(u_k[t], owner=j):
+                linked = k == parent or same[t]
+                if cut_k[t] and other.polytope.cut_by_equal_ball(u_k[t], n_k[t], j):
                     linked = True
-                if cut_j[t] and own.cut_by_ball(u_j[t], owner=k):
+                if cut_j[t] and own.cut_by_equal_ball(u_j[t], n_j[t], k):
                     linked = True
                 if linked:
                     chart.neighbors.append(k)

@@ -52,13 +52,14 @@ def newton_project(manifold: Manifold, x0: np.ndarray, basis: np.ndarray, *, tol
     nf = manifold.nf
     M = np.empty((nf + d, x.size))
     M[nf:] = basis.T
-    rhs = np.empty(nf + d)
+    # The tangent rows Psi^T (x - x0) = 0 are linear: they hold at x0 and after every
+    # Newton step (to rounding), so their right-hand side stays 0.
+    rhs = np.zeros(nf + d)
     for _ in range(max_iter + 1):
         F, Fx = manifold.F_and_jacobian(x)
-        rhs[:nf] = F
-        rhs[nf:] = basis.T @ (x - x0)
-        if float(np.abs(rhs).max()) <= tol:
+        if float(np.abs(F).max()) <= tol:
             return x, Fx
+        rhs[:nf] = F
         M[:nf] = Fx
         _, _, dx, info = _dgesv(M, rhs)
         if info != 0:

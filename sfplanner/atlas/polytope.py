@@ -14,6 +14,7 @@ A chart is *open* while some vertex lies outside the ball (``|v| > r``).
 from __future__ import annotations
 
 import itertools
+import math
 
 import numpy as np
 
@@ -39,7 +40,7 @@ class Polytope:
     lies on face k.
     """
 
-    __slots__ = ("d", "r", "vertices", "masks", "normals", "offsets", "owners", "_n2")
+    __slots__ = ("d", "r", "vertices", "masks", "normals", "offsets", "owners", "_n2", "max_n2")
 
     def __init__(self, d: int, r: float) -> None:
         if d < 1:
@@ -54,6 +55,7 @@ class Polytope:
             self.offsets = list(tpl.offsets)
             self.owners = list(tpl.owners)
             self._n2 = tpl._n2.copy()
+            self.max_n2 = tpl.max_n2
             return
         self.d = d
         self.r = float(r)
@@ -74,9 +76,10 @@ class Polytope:
         self.offsets: list[float] = [half] * (2 * d)
         self.owners: list[int] = [-1] * (2 * d)
         self._n2 = np.einsum("ij,ij->i", self.vertices, self.vertices)
+        self.max_n2 = float(self._n2.max())
         if len(_TEMPLATES) < 64:
             tpl = Polytope.__new__(Polytope)
-            tpl.d, tpl.r = self.d, self.r
+            tpl.d, tpl.r, tpl.max_n2 = self.d, self.r, self.max_n2
             tpl.vertices, tpl.masks, tpl._n2 = self.vertices.copy(), self.masks.copy(), self._n2.copy()
             tpl.normals, tpl.offsets, tpl.owners = list(self.normals), list(self.offsets), list(self.owners)
             _TEMPLATES[key] = tpl
@@ -87,8 +90,7 @@ class Polytope:
 
     def max_norm2(self) -> float:
         """Largest squared vertex norm (0 when empty)."""
-        n2 = self._n2
-        return float(n2.max()) if n2.size else 0.0
+        return self.max_n2
 
     def outside_vertex(self) -> int:
         """Index of a vertex outside the ball of radius r (the farthest), or -1 if closed."""
@@ -128,6 +130,7 @@ class Polytope:
         if not changed:
             return False
         self.vertices, self.masks, self._n2 = V, M, n2
+        self.max_n2 = float(n2.max()) if n2.size else 0.0
         self.normals.append(normal.copy())
         self.offsets.append(offset)
         self.owners.append(int(owner))
@@ -145,9 +148,16 @@ class Polytope:
         offset = 0.5 * (cc + self.r * self.r - rj * rj)
         # quick rejection: the plane lies at distance offset/|c| from the origin, beyond
         # every vertex when (offset/|c|)^2 exceeds the largest squared vertex norm
-        if offset > 0 and offset * offset > self.max_norm2() * cc * (1 + 1e-6):
+        if offset > 0 and offset * offset > self.max_n2 * cc * (1 + 1e-6):
             return False
         return self._apply(c, offset, cc ** 0.5, owner)
+
+    def cut_by_equal_ball(self, center: np.ndarray, cc: float, owner: int) -> bool:
+        """:meth:`cut_by_ball` for a ball of radius r whose center has squared norm ``cc``
+        (the bisector plane ``u.c <= cc/2``), for callers that computed ``cc`` already."""
+        if cc > 4.0 * self.max_n2 * (1 + 1e-6):  # the plane lies beyond every vertex
+            return False
+        return self._apply(center, 0.5 * cc, math.sqrt(cc), owner)
 
     # -- (de)serialisation ---------------------------------------------------------
     def face_lists(self) -> list[list[int]]:
@@ -174,6 +184,7 @@ class Polytope:
             for f in faces:
                 p.masks[v, int(f) // 64] |= _ONE << np.uint64(int(f) % 64)
         p._n2 = np.einsum("ij,ij->i", p.vertices, p.vertices)
+        p.max_n2 = float(p._n2.max()) if p._n2.size else 0.0
         return p
 
 
