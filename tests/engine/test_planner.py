@@ -202,3 +202,25 @@ def test_weighted_astar_needs_fewer_charts_and_answers_alike(sinusoid, sinusoid_
     assert sf.plan(sinusoid, Q_S, other, b_max=B_MAX, heuristic_weight=2.0).status == "no_path"
     with pytest.raises(sf.QueryError, match="heuristic_weight"):
         sf.plan(sinusoid, Q_S, Q_G, b_max=B_MAX, heuristic_weight=0.5)
+
+
+def test_atlas_of_a_yaml_mechanism_reloads_its_mechanism(tmp_path):
+    from pathlib import Path
+
+    mech = sf.load_mechanism(Path(__file__).resolve().parents[2] / "urdf" / "fourbar.yaml")
+    d = mech.defaults
+    atlas = sf.build_atlas(mech, mech.home, b_max=d["b_max"], r=d["r"], epsilon=d["epsilon"])
+    assert atlas.complete and not atlas.is_open.any()
+    # the crank of a Grashof crank-rocker turns fully: the component is a closed curve
+    crank = mech.names.index("crank")
+    q = mech.home.copy()
+    for c in np.linspace(q[crank], q[crank] + 2.5, 12):
+        q = mech.complete(fixed={"crank": c}, guess=q)
+    atlas.save(tmp_path / "fourbar.atlas")
+    loaded = sf.Atlas.load(tmp_path / "fourbar.atlas")  # no mechanism: reloaded from the YAML
+    assert loaded.mechanism.source == mech.source
+    res = loaded.plan(mech.home, q)
+    assert res.status == "found", res.message
+    check = sf.verify_path(mech, res.path, b_max=d["b_max"])
+    assert check["ok"], check
+    assert np.abs(np.diff(res.path[:, crank])).max() < 0.1
