@@ -270,7 +270,11 @@ def _draw_stick_figure(vis, model, radius: float, info: SceneInfo) -> None:
             tip.set_object(mg.Sphere(1.2 * radius), link)
             tip.set_transform(_translation(p))
             info.objects.append(tip.path.lower())
-    for n, p in enumerate(children[0]):
+    pivots: list[np.ndarray] = []
+    for p in children[0]:
+        if not any(np.linalg.norm(p - s) < 1e-9 for s in pivots):
+            pivots.append(p)
+    for n, p in enumerate(pivots):
         node = vis[f"{ROOT}/mechanism/fixed/pivot{n}"]
         node.set_object(mg.Box([4 * radius, 4 * radius, 4 * radius]), fixed)
         node.set_transform(_translation(p))
@@ -366,9 +370,9 @@ def build_scene(
 
         model = mech.pin_model
         if len(qs) == 0:
-            q_show = getattr(mech, "q0", None)
+            q_show = getattr(mech, "home", None)
             if q_show is None:
-                raise QueryError("the result has no path to show the mechanism in")
+                raise QueryError("the result has no path, and the mechanism no home configuration, to show")
             qs_draw = np.asarray(q_show, dtype=float)[None, :]
         else:
             qs_draw = qs

@@ -47,7 +47,7 @@ def test_five_bar_page_is_self_contained_and_animated(tmp_path):
     assert "MeshCat" in page and len(page) > 500_000  # meshcat's bundle (three.js) is in the page
     cmds = page_commands(page)
     kinds = [c["type"] for c in cmds]
-    assert kinds.count("set_object") == len(info.objects) >= 4 * 3 + 2
+    assert kinds.count("set_object") == len(info.objects) == 4 * 3 + 2 + 2  # bodies, 2 pivots, trace, marker
     anims = [c for c in cmds if c["type"] == "set_animation"]
     assert len(anims) == 1
     clips = {a["path"]: a["clip"] for a in anims[0]["animations"]}
@@ -154,3 +154,31 @@ def test_show_starts_a_live_server_and_prints_its_url(capsys):
         proc = vis.window.server_proc
         proc.kill()
         proc.wait(timeout=10)
+
+
+def test_real_sinusoid_plan_exports_path_over_coordinates(sinusoid_result, tmp_path):
+    """The engine's plan of the paper's sinusoid query, on an ImplicitMechanism (no Pinocchio)."""
+    from tests.implicit_models import make_sinusoid
+
+    res = sinusoid_result
+    info = export_html(make_sinusoid(), res, tmp_path / "fig8.html", coords=("q2", "q3", "q1"))
+    cmds = page_commands((tmp_path / "fig8.html").read_text(encoding="utf-8"))
+    by_path = {c["path"]: c for c in cmds if c["type"] == "set_object"}
+    pts = by_path["/meshcat/sfplanner/coordinates/atlas"]["object"]["geometries"][0]["data"]["attributes"]
+    assert len(pts["position"]["array"].data) // 12 == res.n_charts
+    curve = by_path["/meshcat/sfplanner/coordinates/curve"]["object"]["geometries"][0]["data"]["attributes"]
+    assert len(curve["position"]["array"].data) // 12 == len(res.path)
+    assert info.ranges["q2"][0] <= -4.3 and info.ranges["q2"][1] >= 4.3
+
+
+def test_shipped_five_bar_uses_its_urdf_visuals(fivebar_plan, tmp_path):
+    mech, res = fivebar_plan
+    info = export_html(mech, res, tmp_path / "fb.html")
+    n_vis = len(mech.visual_model.geometryObjects)
+    assert len(info.objects) == n_vis + 2  # the URDF's cylinders, the trace and the marker
+    assert len(info.animated) == mech.pin_model.njoints - 1 + 1  # every body and the marker
+    assert info.frame.startswith("leg1_tip")
+    cmds = page_commands((tmp_path / "fb.html").read_text(encoding="utf-8"))
+    anim = next(c for c in cmds if c["type"] == "set_animation")
+    tracks = anim["animations"][0]["clip"]["tracks"]
+    assert len(tracks[0]["keys"]) == len(res.path)
