@@ -114,6 +114,29 @@ def _line_object(points: np.ndarray, color: int, width: float = 3.0):
     return mg.Line(mg.PointsGeometry(pts), mg.LineBasicMaterial(color=color, linewidth=width))
 
 
+def _nice_step(x: float) -> float:
+    """1, 2 or 5 times a power of ten, close to x."""
+    e = np.floor(np.log10(x))
+    m = x / 10**e
+    return float((1 if m < 1.5 else 2 if m < 3.5 else 5 if m < 7.5 else 10) * 10**e)
+
+
+def _draw_floor(vis, center: np.ndarray, z: float, size: float) -> None:
+    """A square grid of lines in the plane z (content coordinates), centered under the content."""
+    import meshcat.geometry as mg
+
+    step = _nice_step(size / 8.0)
+    half = step * np.ceil(0.9 * size / step)
+    c = np.round(center[:2] / step) * step
+    ticks = np.arange(-half, half + 0.5 * step, step)
+    segs = []
+    for t in ticks:
+        segs += [[c[0] + t, c[1] - half, z], [c[0] + t, c[1] + half, z],
+                 [c[0] - half, c[1] + t, z], [c[0] + half, c[1] + t, z]]
+    geom = mg.PointsGeometry(np.asarray(segs, dtype=np.float32).T)
+    vis[f"{ROOT}/floor"].set_object(mg.LineSegments(geom, mg.LineBasicMaterial(color=0x8890A0)))
+
+
 def _keyframe_times(path: np.ndarray, duration: float) -> np.ndarray:
     """Times of the path points, proportional to the cumulative arc length in q."""
     n = len(path)
@@ -254,9 +277,11 @@ def _draw_stick_figure(vis, model, radius: float, info: SceneInfo) -> None:
             children[f.parentJoint].append(np.asarray(f.placement.translation))
     for j in range(1, model.njoints):
         base = f"{ROOT}/mechanism/bodies/{_body_name(model, j)}"
-        node = vis[f"{base}/joint"]
-        node.set_object(mg.Sphere(1.6 * radius), joint)
-        info.objects.append(node.path.lower())
+        short = model.joints[j].shortname()
+        if not (short.startswith("JointModelP") and short != "JointModelPlanar"):  # no ball on a slider
+            node = vis[f"{base}/joint"]
+            node.set_object(mg.Sphere(1.6 * radius), joint)
+            info.objects.append(node.path.lower())
         seen = []
         for n, p in enumerate(children[j]):
             if np.linalg.norm(p) < 1e-9 or any(np.linalg.norm(p - s) < 1e-9 for s in seen):
@@ -507,13 +532,21 @@ def build_scene(
     cam = vis["/Cameras/default/rotated/<object>"]
     direction = np.array([0.45, -1.0, 1.1])  # world: in front, to the right, above
     direction /= np.linalg.norm(direction)
-    eye = 1.0 * size * direction
+    eye = 0.85 * size * direction
     cam.set_property("position", [float(eye[0]), float(eye[2]), float(-eye[1])])  # y-up
     cam.set_property("near", float(0.01 * size))
     cam.set_property("far", float(100.0 * size))
-    vis["/Grid"].set_transform(_translation([0.0, 0.0, lo[2] - center[2] - 0.02 * size]))
-    vis["/Grid"].set_property("visible", bool(pin_mech))
-    vis["/Axes"].set_property("visible", bool(pin_mech))
+    vis["/Background"].set_property("top_color", [0.97, 0.97, 0.99])  # light: the dark grid lines
+    vis["/Background"].set_property("bottom_color", [0.70, 0.74, 0.82])  # stay visible everywhere
+    # meshcat's own grid and axes sit at the world origin, which the centering moved: hide them
+    # and draw a floor grid under the content and the world axes at the mechanism's origin.
+    vis["/Grid"].set_property("visible", False)
+    vis["/Axes"].set_property("visible", False)
+    if pin_mech:
+        _draw_floor(vis, center, lo[2] - 0.02 * size, size)
+        node = vis[f"{ROOT}/axes"]
+        node.set_object(mg.triad(0.15 * view_size))
+        info.objects += [f"/meshcat/{ROOT}/floor", node.path.lower()]
 
     if animated:
         vis.set_animation(anim, play=True, repetitions=float("inf") if loop else 1)

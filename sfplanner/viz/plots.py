@@ -5,6 +5,7 @@
   red (the paper's Figs. 6, 8 and 11 left).
 * :func:`plot_workspace` - the singularity-free workspace of an exhaustive atlas: the union
   of its charts projected on two coordinates (e.g. the platform's x, y).
+* :func:`plot_snapshots` - the mechanism at several steps of the path (the paper's Fig. 12).
 * :func:`sample_singular_points` - configurations on the forward-singularity locus
   ``det(Phi_y) = 0``, found by sampling (see its docstring for the method).
 
@@ -67,6 +68,22 @@ def chart_polygon(atlas: Any, i: int, idx: Sequence[int], centers: np.ndarray | 
         return X[hull.vertices]
     except Exception:  # degenerate projection (flat chart): keep the extreme points
         return _order_convex(X)
+
+
+def _set_limits(ax, polys, had_data: bool) -> None:
+    """Fit the axes to the polygons (4 % margin); on axes that already held data, only grow."""
+    if not polys:
+        return
+    allpts = np.concatenate(polys)
+    lo, hi = allpts.min(axis=0), allpts.max(axis=0)
+    pad = 0.04 * np.where(hi > lo, hi - lo, 1.0)
+    lo, hi = lo - pad, hi + pad
+    if had_data:
+        (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+        lo = np.minimum(lo, [x0, y0])
+        hi = np.maximum(hi, [x1, y1])
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
 
 
 def _default_coords(names: Sequence[str], k: int = 2) -> tuple[str, ...]:
@@ -294,6 +311,7 @@ def plot_atlas(
         raise QueryError("color_by='b' needs an atlas that avoids singularities (with a 'b' coordinate)")
     if ax is None:
         _, ax = plt.subplots(figsize=(6.4, 5.6))
+    had_data = ax.has_data()
     centers = np.asarray(atlas.centers, dtype=float)
     M = len(centers)
     sel = np.arange(M) if M <= max_charts else np.unique(np.linspace(0, M - 1, max_charts).astype(int))
@@ -362,13 +380,7 @@ def plot_atlas(
         ax.plot(xy[-1, 0], xy[-1, 1], "s", color=PATH_COLOR, ms=6, zorder=6)
         ax.sfplanner_path = line
 
-    ax.autoscale_view()
-    allpts = np.concatenate(polys) if polys else np.zeros((0, 2))
-    if len(allpts):
-        lo, hi = allpts.min(axis=0), allpts.max(axis=0)
-        pad = 0.04 * np.where(hi > lo, hi - lo, 1.0)
-        ax.set_xlim(lo[0] - pad[0], hi[0] + pad[0])
-        ax.set_ylim(lo[1] - pad[1], hi[1] + pad[1])
+    _set_limits(ax, polys, had_data)
     ax.set_xlabel(coords[0])
     ax.set_ylabel(coords[1])
     if title is not None:
@@ -408,6 +420,7 @@ def plot_workspace(
     idx = coord_indices(names, coords)
     if ax is None:
         _, ax = plt.subplots(figsize=(6.0, 5.6))
+    had_data = ax.has_data()
     centers = np.asarray(atlas.centers, dtype=float)
     M = len(centers)
     inside = np.asarray(atlas.in_domain, dtype=bool) if in_domain_only else np.ones(M, dtype=bool)
@@ -424,15 +437,126 @@ def plot_workspace(
     if show_path and res is not None and getattr(res, "path", None) is not None and len(res.path):
         xy = result_columns(res, coords)
         (ax.sfplanner_path,) = ax.plot(xy[:, 0], xy[:, 1], "-", color=PATH_COLOR, lw=2.0, zorder=5)
-    if polys:
-        allpts = np.concatenate(polys)
-        lo, hi = allpts.min(axis=0), allpts.max(axis=0)
-        pad = 0.04 * np.where(hi > lo, hi - lo, 1.0)
-        ax.set_xlim(lo[0] - pad[0], hi[0] + pad[0])
-        ax.set_ylim(lo[1] - pad[1], hi[1] + pad[1])
+    _set_limits(ax, polys, had_data)
     ax.set_aspect("equal", adjustable="box")
     ax.set_xlabel(coords[0])
     ax.set_ylabel(coords[1])
     if title is not None:
         ax.set_title(title)
     return ax
+
+
+def _stick_segments(mech, q):
+    """The stick figure at q, in world coordinates: segments from each joint frame to where its
+    child joints are mounted and to its attached frames (rigid in the body, as in the meshcat
+    stick figure; a prismatic joint's travel is not a segment), the origins of the joints that
+    are not prismatic, the frame
+    positions by name, and per body the points (>= 3) spanning its plate (e.g. a platform)."""
+    import pinocchio as pin
+
+    model = mech.pin_model
+    data = model.createData()
+    pin.forwardKinematics(model, data, np.asarray(mech.to_pinocchio(q), dtype=float))
+    pin.updateFramePlacements(model, data)
+    origins = np.array([data.oMi[j].translation for j in range(model.njoints)])
+    attached: dict[int, list[np.ndarray]] = {j: [] for j in range(model.njoints)}
+    for c in range(1, model.njoints):
+        local = np.asarray(model.jointPlacements[c].translation)
+        if np.linalg.norm(local) > 1e-9:
+            attached[int(model.parents[c])].append(data.oMi[int(model.parents[c])].act(local))
+    frames = {}
+    for k, f in enumerate(model.frames):
+        x = np.array(data.oMf[k].translation)
+        frames.setdefault(f.name, x)
+        if f.type in (pin.FrameType.OP_FRAME, pin.FrameType.FIXED_JOINT) and f.parentJoint > 0:
+            if np.linalg.norm(x - origins[f.parentJoint]) > 1e-9:
+                attached[int(f.parentJoint)].append(x)
+    segs, plates = [], []
+    for j in range(1, model.njoints):
+        pts = []
+        for x in attached[j]:
+            if not any(np.linalg.norm(x - y) < 1e-9 for y in pts):
+                pts.append(x)
+                segs.append((origins[j], x))
+        if len(pts) >= 2:
+            plates.append(np.array([origins[j]] + pts))
+    revolute = [j for j in range(1, model.njoints)
+                if not (model.joints[j].shortname().startswith("JointModelP")
+                        and model.joints[j].shortname() != "JointModelPlanar")]
+    return segs, origins[revolute] if revolute else np.zeros((0, 3)), frames, plates
+
+
+def plot_snapshots(
+    mech: Any,
+    result: Any,
+    n: int = 9,
+    *,
+    plane: Sequence[str] = ("x", "y"),
+    ncols: int = 3,
+    frame: str | None = None,
+    panel_size: float = 3.2,
+    title: str | None = None,
+):
+    """The mechanism at ``n`` steps of the path, one panel each, like the paper's Fig. 12.
+
+    Needs a Pinocchio-backed mechanism (``pin_model``, ``to_pinocchio``).  Each panel draws the
+    stick figure (segments between joint frames) projected on the world ``plane`` (two of
+    "x", "y", "z"), the joints as dots, the trace of ``frame`` (default as in
+    :func:`~sfplanner.viz.meshcat_scene.default_frame`) over the whole path in green and its
+    current point.  Panels are labelled (a), (b), ... and share their limits.  Returns the Figure.
+    """
+    plt = _plt()
+    from .meshcat_scene import _keyframe_times, default_frame, is_pinocchio_mechanism
+
+    if not is_pinocchio_mechanism(mech):
+        raise QueryError("plot_snapshots needs a Pinocchio-backed mechanism (sf.load_mechanism); "
+                         "for an ImplicitMechanism use plot_atlas or export_html")
+    path = np.asarray(result.path, dtype=float)
+    if path.ndim != 2 or len(path) == 0:
+        raise QueryError(f"the result has no path to draw (status {getattr(result, 'status', '?')!r})")
+    axes_idx = {"x": 0, "y": 1, "z": 2}
+    if len(plane) != 2 or any(a not in axes_idx for a in plane):
+        raise QueryError(f"plane must be two of 'x', 'y', 'z', got {tuple(plane)}")
+    ia, ib = axes_idx[plane[0]], axes_idx[plane[1]]
+    if frame is None:
+        frame = default_frame(mech.pin_model)
+    n = max(1, min(int(n), len(path)))
+    t = _keyframe_times(path, 1.0) if len(path) > 1 else np.zeros(1)
+    picks = [int(np.argmin(np.abs(t - s))) for s in np.linspace(0.0, t[-1], n)]
+    trace = np.array([_stick_segments(mech, q)[2][frame] for q in path]) if frame else None
+    nrows = int(np.ceil(n / ncols))
+    fig, axs = plt.subplots(nrows, min(ncols, n), figsize=(panel_size * min(ncols, n), panel_size * nrows),
+                            squeeze=False, sharex=True, sharey=True)
+    for k, ax in enumerate(axs.flat):
+        if k >= n:
+            ax.set_axis_off()
+            continue
+        segs, joints, frames, plates = _stick_segments(mech, path[picks[k]])
+        for P in plates:
+            P2 = P[:, [ia, ib]]
+            if np.ptp(P2, axis=0).min() > 1e-9:
+                ax.fill(*_order_convex(P2).T, color="#e07b00", alpha=0.25, lw=0)
+        if trace is not None:
+            ax.plot(trace[:, ia], trace[:, ib], "-", color=PATH_COLOR, lw=1.2, alpha=0.8)
+            ax.plot(frames[frame][ia], frames[frame][ib], "o", color=PATH_COLOR, ms=5)
+        for a, b in segs:
+            ax.plot([a[ia], b[ia]], [a[ib], b[ib]], "-", color="#e07b00", lw=2.0, solid_capstyle="round")
+        ax.plot(joints[:, ia], joints[:, ib], ".", color="#303030", ms=5)
+        ax.set_title(f"({chr(ord('a') + k)})  s = {t[picks[k]]:.2f}", fontsize=9)
+        ax.tick_params(labelsize=7)
+    # shared, equal-aspect limits: every joint and the trace, with a margin
+    pts = [np.array([_stick_segments(mech, path[i])[1][:, [ia, ib]] for i in picks]).reshape(-1, 2)]
+    if trace is not None:
+        pts.append(trace[:, [ia, ib]])
+    P = np.concatenate(pts)
+    lo, hi = P.min(axis=0), P.max(axis=0)
+    c, half = 0.5 * (lo + hi), 0.55 * max(float((hi - lo).max()), 1e-6)
+    axs.flat[0].set_xlim(c[0] - half, c[0] + half)
+    axs.flat[0].set_ylim(c[1] - half, c[1] + half)
+    for ax in list(axs.flat)[:n]:
+        ax.set_aspect("equal", adjustable="box")
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    fig.sfplanner_axes = [ax for ax in axs.flat][:n]
+    return fig

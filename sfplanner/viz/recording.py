@@ -80,7 +80,7 @@ _PAGE = """<!DOCTYPE html>
 body {{ margin: 0; }}
 #meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}
 #sf-caption {{ position: absolute; left: 8px; bottom: 6px; font: 13px sans-serif;
-  color: #fff; text-shadow: 0 0 3px #000; pointer-events: none; }}
+  color: #111; text-shadow: 0 0 3px #fff; pointer-events: none; }}
 </style>
 </head>
 <body>

@@ -98,7 +98,8 @@ def _isolate_mechanism(page):
     page.evaluate("""() => {
         viewer.scene.background = null;
         viewer.renderer.setClearColor(0xffffff, 1);
-        for (const p of [["Grid"], ["Axes"], ["meshcat", "sfplanner", "mechanism", "trace"],
+        for (const p of [["meshcat", "sfplanner", "floor"], ["meshcat", "sfplanner", "axes"],
+                         ["meshcat", "sfplanner", "mechanism", "trace"],
                          ["meshcat", "sfplanner", "mechanism", "marker"]]) {
             viewer.scene_tree.find(p).set_property("visible", false);
         }

@@ -47,7 +47,7 @@ def test_five_bar_page_is_self_contained_and_animated(tmp_path):
     assert "MeshCat" in page and len(page) > 500_000  # meshcat's bundle (three.js) is in the page
     cmds = page_commands(page)
     kinds = [c["type"] for c in cmds]
-    assert kinds.count("set_object") == len(info.objects) == 4 * 3 + 2 + 2  # bodies, 2 pivots, trace, marker
+    assert kinds.count("set_object") == len(info.objects) == 4 * 3 + 2 + 2 + 2  # bodies, 2 pivots, trace, marker, floor, axes
     anims = [c for c in cmds if c["type"] == "set_animation"]
     assert len(anims) == 1
     clips = {a["path"]: a["clip"] for a in anims[0]["animations"]}
@@ -175,7 +175,7 @@ def test_shipped_five_bar_uses_its_urdf_visuals(fivebar_plan, tmp_path):
     mech, res = fivebar_plan
     info = export_html(mech, res, tmp_path / "fb.html")
     n_vis = len(mech.visual_model.geometryObjects)
-    assert len(info.objects) == n_vis + 2  # the URDF's cylinders, the trace and the marker
+    assert len(info.objects) == n_vis + 4  # the URDF's cylinders, trace, marker, floor, axes
     assert len(info.animated) == mech.pin_model.njoints - 1 + 1  # every body and the marker
     assert info.frame.startswith("leg1_tip")
     cmds = page_commands((tmp_path / "fb.html").read_text(encoding="utf-8"))

@@ -136,3 +136,23 @@ def test_import_sfplanner_needs_no_matplotlib():
     )
     out = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True, timeout=60)
     assert out.returncode == 0 and out.stdout.strip() == "ok", out.stderr
+
+
+def test_plot_snapshots_of_the_shipped_five_bar(fivebar_plan, tmp_path):
+    from sfplanner.viz import plot_snapshots
+
+    mech, res = fivebar_plan
+    fig = plot_snapshots(mech, res, 4, ncols=2)
+    axs = fig.sfplanner_axes
+    assert len(axs) == 4 and [a.get_title()[:3] for a in axs] == ["(a)", "(b)", "(c)", "(d)"]
+    # panel (a) shows the start: the closure point of the five-bar at the path's first configuration
+    tip = mech.frame_positions(res.path[0])["leg1_tip"]
+    green_dots = [ln for ln in axs[0].lines if ln.get_marker() == "o"]
+    np.testing.assert_allclose(green_dots[0].get_xydata()[0], tip[:2], atol=1e-9)
+    links = [ln for ln in axs[0].lines if to_hex(ln.get_color()) == "#e07b00"]
+    assert len(links) >= 4  # the four moving links
+    first, last = axs[0].lines[-1].get_xydata(), axs[-1].lines[-1].get_xydata()
+    assert np.abs(first - last).max() > 0.05  # the joints moved
+    _png_ok(fig, tmp_path / "snap.png")
+    with pytest.raises(sf.QueryError, match="Pinocchio"):
+        plot_snapshots(standin_sinusoid(), standin_sinusoid_result())

@@ -1,0 +1,160 @@
+"""Re-draw the paper's figures with sfplanner (Bohigas et al., IEEE T-RO 2013).
+
+    python -m sfplanner.viz.paper_figures [--html] [OUTDIR]     (default: docs/figures)
+
+writes
+
+* ``fig8_sinusoid.png`` - Sec. IV-A, Fig. 8: the paths found on the sinusoid when neglecting
+  (left) and avoiding (right) singularities, over the explored charts, with sampled singular
+  points in red, projected on (q2, q3).
+* ``fig11_3rrr.png`` - Sec. IV-B, Fig. 11: the 3-RRR with theta = 0, query P_s = (0.4, -0.6),
+  P_g = (1.4, 1.5) in the (+,+,+) mode.  Left: singularity-free workspace (the exhaustive atlas,
+  grey), the charts the query explored (blue edges inside D, red outside), the path in green,
+  sampled singular points in red.  Right: the exhaustive atlas's chart centers over (x, y, b).
+* ``fig12_3rrr_snapshots.png`` - Fig. 12: the 3-RRR changing working mode, from P_s = (-0.3, -0.9),
+  theta = 0, mode (+,-,-) to P_g = (0.5, 1.9), theta = -pi/2, mode (-,+,-), in nine snapshots.
+* with ``--html``: ``fig8_sinusoid.html``, ``fig11_3rrr.html``, ``fig12_3rrr.html``, the animated
+  standalone pages (1-2 MB each, so not kept in the repository).
+
+Everything comes from the public API (``sf.plan``, ``sf.build_atlas``, ``plot_atlas``,
+``plot_workspace``, ``export_html``); it takes about two minutes.
+"""
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def _sinusoid():
+    import sfplanner as sf
+
+    sigma, omega = 0.5, 0.25
+
+    def phi(q):
+        return np.array([q[0] - sigma * np.cos(omega * (q[1] ** 2 + q[2] ** 2))])
+
+    def jac(q):
+        c = 2 * sigma * omega * np.sin(omega * (q[1] ** 2 + q[2] ** 2))
+        return np.array([[1.0, c * q[1], c * q[2]]])
+
+    return sf.ImplicitMechanism(phi, [0, 1], [-1, -20, -20], [1, 20, 20], jacobian=jac, names=["q1", "q2", "q3"])
+
+
+def fig8(outdir: Path, html: bool = False) -> None:
+    import matplotlib.pyplot as plt
+
+    import sfplanner as sf
+    from sfplanner.viz import export_html, plot_atlas
+
+    mech = _sinusoid()
+    qs, qg = np.array([0.0, 4.33, -0.38]), np.array([0.0, -4.33, -0.38])
+    free = sf.plan(mech, qs, qg, b_max=12, r=0.25, epsilon=0.25, avoid_singularities=False)
+    avoid = sf.plan(mech, qs, qg, b_max=12, r=0.25, epsilon=0.25)
+    fig, axs = plt.subplots(1, 2, figsize=(12, 5.4))
+    plot_atlas(free, ("q2", "q3"), ax=axs[0], mech=mech, color_by="none",
+               title=f"neglecting singularities: length {free.length:.2f}")
+    plot_atlas(avoid, ("q2", "q3"), ax=axs[1], mech=mech,
+               title=f"avoiding singularities (b_max = 12): length {avoid.length:.2f}")
+    for ax in axs:
+        ax.set_xlim(-6, 6)
+        ax.set_ylim(-6, 4)
+        ax.set_aspect("equal", adjustable="box")
+    fig.suptitle("Fig. 8: the sinusoid of Sec. IV-A, projected on (q2, q3)")
+    fig.tight_layout()
+    fig.savefig(outdir / "fig8_sinusoid.png", dpi=110)
+    plt.close(fig)
+    if html:
+        export_html(mech, avoid, outdir / "fig8_sinusoid.html", coords=("q2", "q3", "q1"))
+
+
+def fig11(outdir: Path, html: bool = False) -> None:
+    import matplotlib.pyplot as plt
+
+    import sfplanner as sf
+    from sfplanner.mechanism import threerrr
+    from sfplanner.mechanism.pinocchio_model import load_mechanism
+    from sfplanner.viz import export_html, plot_atlas, plot_workspace
+    from sfplanner.viz._common import atlas_b, robust_range
+
+    mech = load_mechanism(REPO / "urdf" / "3rrr.yaml")
+    qs = threerrr.configuration_from_pose(0.4, -0.6, 0.0, "+++", mech)
+    qg = threerrr.configuration_from_pose(1.4, 1.5, 0.0, "+++", mech)
+    opts = dict(b_max=3.333, r=0.2, epsilon=0.25, fixed={"theta": 0.0})
+    res = sf.plan(mech, qs, qg, **opts)
+    full = sf.build_atlas(mech, qs, time_limit=120, **opts)
+    fig = plt.figure(figsize=(12.5, 5.6))
+    ax = fig.add_subplot(1, 2, 1)
+    plot_workspace(full, ("x", "y"), ax=ax, show_path=False)
+    plot_atlas(res, ("x", "y"), ax=ax, color_by="domain", mech=mech, n_singular=1500,
+               title=f"explored: {res.n_charts} charts; exhaustive atlas: {len(full.centers)} charts")
+    ax.set_aspect("equal", adjustable="box")
+    ax3 = fig.add_subplot(1, 2, 2, projection="3d")
+    names = full.coordinate_names
+    C = np.asarray(full.centers)
+    b = atlas_b(full)
+    vmin, vmax = robust_range(b)
+    sc = ax3.scatter(C[:, names.index("x")], C[:, names.index("y")], b, c=b, s=1.5, cmap="viridis",
+                     vmin=vmin, vmax=vmax, depthshade=False)
+    P = np.asarray(res.path)
+    ax3.plot(P[:, res.names.index("x")], P[:, res.names.index("y")], res.b, color="#00a000", lw=2.5)
+    ax3.set_xlabel("x")
+    ax3.set_ylabel("y")
+    ax3.set_zlabel("b")
+    ax3.view_init(elev=28, azim=-60)
+    fig.colorbar(sc, ax=ax3, shrink=0.7, label="b")
+    ax3.set_title("chart centers of the exhaustive atlas over (x, y, b)")
+    fig.suptitle("Fig. 11: the 3-RRR at theta = 0, from P_s = (0.4, -0.6) to P_g = (1.4, 1.5)")
+    fig.tight_layout()
+    fig.savefig(outdir / "fig11_3rrr.png", dpi=110)
+    plt.close(fig)
+    if html:
+        export_html(mech, res, outdir / "fig11_3rrr.html", frame="platform", atlas=full, atlas_coords=("x", "y", "b"))
+
+
+def fig12(outdir: Path, html: bool = False) -> None:
+    import matplotlib.pyplot as plt
+
+    import sfplanner as sf
+    from sfplanner.mechanism import threerrr
+    from sfplanner.mechanism.pinocchio_model import load_mechanism
+    from sfplanner.viz import export_html, plot_snapshots
+
+    mech = load_mechanism(REPO / "urdf" / "3rrr.yaml")
+    qs = threerrr.configuration_from_pose(-0.3, -0.9, 0.0, "+--", mech)
+    qg = threerrr.configuration_from_pose(0.5, 1.9, -np.pi / 2, "-+-", mech)
+    res = sf.plan(mech, qs, qg, b_max=3.333, r=0.3, epsilon=0.25, time_limit=300)
+    if res.status != "found":
+        print(f"fig12: {res.status}: {res.message}", flush=True)
+        return
+    fig = plot_snapshots(mech, res, 9, frame="platform",
+                         title=f"Fig. 12: 3-RRR, (+,-,-) at theta = 0 to (-,+,-) at theta = -pi/2 "
+                               f"({res.n_charts} charts, {res.seconds:.0f} s)")
+    fig.savefig(outdir / "fig12_3rrr_snapshots.png", dpi=100)
+    plt.close(fig)
+    if html:
+        export_html(mech, res, outdir / "fig12_3rrr.html", frame="platform")
+
+
+def main(argv: list[str] | None = None) -> int:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    argv = list(sys.argv[1:] if argv is None else argv)
+    html = "--html" in argv
+    argv = [a for a in argv if a != "--html"]
+    outdir = Path(argv[0]) if argv else REPO / "docs" / "figures"
+    outdir.mkdir(parents=True, exist_ok=True)
+    for f in (fig8, fig11, fig12):
+        t = time.perf_counter()
+        f(outdir, html)
+        print(f"{f.__name__}: {time.perf_counter() - t:.1f} s -> {outdir}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
