@@ -1,14 +1,24 @@
 """sfplanner: singularity-free path planning for closed-chain manipulators.
 
-After Bohigas, Henderson, Ros, Manubens and Porta, IEEE T-RO 2013.
+After Bohigas, Henderson, Ros, Manubens and Porta, *Planning Singularity-free Paths on
+Closed-Chain Manipulators*, IEEE T-RO 2013.
+
+Typical use::
+
+    import sfplanner as sf
+    mech = sf.load_mechanism("urdf/3rrr.yaml")          # or sf.ImplicitMechanism(phi, ...)
+    res = sf.plan(mech, q_start, q_goal, b_max=3.333, r=0.2, fixed={"theta": 0.0})
+    sf.export_html(mech, res, "path.html")
 """
 from .atlas import Atlas
 from .errors import MechanismError, NumericalError, QueryError, SfPlannerError
 from .manifold import Manifold
 from .mechanism.implicit import ImplicitMechanism
+from .mechanism.pinocchio_model import Mechanism, MechanismWarning, load_mechanism
 from .options import AtlasOptions, QueryOptions
 from .path import PlanResult, verify_path
 from .planner import build_atlas, plan
+from .viz import export_html, plot_atlas, plot_workspace, show
 
 try:  # visualization: meshcat (a dependency) for show/export_html; matplotlib (extra "plot") is
     # imported only when plot_atlas/plot_workspace are called, so this works without it.
@@ -17,8 +27,10 @@ except ImportError:  # pragma: no cover - meshcat/umsgpack missing
     pass
 
 __all__ = [
-    "Atlas", "AtlasOptions", "ImplicitMechanism", "Manifold", "MechanismError", "NumericalError",
-    "PlanResult", "QueryError", "QueryOptions", "SfPlannerError", "build_atlas", "plan", "verify_path",
+    "Atlas", "AtlasOptions", "ImplicitMechanism", "Manifold", "Mechanism", "MechanismError",
+    "MechanismWarning", "NumericalError", "PlanResult", "QueryError", "QueryOptions", "SfPlannerError",
+    "build_atlas", "export_html", "load_mechanism", "plan", "plot_atlas", "plot_workspace", "show",
+    "verify_path",
 ]
 if "show" in globals():
     __all__ += ["export_html", "plot_atlas", "plot_workspace", "show"]

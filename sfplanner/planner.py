@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Mapping, Sequence
+from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -15,7 +15,7 @@ from .atlas.atlas import Atlas, BudgetExhausted
 from .errors import QueryError
 from .manifold import Manifold
 from .options import AtlasOptions, QueryOptions
-from .path import EdgeFailure, PlanResult, assemble, densify_leg
+from .path import EdgeFailure, PlanResult, assemble, densify_leg, shortcut
 from .search import astar
 
 #: |det(Phi_y)| below this (relative to the scale of Phi_y) is a singular query.
@@ -115,6 +115,7 @@ def _options(b_max, r, epsilon, avoid_singularities, max_charts, time_limit) -> 
 
 
 def _params(opts: AtlasOptions, man: Manifold, step: float) -> dict:
+    """The options of a query, for reports (weight and smoothing are added by the caller)."""
     return {"b_max": opts.b_max, "r": opts.r, "epsilon": opts.epsilon,
             "avoid_singularities": opts.avoid_singularities, "max_charts": opts.max_charts,
             "time_limit": opts.time_limit, "path_step": step,
@@ -148,11 +149,11 @@ def _center_legs(atlas: Atlas, chain: list[int]):
     return legs
 
 
-def _search_and_follow(atlas, s, g, step, *, expand, legs_for):
+def _search_and_follow(atlas, s, g, step, *, expand, legs_for, weight=1.0):
     """Run A* and densify; on an unusable transition block it and search again."""
     blocked: set[tuple[int, int]] = set()
     for _ in range(MAX_REPLANS):
-        chain = astar(atlas, s, g, expand=expand, blocked=blocked)
+        chain = astar(atlas, s, g, expand=expand, blocked=blocked, weight=weight)
         if chain is None:
             return None, None, len(blocked)
         try:
@@ -168,35 +169,46 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], *, b_max: floa
          r: float = 0.25, epsilon: float = 0.25, avoid_singularities: bool = True,
          fixed: Mapping[int | str, float] | None = None, max_charts: int = 200_000,
          time_limit: float | None = None, path_step: float | None = None,
-         snap_tol: float = 1e-2) -> PlanResult:
+         snap_tol: float = 1e-2, smooth: bool = True, heuristic_weight: float = 1.0,
+         progress: Callable[[dict], None] | None = None) -> PlanResult:
     """Plan a singularity-free path from q_start to q_goal (paper Algorithm 1).
 
     Parameters are those of :class:`~sfplanner.options.AtlasOptions` and
     :class:`~sfplanner.options.QueryOptions`; ``fixed`` maps coordinate names or
     indices to values held constant (extra equations ``q_k - value = 0``, not part of
-    Phi_y).  Returns a :class:`PlanResult`; "no_path" only when the start's component
-    was exhausted, "budget_exhausted" when ``max_charts``/``time_limit`` ran out.
+    Phi_y).  ``heuristic_weight`` > 1 runs weighted A* (see
+    :class:`~sfplanner.options.QueryOptions`).  ``smooth`` shortens the path through chart centers by straight walks on M
+    (:func:`~sfplanner.path.shortcut`; every point stays on M inside D).  ``progress``, if given, is called about every 0.25 s with a dict
+    ``{"charts", "frontier", "seconds"}``.  Returns a :class:`PlanResult`; "no_path"
+    only when the start's component was exhausted, "budget_exhausted" when
+    ``max_charts``/``time_limit`` ran out.
     """
     t0 = time.perf_counter()
     opts = _options(b_max, r, epsilon, avoid_singularities, max_charts, time_limit)
-    qopts = QueryOptions(path_step=path_step, snap_tol=snap_tol)
+    qopts = QueryOptions(path_step=path_step, snap_tol=snap_tol, heuristic_weight=heuristic_weight)
     man = Manifold(mech, b_max=opts.b_max, avoid_singularities=opts.avoid_singularities, fixed=fixed)
     step = qopts.path_step if qopts.path_step is not None else opts.r / 4
     params = _params(opts, man, step)
+    params.update(heuristic_weight=qopts.heuristic_weight, smooth=bool(smooth))
     x_s = project_query(man, q_start, "start", qopts.snap_tol)
     x_g = project_query(man, q_goal, "goal", qopts.snap_tol)
     q_s = x_s[: man.nq].copy()
     atlas = Atlas(man, opts)
+    atlas.progress = progress
     if opts.time_limit is not None:
         atlas.deadline = t0 + opts.time_limit
     s = atlas.chart_at(x_s)
     g = atlas.chart_at(x_g) if man.distance(x_s, x_g) > 0 else s
     try:
         chain, pts, n_blocked = _search_and_follow(atlas, s, g, step, expand=True,
-                                                   legs_for=lambda ch: _center_legs(atlas, ch))
+                                                   legs_for=lambda ch: _center_legs(atlas, ch),
+                                                   weight=qopts.heuristic_weight)
     except BudgetExhausted as exc:
         return _empty(man, "budget_exhausted", f"budget exhausted after {len(atlas)} charts ({exc}); "
                       "no conclusion: raise max_charts/time_limit", atlas, t0, params)
+    finally:
+        atlas.deadline = None
+        atlas.progress = None
     if chain is None:
         msg = f"no path: the start's singularity-free component was exhausted ({len(atlas)} charts) at r = {opts.r:g}"
         if not opts.avoid_singularities:
@@ -206,6 +218,8 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], *, b_max: floa
         return _empty(man, "no_path", msg, atlas, t0, params)
     if len(chain) == 1:
         pts = [x_s, x_g]
+    elif smooth:
+        pts = _smoothed(atlas, pts, step)
     q, bvals, length = assemble(man, pts, q_s)
     msg = f"found: {len(chain)} charts on the path, {len(atlas)} in the atlas"
     if n_blocked:
@@ -218,7 +232,8 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], *, b_max: floa
 def build_atlas(mech, q_start: Sequence[float], *, b_max: float | None = None, r: float = 0.25,
                 epsilon: float = 0.25, avoid_singularities: bool = True,
                 fixed: Mapping[int | str, float] | None = None, max_charts: int = 200_000,
-                time_limit: float | None = None, snap_tol: float = 1e-2) -> Atlas:
+                time_limit: float | None = None, snap_tol: float = 1e-2,
+                progress: Callable[[dict], None] | None = None) -> Atlas:
     """The exhaustive atlas of the component of M that contains q_start.
 
     ``atlas.complete`` is True when every chart was closed (the component is covered);
@@ -229,6 +244,7 @@ def build_atlas(mech, q_start: Sequence[float], *, b_max: float | None = None, r
     man = Manifold(mech, b_max=opts.b_max, avoid_singularities=opts.avoid_singularities, fixed=fixed)
     x_s = project_query(man, q_start, "start", QueryOptions(snap_tol=snap_tol).snap_tol)
     atlas = Atlas(man, opts)
+    atlas.progress = progress
     if opts.time_limit is not None:
         atlas.deadline = t0 + opts.time_limit
     atlas.chart_at(x_s)
@@ -240,19 +256,36 @@ def build_atlas(mech, q_start: Sequence[float], *, b_max: float | None = None, r
         atlas.status = "budget_exhausted"
         atlas.message = f"budget exhausted after {len(atlas)} charts ({exc}): the atlas is partial"
     atlas.deadline = None
+    atlas.progress = None
     atlas.seconds = time.perf_counter() - t0
     return atlas
 
 
+def _smoothed(atlas: Atlas, pts: list[np.ndarray], step: float) -> list[np.ndarray]:
+    """The shortcut path, kept only if every point checks out (on M, inside D, spacing)."""
+    man = atlas.manifold
+    opt = atlas.options
+    out = shortcut(man, pts, step, tol=min(opt.newton_tol, 1e-12), max_iter=max(opt.newton_max_iter, 30),
+                   eps=opt.epsilon)
+    for a, b in zip(out[:-1], out[1:]):
+        if man.distance(a, b) > step * (1 + 1e-9):
+            return pts
+    for x in out:
+        if not man.in_domain(x) or float(np.abs(man.F(x)).max()) > 1e-9:
+            return pts
+    return out
+
+
 def plan_on_atlas(atlas: Atlas, q_start, q_goal, *, path_step: float | None = None,
-                  snap_tol: float = 1e-2) -> PlanResult:
+                  snap_tol: float = 1e-2, smooth: bool = True, heuristic_weight: float = 1.0) -> PlanResult:
     """Answer a query on an existing atlas without changing it (no rebuild)."""
     t0 = time.perf_counter()
     man = atlas.manifold
     opts = atlas.options
-    qopts = QueryOptions(path_step=path_step, snap_tol=snap_tol)
+    qopts = QueryOptions(path_step=path_step, snap_tol=snap_tol, heuristic_weight=heuristic_weight)
     step = qopts.path_step if qopts.path_step is not None else opts.r / 4
     params = _params(opts, man, step)
+    params.update(heuristic_weight=qopts.heuristic_weight, smooth=bool(smooth))
     x_s = project_query(man, q_start, "start", qopts.snap_tol)
     x_g = project_query(man, q_goal, "goal", qopts.snap_tol)
     loc_s = atlas.locate(x_s)
@@ -274,11 +307,14 @@ def plan_on_atlas(atlas: Atlas, q_start, q_goal, *, path_step: float | None = No
         last = (cg, zero, ug, atlas.charts[cg].center, x_g, (cg, cg))
         return [first] + _center_legs(atlas, chain) + [last]
 
-    chain, pts, _ = _search_and_follow(atlas, cs, cg, step, expand=False, legs_for=legs_for)
+    chain, pts, _ = _search_and_follow(atlas, cs, cg, step, expand=False, legs_for=legs_for,
+                                       weight=qopts.heuristic_weight)
     if chain is None:
         if atlas.complete:
             return _empty(man, "no_path", "no path in this exhaustive atlas", atlas, t0, params)
         return _empty(man, "budget_exhausted", "no path in this partial atlas; no conclusion", atlas, t0, params)
+    if smooth:
+        pts = _smoothed(atlas, pts, step)
     q, bvals, length = assemble(man, pts, x_s[: man.nq])
     return PlanResult(status="found", path=q, b=bvals, length=length, n_charts=len(atlas),
                       seconds=time.perf_counter() - t0, message=f"found on the atlas: {len(chain)} charts on the path",
@@ -286,9 +322,11 @@ def plan_on_atlas(atlas: Atlas, q_start, q_goal, *, path_step: float | None = No
                       parameters=params)
 
 
-def _atlas_plan(self: Atlas, q_start, q_goal, *, path_step: float | None = None, snap_tol: float = 1e-2) -> PlanResult:
+def _atlas_plan(self: Atlas, q_start, q_goal, *, path_step: float | None = None, snap_tol: float = 1e-2,
+                smooth: bool = True, heuristic_weight: float = 1.0) -> PlanResult:
     """Answer a query on this atlas (no rebuild); see :func:`plan_on_atlas`."""
-    return plan_on_atlas(self, q_start, q_goal, path_step=path_step, snap_tol=snap_tol)
+    return plan_on_atlas(self, q_start, q_goal, path_step=path_step, snap_tol=snap_tol, smooth=smooth,
+                         heuristic_weight=heuristic_weight)
 
 
 Atlas.plan = _atlas_plan

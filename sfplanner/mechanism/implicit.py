@@ -7,6 +7,7 @@ the Pinocchio layer (:mod:`sfplanner.mechanism.pinocchio_model`) provides one.
 """
 from __future__ import annotations
 
+import math
 from typing import Callable, Iterable, Mapping, Sequence
 
 import numpy as np
@@ -22,12 +23,14 @@ FD_STEP_HESSIAN = 1e-5
 
 
 def _finite(name: str, value: np.ndarray, q: np.ndarray) -> np.ndarray:
-    if not np.all(np.isfinite(value)):
-        raise NumericalError(
-            f"the mechanism's {name} returned a non-finite value (NaN or inf) at q = "
-            f"{np.array2string(np.asarray(q), precision=6)}"
-        )
-    return value
+    # one reduction first: the sum is finite when every entry is (or, for entries near
+    # the float limit, overflows: then look entry by entry)
+    if math.isfinite(float(value.sum())) or np.all(np.isfinite(value)):
+        return value
+    raise NumericalError(
+        f"the mechanism's {name} returned a non-finite value (NaN or inf) at q = "
+        f"{np.array2string(np.asarray(q), precision=6)}"
+    )
 
 
 class ImplicitMechanism:
@@ -187,6 +190,22 @@ class ImplicitMechanism:
             e[k] = h
             H[:, :, k] = (self.jacobian(q + e) - self.jacobian(q - e)) / (2 * h)
         return 0.5 * (H + H.transpose(0, 2, 1))
+
+    def evaluate(self, q: np.ndarray, order: int = 1) -> tuple[np.ndarray, ...]:
+        """``(phi,)``, ``(phi, J)`` or ``(phi, J, H)`` for ``order`` 0, 1 or 2.
+
+        The fused entry point the engine calls; here it simply calls :meth:`phi`,
+        :meth:`jacobian` and :meth:`hessian` (the Pinocchio layer shares one kinematics pass).
+        """
+        if order not in (0, 1, 2):
+            raise ValueError(f"evaluate: order must be 0, 1 or 2, got {order!r}")
+        phi = self.phi(q)
+        if order == 0:
+            return (phi,)
+        J = self.jacobian(q)
+        if order == 1:
+            return phi, J
+        return phi, J, self.hessian(q)
 
     def __repr__(self) -> str:
         act = [self.names[i] for i in self.actuated]
