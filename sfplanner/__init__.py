@@ -20,18 +20,10 @@ from .path import PlanResult, verify_path
 from .planner import build_atlas, plan
 from .viz import export_html, plot_atlas, plot_workspace, show
 
-try:  # visualization: meshcat (a dependency) for show/export_html; matplotlib (extra "plot") is
-    # imported only when plot_atlas/plot_workspace are called, so this works without it.
-    from .viz import export_html, plot_atlas, plot_workspace, show
-except ImportError:  # pragma: no cover - meshcat/umsgpack missing
-    pass
-
 __all__ = [
     "Atlas", "AtlasOptions", "ImplicitMechanism", "Manifold", "Mechanism", "MechanismError",
     "MechanismWarning", "NumericalError", "PlanResult", "QueryError", "QueryOptions", "SfPlannerError",
     "build_atlas", "export_html", "load_mechanism", "plan", "plot_atlas", "plot_workspace", "show",
     "verify_path",
 ]
-if "show" in globals():
-    __all__ += ["export_html", "plot_atlas", "plot_workspace", "show"]
 __version__ = "0.1.0"
