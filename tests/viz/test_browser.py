@@ -210,3 +210,11 @@ def test_sinusoid_page_shows_path_and_atlas(browser, tmp_path):
         assert [u for u in requests if not u.startswith(("data:", "file://", "blob:"))] == []
     finally:
         page.close()
+
+
+def test_missing_chromium_is_a_failure_naming_the_install(monkeypatch):
+    """Without chromium the browser tests fail (they do not skip) and say what to install."""
+    monkeypatch.setattr(shutil, "which", lambda name: None)
+    monkeypatch.setattr(os.path, "exists", lambda path: False)
+    with pytest.raises(pytest.fail.Exception, match=r"apt-get install -y chromium"):
+        _chromium()
