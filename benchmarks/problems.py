@@ -1,0 +1,96 @@
+"""The benchmark queries: the paper's three queries and two queries with no path.
+
+Every query is given as a mechanism, a start and a goal configuration, and the planner
+parameters; sfplanner and OMPL both see the same :class:`sfplanner.Manifold` built from
+them (F = [Phi; fixed; det(Phi_y) b - 1] and its exact Jacobian).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+import sfplanner as sf
+from sfplanner.mechanism import threerrr
+from sfplanner.planner import project_query
+
+from tests.implicit_models import Q_G as SIN_Q_G, Q_S as SIN_Q_S, SIGMA, OMEGA, make_sinusoid
+
+
+@dataclass(frozen=True)
+class Query:
+    name: str
+    title: str
+    make_mechanism: Callable[[], object]
+    q_start: np.ndarray
+    q_goal: np.ndarray
+    b_max: float
+    r: float
+    epsilon: float = 0.25
+    fixed: dict = field(default_factory=dict)
+    expect: str = "found"  # "found" or "no_path"
+    #: OMPL goal variants to run: "raw" (angles as given) and/or "nearest" (the goal's
+    #: periodic angles moved to the 2 pi copy nearest the start).
+    ompl_goals: tuple[str, ...] = ("raw",)
+    paper: str = ""
+
+    def manifold(self, mech=None) -> sf.Manifold:
+        mech = mech if mech is not None else self.make_mechanism()
+        return sf.Manifold(mech, b_max=self.b_max, avoid_singularities=True, fixed=self.fixed or None)
+
+    def endpoints(self, man: sf.Manifold) -> tuple[np.ndarray, np.ndarray]:
+        """x_s, x_g on M (projected exactly as sf.plan does)."""
+        return project_query(man, self.q_start, "start", 1e-2), project_query(man, self.q_goal, "goal", 1e-2)
+
+    def plan_kwargs(self) -> dict:
+        return dict(b_max=self.b_max, r=self.r, epsilon=self.epsilon, fixed=self.fixed or None)
+
+
+def nearest_copy(man: sf.Manifold, x_s: np.ndarray, x_g: np.ndarray) -> np.ndarray:
+    """x_g with its periodic coordinates moved to the 2 pi copy nearest x_s."""
+    return x_s + man.diff(x_g, x_s)
+
+
+def _sin_point(q2: float, q3: float) -> np.ndarray:
+    """A point of the sinusoid's C-space (q1 from Phi = 0)."""
+    return np.array([SIGMA * math.cos(OMEGA * (q2 * q2 + q3 * q3)), q2, q3])
+
+
+def _rrr(x, y, theta, modes):
+    return threerrr.configuration_from_pose(x, y, theta, modes)
+
+
+def all_queries() -> list[Query]:
+    rrr = threerrr.paper_mechanism
+    return [
+        Query("sinusoid", "Sinusoid (Sec. IV-A, Fig. 8)", make_sinusoid, SIN_Q_S, SIN_Q_G,
+              b_max=12.0, r=0.25, paper="0.04 s"),
+        Query("rrr_fixed", "3-RRR constant orientation (Fig. 11)", rrr,
+              _rrr(0.4, -0.6, 0.0, "+++"), _rrr(1.4, 1.5, 0.0, "+++"),
+              b_max=3.333, r=0.2, fixed={"theta": 0.0}, ompl_goals=("raw", "nearest"), paper="0.05 s"),
+        Query("rrr_mode_change", "3-RRR mode change (Fig. 12)", rrr,
+              _rrr(-0.3, -0.9, 0.0, "+--"), _rrr(0.5, 1.9, -math.pi / 2, "-+-"),
+              b_max=3.333, r=0.3, ompl_goals=("raw", "nearest"), paper="1 s"),
+        # No path, det(Phi_y) > 0 at both ends: det = 2 sigma omega q3 sin(omega rho^2); the
+        # start is in {q3 < 0, 4 pi < rho^2 < 8 pi}, the goal in {q3 > 0, rho^2 < 4 pi}.
+        Query("nopath_sinusoid", "Sinusoid, goal in another component (det > 0 at both ends)", make_sinusoid,
+              SIN_Q_S, _sin_point(0.0, 2.0), b_max=12.0, r=0.25, expect="no_path"),
+        # No path, det(Phi_y) > 0 at both ends: the platform pose of Fig. 11's start, legs 2 and 3
+        # flipped; outside the exhaustive atlas of the start's component (r = 0.2).
+        Query("nopath_rrr", "3-RRR constant orientation, (+,+,+) -> (+,-,-) at p_s (det > 0 at both ends)", rrr,
+              _rrr(0.4, -0.6, 0.0, "+++"), _rrr(0.4, -0.6, 0.0, "+--"),
+              b_max=3.333, r=0.2, fixed={"theta": 0.0}, expect="no_path", ompl_goals=("nearest",)),
+    ]
+
+
+def get(names: list[str] | None) -> list[Query]:
+    qs = all_queries()
+    if not names:
+        return qs
+    known = {q.name for q in qs}
+    bad = [n for n in names if n not in known]
+    if bad:
+        raise SystemExit(f"unknown query {bad}; known: {sorted(known)}")
+    return [q for q in qs if q.name in names]
