@@ -115,12 +115,12 @@ def run_one(query_name: str, config: str, goal_variant: str, seed: int, budget: 
               "rho": css.getRho(), "alpha": css.getAlpha(), "exploration": css.getExploration(),
               "tolerance": TOLERANCE, "angle_bounds": "start +- 2 pi",
               "goal_x": [float(v) for v in x_g]}
-    t0 = time.perf_counter()
+    c0, t0 = time.process_time(), time.perf_counter()
     status = ss.solve(float(budget))
-    seconds = time.perf_counter() - t0
+    seconds, cpu = time.perf_counter() - t0, time.process_time() - c0
     exact = bool(ss.haveExactSolutionPath())
     out = {"planner": "ompl", "config": config, "goal": goal_variant, "seed": int(seed), "budget": budget,
-           "ompl_status": str(status), "status": "found" if exact else "timeout", "seconds": seconds,
+           "ompl_status": str(status), "status": "found" if exact else "timeout", "seconds": seconds, "cpu_seconds": cpu,
            "charts": int(css.getChartCount()), "parameters": params}
     if not exact:
         if "Timeout" not in str(status) and "Approximate" not in str(status):

@@ -71,6 +71,9 @@ def summarize(runs: list[dict]) -> dict:
            "seconds_median": statistics.median(secs) if secs else math.nan,
            "seconds_min": min(secs) if secs else math.nan, "seconds_max": max(secs) if secs else math.nan,
            "charts_median": statistics.median(charts) if charts else None}
+    cpus = [r["cpu_seconds"] for r in runs if r.get("cpu_seconds") is not None]
+    if cpus:
+        out["cpu_seconds_median"] = statistics.median(cpus)
     if ok:
         okt = [r["seconds"] for r in ok]
         out["found_seconds_median"] = statistics.median(okt)

@@ -14,10 +14,11 @@ from .problems import Query
 
 def run_once(q: Query) -> dict:
     mech = q.make_mechanism()
-    t0 = time.perf_counter()
+    c0, t0 = time.process_time(), time.perf_counter()
     res = sf.plan(mech, q.q_start, q.q_goal, **q.plan_kwargs())
-    wall = time.perf_counter() - t0
-    out = {"planner": "sfplanner", "status": res.status, "seconds": wall, "plan_seconds": res.seconds,
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    out = {"planner": "sfplanner", "status": res.status, "seconds": wall, "cpu_seconds": cpu,
+           "plan_seconds": res.seconds,
            "charts": int(res.n_charts), "message": res.message}
     if res.found:
         man = res.atlas.manifold

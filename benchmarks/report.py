@@ -1,0 +1,311 @@
+"""docs/benchmarks.md from the JSON results: ``python -m benchmarks.report [--quick]``."""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+#: The figures the issue asks to print beside ours (with their sources).
+PAPER = {"sinusoid": 0.04, "rrr_fixed": 0.05, "rrr_mode_change": 1.0}
+C_IMPL = {
+    "sinusoid": {"charts": 524, "seconds": 0.02, "setting": "r = 0.25, |b| <= 12"},
+    "rrr_fixed": {"charts": 1784, "seconds": 0.18, "setting": "r = 0.2"},
+    "rrr_mode_change": {"charts": 5864, "seconds": 3.65, "setting": "r = 0.3, b_max = 3.333; legs 1 and 2 change mode"},
+    "nopath_rrr_c": {"charts": 10202, "seconds": 5.6, "setting": "fixed orientation, (-,-,-) at both ends (det changes sign)"},
+}
+OMPL_ISSUE = {
+    "sinusoid": {"atlas_prm": 0.023, "atlas_rrtconnect": 0.15},
+    "rrr_fixed": {"atlas_prm": 0.05, "atlas_rrtconnect": 0.29},
+    "rrr_mode_change": {"atlas_prm": 0.33, "atlas_rrtconnect": 0.41},
+}
+US_PER_CHART_C = {"sinusoid": 38.0, "rrr_fixed": 100.0}  # 0.02 s / 524, 0.18 s / 1784
+US_PER_CHART_TARGET = {"sinusoid": 76.0, "rrr_fixed": 200.0}
+
+
+def _f(v, nd=3, unit=""):
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "-"
+    if isinstance(v, (int,)) and not isinstance(v, bool):
+        return f"{v}{unit}"
+    if abs(v) >= 100:
+        return f"{v:.0f}{unit}"
+    if abs(v) >= 10:
+        return f"{v:.1f}{unit}"
+    return f"{v:.{nd}g}{unit}"
+
+
+def _load(out: Path, stem: str, tag: str):
+    p = out / f"{stem}{tag}.json"
+    return json.loads(p.read_text()) if p.is_file() else None
+
+
+def _status_cell(s: dict) -> str:
+    return f"{s['found_verified']}/{s['runs']}" + ("" if set(s["statuses"]) <= {"found"} else
+                                                 " (" + ", ".join(f"{k} {v}" for k, v in s["statuses"].items() if k != "found") + ")")
+
+
+def _check_cell(runs: list[dict]) -> str:
+    checks = [r["check"] for r in runs if "check" in r]
+    if not checks:
+        return "-"
+    ok = sum(1 for c in checks if c["ok"])
+    F = max(c["max_abs_F"] for c in checks if "max_abs_F" in c) if any("max_abs_F" in c for c in checks) else math.nan
+    b = max(c["max_abs_b"] for c in checks if "max_abs_b" in c) if any("max_abs_b" in c for c in checks) else math.nan
+    whys = sorted({c["why"] for c in checks if not c["ok"] and c.get("why")})
+    cell = f"{ok}/{len(checks)} ok, max abs F {F:.1e}, max abs b {b:.3g}"
+    if whys:
+        cell += "; failed: " + "; ".join(whys)
+    return cell
+
+
+def best_ompl(entry: dict):
+    """(config/goal label, summary) of the OMPL configuration with the lowest median among
+    those that returned a verified path on every seed; else the one with most successes."""
+    cands = [e for e in entry.get("ompl", []) if e["summary"]["found_verified"] > 0]
+    if not cands:
+        return None, None
+    full = [e for e in cands if e["summary"]["found_verified"] == e["summary"]["runs"]]
+    pool = full or cands
+    e = min(pool, key=lambda e: (-(e["summary"]["found_verified"]) if not full else 0, e["summary"]["seconds_median"]))
+    return f"{e['config']} ({e['goal']} goal)", e["summary"]
+
+
+def queries_section(data: dict) -> list[str]:
+    L = []
+    meta = data["meta"]
+    om = meta.get("ompl")
+    L.append("## Queries: sfplanner and OMPL in one run")
+    L.append("")
+    if om:
+        L.append(f"OMPL: seeds {om['seeds'][0]}..{om['seeds'][-1]} per configuration, time budget "
+                 f"{om['budget_s']:g} s per run, simplification budget {om['simplify_budget_s']:g} s. "
+                 f"sfplanner (deterministic): {meta['sfplanner_repeats']} runs per query.")
+    L.append("")
+    L.append("| query | planner | goal copy | verified / runs | median s | min s | max s | CPU s (median) | charts (median) "
+             "| length best | length median | independent check |")
+    L.append("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for name, e in data["queries"].items():
+        s = e["sfplanner"]["summary"]
+        first = e["sfplanner"]["runs"][0]
+        st = _status_cell(s) if e["query"]["expect"] == "found" else \
+            f"{s['statuses']}".replace("'", "")
+        L.append(f"| {name} | **sfplanner** A* | (periodic) | {st} | {_f(s['seconds_median'])} | {_f(s['seconds_min'])} | "
+                 f"{_f(s['seconds_max'])} | {_f(s.get('cpu_seconds_median'))} | {_f(s['charts_median'])} | {_f(s.get('length_best'))} | "
+                 f"{_f(s.get('length_median'))} | {_check_cell(e['sfplanner']['runs'])} |")
+        for o in e.get("ompl", []):
+            s = o["summary"]
+            g = o["goal"] + (f" {o['goal_turns']}" if o.get("goal_turns") else "")
+            L.append(f"| {name} | OMPL {o['config']} | {g} | {_status_cell(s)} | {_f(s['seconds_median'])} | "
+                     f"{_f(s['seconds_min'])} | {_f(s['seconds_max'])} | {_f(s.get('cpu_seconds_median'))} | {_f(s['charts_median'])} | "
+                     f"{_f(s.get('length_best'))} | {_f(s.get('length_median'))} | {_check_cell(o['runs'])} |")
+        del first
+    L.append("")
+    # targets
+    L.append("### Against the targets")
+    L.append("")
+    L.append("| query | sfplanner median s | authors' C (CPU s) | paper (s) | best OMPL here: config, median s "
+             "| sfplanner / best OMPL time | sfplanner length / best OMPL length | target met |")
+    L.append("|---|---|---|---|---|---|---|---|")
+    for name, e in data["queries"].items():
+        s = e["sfplanner"]["summary"]
+        label, bo = best_ompl(e)
+        if e["query"]["expect"] == "found":
+            c = C_IMPL.get(name, {}).get("seconds")
+            t = s["seconds_median"]
+            lo = None
+            if bo is not None and "length_best" in s:
+                lens = [x["summary"]["length_best"] for x in e["ompl"] if "length_best" in x["summary"]]
+                lo = s["length_best"] / min(lens) if lens else None
+            met = []
+            if c is not None:
+                met.append(("below C" if t < c else "NOT below C"))
+            if bo is not None:
+                met.append("at/below best OMPL" if t <= bo["seconds_median"] else "slower than best OMPL")
+            if lo is not None:
+                met.append("length ok" if lo <= 1.05 else "length > 1.05x")
+            L.append(f"| {name} | {_f(t)} | {_f(c)} | {_f(PAPER.get(name))} | "
+                     f"{label + ', ' + _f(bo['seconds_median']) if bo else 'none verified'} | "
+                     f"{_f(t / bo['seconds_median']) if bo else '-'} | {_f(lo)} | {', '.join(met)} |")
+        else:
+            t = s["seconds_median"]
+            st = ",".join(s["statuses"])
+            ompl_found = sum(x["summary"]["found_verified"] for x in e.get("ompl", []))
+            ompl_runs = sum(x["summary"]["runs"] for x in e.get("ompl", []))
+            L.append(f"| {name} | {_f(t)} ({st}, {_f(s['charts_median'])} charts) | "
+                     f"{_f(C_IMPL['nopath_rrr_c']['seconds']) + ' (other no-path query, see facts)' if 'rrr' in name else '-'} | - | "
+                     f"OMPL: {ompl_found} paths in {ompl_runs} runs (it can only time out) | - | - | "
+                     f"{'no_path in < 5 s' if st == 'no_path' and t < 5 else 'NOT no_path in < 5 s'} |")
+    L.append("")
+    return L
+
+
+def profile_section(prof: dict) -> list[str]:
+    L = ["## Where sfplanner's time goes (cProfile of sf.plan)", ""]
+    rows = ["newton_projections", "tangent_bases", "polytope_cuts", "neighbour_search", "astar_bookkeeping",
+            "mechanism_evaluations", "other"]
+    hdr = "| query | charts | us/chart (no profiler) | target us/chart | " + " | ".join(rows) + " |"
+    L.append(hdr)
+    L.append("|" + "---|" * (4 + len(rows)))
+    for p in prof["profiles"]:
+        cells = [f"{p['split_us_per_chart'][k]:.0f} ({100 * p['split_share'][k]:.0f}%)" for k in rows]
+        L.append(f"| {p['query']} | {p['charts']} | {p['us_per_chart_unprofiled']:.0f} | "
+                 f"{_f(US_PER_CHART_TARGET.get(p['query']))} | " + " | ".join(cells) + " |")
+    L.append("")
+    L.append("Each cell: microseconds per chart (the profile's share applied to the unprofiled wall time) and the "
+             "share. Newton projections exclude the mechanism evaluations made inside them (estimated from the "
+             "call graph: Newton's share of `F_and_jacobian` calls); mechanism evaluations count every entry "
+             "from sfplanner into the mechanism's phi/jacobian/hessian/evaluate; A* bookkeeping is `astar` minus "
+             "the chart expansions it triggers; `other` is the rest (chart bookkeeping in `add_chart`/"
+             "`_try_neighbor`, path densification outside Newton, query projection).")
+    L.append("")
+    return L
+
+
+def scaling_section(sc: dict) -> list[str]:
+    L = ["## Scaling: exhaustive atlases at decreasing r", "",
+         "| mechanism (query) | r | charts | status | seconds | us/chart | peak memory (MiB) | KiB/chart |",
+         "|---|---|---|---|---|---|---|---|"]
+    for r in sc["rows"]:
+        L.append(f"| {r['query']} | {r['r']:g} | {r['charts']} | {r['status']} | {_f(r['seconds'])} | "
+                 f"{r['us_per_chart']:.0f} | {_f(r.get('peak_bytes', math.nan) / 2 ** 20)} | "
+                 f"{_f(r.get('bytes_per_chart', math.nan) / 1024)} |")
+    L.append("")
+    for name, v in sc.get("ratios", {}).items():
+        verdict = "flat (within 1.5x)" if v["us_per_chart_ratio"] <= 1.5 else "NOT flat (> 1.5x)"
+        L.append(f"- {name}: us/chart at {v['to_charts']} charts / at {v['from_charts']} charts = "
+                 f"**{v['us_per_chart_ratio']:.2f}** ({verdict})"
+                 + (f"; memory per chart ratio {v['bytes_per_chart_ratio']:.2f}" if "bytes_per_chart_ratio" in v else ""))
+    L.append("")
+    return L
+
+
+HEADER = """# Benchmarks: sfplanner against OMPL's constrained planners
+
+Generated by `python -m benchmarks.run` from `benchmarks/results/{files}` (do not edit by hand:
+rerun the command, or `python -m benchmarks.report{qflag}` to rebuild this page from the JSON).
+
+## How to run
+
+```bash
+python -m pip install -e '.[bench]'         # OMPL 2.x wheel (pip package `ompl`)
+python -m benchmarks.run                     # full run: 10 seeds, 10 s budget per OMPL run (~1 h here)
+python -m benchmarks.run --quick             # smoke run: 2 seeds, 2 s budgets, small atlases (~5 min)
+python -m benchmarks.run --only sinusoid rrr_fixed --no-scaling   # a subset
+```
+
+Flags: `--seeds N`, `--budget S` (OMPL time budget per run), `--simplify S` (OMPL simplification
+budget), `--repeats N` (sfplanner runs per query), `--no-ompl`, `--no-profile`, `--no-scaling`,
+`--out DIR` (JSON elsewhere; the page is then only written with `--doc PATH`). Everything runs in one
+process tree on one machine: each OMPL run is a fresh subprocess (its random seed must be set before
+any sampling), started one at a time.
+
+**This run:** {mode} mode, {date}, on {cpu} ({cores} logical cores, shared with other jobs; load
+average at start {load}), Python {python}, NumPy {numpy}, OMPL {ompl}, sfplanner commit `{commit}`{dirty}.
+Total {total:.0f} s. Times are wall-clock and noisy on this shared machine: compare ratios within
+one run.
+
+## What is measured
+
+* **Same equations for both.** Every query is an `sf.Manifold`: F(x) = [Phi(q); fixed; det(Phi_y) b - 1]
+  on x = [q, b], with its exact Jacobian. The OMPL side subclasses `ompl.base.Constraint` whose
+  `function`/`jacobian` call that same Manifold (Python callbacks), with constraint tolerance 1e-9,
+  ambient bounds = the domain D (|b| <= b_max; periodic angles without bounds get the start +- 2 pi), a
+  state validity checker |b| <= b_max, and OMPL's default atlas parameters (delta 0.05, rho 0.25,
+  epsilon 0.05, alpha pi/8, exploration 0.75). Configurations: `atlas_rrtconnect` (AtlasStateSpace +
+  RRTConnect), `atlas_prm` (AtlasStateSpace + PRM), `tb_rrtconnect` (TangentBundleStateSpace +
+  RRTConnect).
+* **Goal copy** (OMPL sees angles as plain reals): `raw` = the goal's angles as the query gives them
+  (in (-pi, pi]); `nearest` = each periodic angle moved to the 2 pi copy nearest the start; `winding
+  [k...]` = the goal plus 2 pi k, the copy sfplanner's (continuous) path actually ends at, so the turns
+  OMPL would need to be told. sfplanner treats the angles as periodic and needs none of this.
+* **Columns.** *verified / runs*: runs that returned a path which passed the independent check (other
+  statuses in brackets: `timeout` = no exact solution within the budget, `invalid` = returned a path
+  that failed the check, `no_path` = sfplanner exhausted the start's component). *median/min/max s*:
+  wall time of the planner call over the runs (sfplanner: `sf.plan` incl. densification; OMPL:
+  `SimpleSetup.solve`, without simplification; a timeout counts as its time). *CPU s*: process CPU
+  time of the same call (closer to the C figures' CPU time when the machine is shared). *charts*: charts in the
+  atlas (OMPL: `getChartCount()`). *length*: Euclidean length in x = [q, b] along a dense resampling
+  (sfplanner's path, points at most r/4 apart; OMPL's path after `simplifySolution`, interpolated on the
+  manifold by OMPL until points are at most r/4 apart). *independent check*: at every dense point
+  `sf.verify_path` (the mechanism's own phi and jacobian: |Phi|, sign of det(Phi_y) constant, |b| =
+  1/|det| <= b_max), |F| of the manifold <= 1e-7, det(Phi_y) at every chord midpoint of the same sign,
+  inside D, gaps <= 1.5 r/4, endpoints at the start and the goal (modulo 2 pi).
+"""
+
+FACTS = """## Facts printed beside the measurements (sources)
+
+* Paper (Bohigas et al., IEEE T-RO 2013, Sec. IV; C implementation on a 2.66 GHz Intel i7): sinusoid
+  0.04 s, 3-RRR constant orientation 0.05 s, 3-RRR mode change 1 s.
+* The authors' C implementation (A*, angles periodic) on a 2-core machine like ours, CPU time (issue 5):
+  sinusoid (r = 0.25, |b| <= 12) 524 charts, 0.02 s (38 us/chart); 3-RRR fixed orientation (r = 0.2)
+  1784 charts, 0.18 s (100 us/chart); mode change (r = 0.3, b_max = 3.333) 5864 charts, 3.65 s, legs 1
+  and 2 changing mode; the fixed-orientation query in mode (-,-,-) at both ends (no path: det changes
+  sign) exhausted after 10202 charts, 5.6 s.
+* OMPL measured earlier with Python callbacks (median wall, clean runs; issue 5): sinusoid AtlasPRM
+  0.023 s, AtlasRRTConnect 0.15 s; 3-RRR fixed orientation AtlasPRM 0.05 s, AtlasRRTConnect 0.29 s;
+  mode change AtlasPRM 0.33 s, AtlasRRTConnect 0.41 s (only with the goal's angles moved to the 2 pi
+  copy nearest the start; with the raw copy it fails even with 120 s); best verified sinusoid path
+  length 11.76 in x = [q, b].
+* Targets (issue 5; measured here, never asserted in tests): time to a verified path below the C
+  figures on each paper query, aiming at the best OMPL median of the same run, path no longer than 1.05x
+  OMPL's best simplified path; per chart within 2x of the C (76 us/chart on the sinusoid, 200 us/chart
+  on the 3-RRR fixed-orientation query); no-path queries answered `no_path` in under 5 s; us/chart
+  flat within 1.5x from 10^3 to 10^5 charts.
+
+## The queries
+
+* `sinusoid`: Sec. IV-A, Fig. 8: q_s = (0, 4.33, -0.38) -> q_g = (0, -4.33, -0.38), |b| <= 12, r = 0.25.
+* `rrr_fixed`: Fig. 11: theta fixed at 0, p = (0.4, -0.6) -> (1.4, 1.5), working mode (+,+,+) at both
+  ends, b_max = 3.333, r = 0.2, epsilon = 0.25 (sigma_i = sign((C_i - A_i) x (B_i - A_i)), C_i the elbow;
+  configurations from `sfplanner.mechanism.threerrr.configuration_from_pose`, Phi of eq. 13 /
+  Table I from `threerrr.paper_mechanism`). sfplanner's path turns phi21 by +4.3 rad (one more turn
+  than the nearest copy), which is why OMPL only succeeds when given that winding.
+* `rrr_mode_change`: Fig. 12: p = (-0.3, -0.9), theta 0, mode (+,-,-) -> p = (0.5, 1.9), theta -pi/2,
+  mode (-,+,-), r = 0.3, epsilon = 0.25, b_max = 3.333 (theta free).
+* `nopath_sinusoid`: the sinusoid's q_s -> (0.5 cos 1, 0, 2): det(Phi_y) = 2 sigma omega q3
+  sin(omega (q2^2 + q3^2)) > 0 at both ends, but the start lies in {q3 < 0, 4 pi < q2^2 + q3^2 < 8 pi}
+  and the goal in {q3 > 0, q2^2 + q3^2 < 4 pi}: different singularity-free components.
+* `nopath_rrr`: the 3-RRR at fixed orientation 0, pose p_s = (0.4, -0.6), mode (+,+,+) -> the same pose
+  in mode (+,-,-); det(Phi_y) > 0 at both ends (0.40 and 0.37), the goal outside the exhaustive atlas
+  of the start's component at r = 0.2 (about 1.0e4 charts).
+"""
+
+
+def write(doc: Path, out: Path, tag: str = "") -> None:
+    q = _load(out, "queries", tag)
+    prof = _load(out, "profile", tag)
+    sc = _load(out, "scaling", tag)
+    meta = (q or prof or sc)["meta"]
+    m = meta["machine"]
+    files = ", ".join(f"{s}{tag}.json" for s, d in (("queries", q), ("profile", prof), ("scaling", sc)) if d)
+    L = [HEADER.format(files=files, qflag=" --quick" if tag else "", mode=meta["mode"], date=m["date_utc"],
+                       cpu=m["cpu"], cores=m["cores"], load=", ".join(f"{v:.1f}" for v in m.get("load_average_at_start", [])),
+                       python=m["python"], numpy=m["numpy"], ompl=m.get("ompl"), commit=m.get("git_commit"),
+                       dirty=" (with uncommitted changes)" if m.get("git_dirty") else "",
+                       total=meta.get("total_seconds", float("nan")))]
+    if q:
+        L += queries_section(q)
+    if prof:
+        L += profile_section(prof)
+    if sc:
+        L += scaling_section(sc)
+    L.append(FACTS)
+    doc.parent.mkdir(parents=True, exist_ok=True)
+    doc.write_text("\n".join(L))
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m benchmarks.report")
+    ap.add_argument("--quick", action="store_true", help="from the *-quick.json files")
+    ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results")
+    ap.add_argument("--doc", type=Path, default=ROOT / "docs" / "benchmarks.md")
+    a = ap.parse_args(argv)
+    write(a.doc, a.out, "-quick" if a.quick else "")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
