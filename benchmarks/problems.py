@@ -16,7 +16,10 @@ import sfplanner as sf
 from sfplanner.mechanism import threerrr
 from sfplanner.planner import project_query
 
-from tests.implicit_models import Q_G as SIN_Q_G, Q_S as SIN_Q_S, SIGMA, OMEGA, make_sinusoid
+from sfplanner.paper import OMEGA, SIGMA, SINUSOID_QUERY, sinusoid as make_sinusoid
+
+SIN_Q_S = np.array(SINUSOID_QUERY["q_start"], dtype=float)
+SIN_Q_G = np.array(SINUSOID_QUERY["q_goal"], dtype=float)
 
 
 @dataclass(frozen=True)

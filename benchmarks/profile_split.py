@@ -19,7 +19,7 @@ import sfplanner as sf
 from .problems import Query
 
 MECH_FILES = ("mechanism" + os.sep + "implicit.py", "mechanism" + os.sep + "pinocchio_model.py",
-              "mechanism" + os.sep + "threerrr.py", "implicit_models.py")
+              "mechanism" + os.sep + "threerrr.py", "sfplanner" + os.sep + "paper.py")
 
 
 def _is(key, file_end: str, name: str) -> bool:
@@ -78,7 +78,7 @@ def profile_query(q: Query) -> dict:
     rows = {
         "newton_projections": _ct(st, newton) - mech_in_newton,
         "tangent_bases": _set_time(st, lambda k: _is(k, "manifold.py", "tangent_basis")),
-        "polytope_cuts": _set_time(st, lambda k: k[0].endswith("polytope.py") and k[2] in ("cut", "cut_by_ball")),
+        "polytope_cuts": _set_time(st, lambda k: k[0].endswith("polytope.py") and k[2] in ("cut", "cut_by_ball", "_apply")),
         "neighbour_search": _set_time(st, lambda k: k[0].endswith("spatial_index.py")
                                       and k[2] in ("query_radius", "add", "_flush", "nearest", "wrap")),
         "astar_bookkeeping": _ct(st, lambda k: _is(k, "search.py", "astar"))

@@ -102,11 +102,28 @@ def ompl_run(query: str, config: str, goal: str, seed: int, budget: float, simpl
             "stderr": p.stderr[-2000:], "returncode": p.returncode}
 
 
+def warm_up(names: set[str]) -> None:
+    """One small untimed plan per mechanism, so that compiled kernels (numba) are loaded first."""
+    import sfplanner as sf
+
+    from . import problems
+
+    for name in ("sinusoid", "rrr_fixed"):
+        if not any(n.endswith(name.split("_")[0]) or n.startswith(name.split("_")[0]) for n in names):
+            continue
+        q = problems.get([name])[0]
+        kw = q.plan_kwargs()
+        kw["r"] = 0.9
+        sf.plan(q.make_mechanism(), q.q_start, q.q_goal, **kw)
+
+
 def run_queries(args, queries) -> dict:
     from . import sf_side
     from .ompl_side import CONFIGS
 
     out = {}
+    if not args.smoke:
+        warm_up({q.name for q in queries})
     for q in queries:
         print(f"[{q.name}] sfplanner x{args.repeats}", flush=True)
         sf_runs = sf_side.run(q, args.repeats)
@@ -155,7 +172,7 @@ def main(argv=None) -> int:
     ap.add_argument("--no-ompl", action="store_true")
     ap.add_argument("--no-profile", action="store_true")
     ap.add_argument("--no-scaling", action="store_true")
-    ap.add_argument("--smoke", action="store_true", help="smallest scaling atlas only (used by the test)")
+    ap.add_argument("--smoke", action="store_true", help="smallest scaling atlas only, no warm-up (used by the test)")
     ap.add_argument("--out", type=Path, default=RESULTS, help="directory for the JSON results")
     ap.add_argument("--doc", type=Path, default=None, help="Markdown report (default docs/benchmarks.md "
                     "when --out is the default directory)")
