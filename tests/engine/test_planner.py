@@ -59,8 +59,13 @@ def test_different_components_give_no_path_after_exhausting_the_atlas(sinusoid):
     # same sign of det (> 0), separated by the singular line q3 = 0 and the circle w rho^2 = pi
     goal = np.array([0.5 * np.cos(0.5), 1.0, 1.0])
     assert det_y_sinusoid(goal)[0] > 0 and det_y_sinusoid(Q_S)[0] > 0
-    res = sf.plan(sinusoid, Q_S, goal, b_max=B_MAX, r=0.25, epsilon=0.25)
+    seen = []
+    res = sf.plan(sinusoid, Q_S, goal, b_max=B_MAX, r=0.25, epsilon=0.25, progress=seen.append)
     assert res.status == "no_path", res.message
+    # the progress hook reported a growing atlas while it was built
+    assert seen and set(seen[0]) == {"charts", "frontier", "seconds"}
+    assert all(a["charts"] <= b["charts"] for a, b in zip(seen[:-1], seen[1:]))
+    assert seen[-1]["charts"] <= res.n_charts
     assert res.path.shape == (0, 3)
     atlas = res.atlas
     # every chart is closed but the goal's own (chart 1, in the other component)
