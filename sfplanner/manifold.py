@@ -241,6 +241,20 @@ class Manifold:
 
 
 @njit
+def _fill_common(F, Fx, phi, J, x, fixed_idx, fixed_val):
+    """Rows of Phi and of the fixed coordinates: F[:ne + nfix] and their Jacobian."""
+    ne, nq = J.shape
+    for i in range(ne):
+        F[i] = phi[i]
+        for k in range(nq):
+            Fx[i, k] = J[i, k]
+    for t in range(fixed_idx.shape[0]):
+        k = fixed_idx[t]
+        F[ne + t] = x[k] - fixed_val[t]
+        Fx[ne + t, k] = 1.0
+
+
+@njit
 def _assemble_avoid(phi, J, H, x, y, fixed_idx, fixed_val):
     """F = [phi; q_f - value; det(A) b - 1] and F_x, A = J[:, y] (eq. 6).
 
@@ -249,19 +263,10 @@ def _assemble_avoid(phi, J, H, x, y, fixed_idx, fixed_val):
     caller then fills that row from the SVD adjugate).
     """
     ne, nq = J.shape
-    nfix = fixed_idx.shape[0]
-    nf = ne + nfix + 1
-    nx = nq + 1
+    nf = ne + fixed_idx.shape[0] + 1
     F = np.empty(nf)
-    Fx = np.zeros((nf, nx))
-    for i in range(ne):
-        F[i] = phi[i]
-        for k in range(nq):
-            Fx[i, k] = J[i, k]
-    for t in range(nfix):
-        k = fixed_idx[t]
-        F[ne + t] = x[k] - fixed_val[t]
-        Fx[ne + t, k] = 1.0
+    Fx = np.zeros((nf, nq + 1))
+    _fill_common(F, Fx, phi, J, x, fixed_idx, fixed_val)
     A = np.empty((ne, ne))
     for i in range(ne):
         for j in range(ne):
@@ -286,15 +291,8 @@ def _assemble_avoid(phi, J, H, x, y, fixed_idx, fixed_val):
 def _assemble_plain(phi, J, x, fixed_idx, fixed_val):
     """F = [phi; q_f - value] and F_x (the C-space itself, no b)."""
     ne, nq = J.shape
-    nfix = fixed_idx.shape[0]
-    F = np.empty(ne + nfix)
-    Fx = np.zeros((ne + nfix, nq))
-    for i in range(ne):
-        F[i] = phi[i]
-        for k in range(nq):
-            Fx[i, k] = J[i, k]
-    for t in range(nfix):
-        k = fixed_idx[t]
-        F[ne + t] = x[k] - fixed_val[t]
-        Fx[ne + t, k] = 1.0
+    nf = ne + fixed_idx.shape[0]
+    F = np.empty(nf)
+    Fx = np.zeros((nf, nq))
+    _fill_common(F, Fx, phi, J, x, fixed_idx, fixed_val)
     return F, Fx

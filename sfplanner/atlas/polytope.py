@@ -217,20 +217,14 @@ def _cut_kernel(V, M, normal, offset, word, bit, tol, need):
             n_out += 1
     if n_out == 0:
         return False, V, M, np.empty(0)
-    # count the edges crossing the plane
-    n_new = 0
+    n_in = 0
     for i in range(n):
         if s[i] < -tol:
-            for o in range(n):
-                if s[o] > tol:
-                    c = 0
-                    for w in range(W):
-                        c += _popcount(M[i, w] & M[o, w])
-                    if c >= need:
-                        n_new += 1
-    m = n - n_out + n_new
-    V2 = np.empty((m, d))
-    M2 = np.empty((m, W), dtype=np.uint64)
+            n_in += 1
+    # room for every kept vertex and every (inside, outside) pair; trimmed below
+    cap = n - n_out + n_in * n_out
+    V2 = np.empty((cap, d))
+    M2 = np.empty((cap, W), dtype=np.uint64)
     t = 0
     for i in range(n):
         if s[i] <= tol:
@@ -248,7 +242,7 @@ def _cut_kernel(V, M, normal, offset, word, bit, tol, need):
                     c = 0
                     for w in range(W):
                         c += _popcount(M[i, w] & M[o, w])
-                    if c >= need:
+                    if c >= need:  # an edge crossing the plane: its intersection point
                         a = s[i] / (s[i] - s[o])
                         for k in range(d):
                             V2[t, k] = V[i, k] + a * (V[o, k] - V[i, k])
@@ -256,6 +250,9 @@ def _cut_kernel(V, M, normal, offset, word, bit, tol, need):
                             M2[t, w] = M[i, w] & M[o, w]
                         M2[t, word] |= bit
                         t += 1
+    m = t
+    V2 = V2[:m].copy()
+    M2 = M2[:m].copy()
     n2 = np.empty(m)
     for i in range(m):
         acc = 0.0

@@ -83,14 +83,18 @@ class PointIndex:
                 out.extend([lo + h for h in hit])
         b0 = self._buffer_start
         if b0 < self._n:
-            diff = self._P[b0:self._n] - x
-            if self._pidx.size:
-                dp = diff[:, self._pidx]
-                diff[:, self._pidx] = dp - self._pp * np.round(dp / self._pp)
-            near = np.flatnonzero(np.einsum("ij,ij->i", diff, diff) <= radius * radius)
+            near = np.flatnonzero(self._buffer_sq_dist(x) <= radius * radius)
             out.extend((near + b0).tolist())
         out.sort()
         return out
+
+    def _buffer_sq_dist(self, x: np.ndarray) -> np.ndarray:
+        """Squared (periodic) distances from a wrapped x to the buffered points."""
+        diff = self._P[self._buffer_start:self._n] - x
+        if self._pidx.size:
+            dp = diff[:, self._pidx]
+            diff[:, self._pidx] = dp - self._pp * np.round(dp / self._pp)
+        return np.einsum("ij,ij->i", diff, diff)
 
     def nearest(self, x: np.ndarray, k: int = 8) -> list[int]:
         """Ids of (up to) the k nearest points, nearest first."""
@@ -103,11 +107,7 @@ class PointIndex:
                     cand.append((float(dd), lo + int(ii)))
         b0 = self._buffer_start
         if b0 < self._n:
-            diff = self._P[b0:self._n] - x
-            if self._pidx.size:
-                dp = diff[:, self._pidx]
-                diff[:, self._pidx] = dp - self._pp * np.round(dp / self._pp)
-            d = np.sqrt(np.einsum("ij,ij->i", diff, diff))
+            d = np.sqrt(self._buffer_sq_dist(x))
             cand.extend((float(dd), b0 + i) for i, dd in enumerate(d))
         cand.sort()
         return [j for _, j in cand[:k]]
