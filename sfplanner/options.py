@@ -55,7 +55,7 @@ class AtlasOptions:
     time_limit: float | None = None
     alpha_shrink: float = 0.9
     min_alpha: float = 1e-3
-    newton_tol: float = 1e-11
+    newton_tol: float = 1e-10
     newton_max_iter: int = 20
 
     def __post_init__(self) -> None:
