@@ -73,8 +73,10 @@ class Atlas:
 
     @property
     def centers(self) -> np.ndarray:
-        """(M, nx) chart centers (periodic coordinates as created, not wrapped)."""
-        return self._C[: len(self.charts)].copy()
+        """(M, nx) chart centers (periodic coordinates as created, not wrapped); a read-only view."""
+        view = self._C[: len(self.charts)]
+        view.flags.writeable = False
+        return view
 
     @property
     def in_domain(self) -> np.ndarray:
