@@ -30,29 +30,16 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[2]
 
 
-def _sinusoid():
-    import sfplanner as sf
-
-    sigma, omega = 0.5, 0.25
-
-    def phi(q):
-        return np.array([q[0] - sigma * np.cos(omega * (q[1] ** 2 + q[2] ** 2))])
-
-    def jac(q):
-        c = 2 * sigma * omega * np.sin(omega * (q[1] ** 2 + q[2] ** 2))
-        return np.array([[1.0, c * q[1], c * q[2]]])
-
-    return sf.ImplicitMechanism(phi, [0, 1], [-1, -20, -20], [1, 20, 20], jacobian=jac, names=["q1", "q2", "q3"])
-
-
 def fig8(outdir: Path, html: bool = False) -> None:
     import matplotlib.pyplot as plt
 
     import sfplanner as sf
     from sfplanner.viz import export_html, plot_atlas
 
-    mech = _sinusoid()
-    qs, qg = np.array([0.0, 4.33, -0.38]), np.array([0.0, -4.33, -0.38])
+    from sfplanner import paper
+
+    mech = paper.sinusoid()
+    qs, qg = np.array([0.0, 4.33, -0.38]), np.array([0.0, -4.33, -0.38])  # paper.SINUSOID_QUERY
     free = sf.plan(mech, qs, qg, b_max=12, r=0.25, epsilon=0.25, avoid_singularities=False)
     avoid = sf.plan(mech, qs, qg, b_max=12, r=0.25, epsilon=0.25)
     fig, axs = plt.subplots(1, 2, figsize=(12, 5.4))
