@@ -182,3 +182,18 @@ def test_shipped_five_bar_uses_its_urdf_visuals(fivebar_plan, tmp_path):
     anim = next(c for c in cmds if c["type"] == "set_animation")
     tracks = anim["animations"][0]["clip"]["tracks"]
     assert len(tracks[0]["keys"]) == len(res.path)
+
+
+def test_no_path_result_shows_the_mechanism_at_home(fivebar_plan, tmp_path):
+    import dataclasses
+
+    mech, res = fivebar_plan
+    empty = dataclasses.replace(res, status="no_path", path=np.zeros((0, mech.nq)), b=np.zeros(0),
+                                message="no path: exhausted")
+    with pytest.warns(UserWarning, match="no path"):
+        info = export_html(mech, empty, tmp_path / "none.html")
+    cmds = page_commands((tmp_path / "none.html").read_text(encoding="utf-8"))
+    assert "set_animation" not in [c["type"] for c in cmds] and info.duration == 0
+    assert any(p.endswith("/mechanism/marker") for p in info.objects)
+    with pytest.raises(sf.QueryError, match="nothing to show"):
+        export_html(mech, None, tmp_path / "x.html")
