@@ -391,8 +391,6 @@ def build_scene(
 
     # ---- the mechanism -------------------------------------------------------------
     if pin_mech:
-        import pinocchio as pin
-
         model = mech.pin_model
         if len(qs) == 0:
             q_show = getattr(mech, "home", None)
