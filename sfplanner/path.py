@@ -168,7 +168,7 @@ def _polyline_length(man: Manifold, pts: list[np.ndarray]) -> float:
 
 
 def shortcut(man: Manifold, points: list[np.ndarray], step: float, *, tol: float, max_iter: int,
-             eps: float, sweeps: int = 1, min_span: int = 16) -> list[np.ndarray]:
+             eps: float, sweeps: int = 3, min_span: int = 16) -> list[np.ndarray]:
     """Shorten a dense path on M by straight walks between its points (deterministic).
 
     For spans from half the path down to ``min_span`` points, the piece between points i and i+span
