@@ -127,40 +127,74 @@ def densify_leg(atlas: Atlas, chart_id: int, u0: np.ndarray, u1: np.ndarray, x0:
     return out_x[:-1]
 
 
-def walk(man: Manifold, xa: np.ndarray, xb: np.ndarray, step: float, *, tol: float, max_iter: int,
-         eps: float) -> list[np.ndarray] | None:
-    """A path on M inside D from xa straight toward xb, or None.
+def _coarse_walk(man: Manifold, xa: np.ndarray, xb: np.ndarray, h: float, *, tol: float, max_iter: int,
+                 eps: float) -> list[tuple[np.ndarray, np.ndarray]] | None:
+    """Points on M from xa straight toward xb, about h apart, with their tangent bases.
 
-    Each step moves ``0.9 step`` along the tangent projection of ``xb - p`` and projects
-    back onto M (eq. 9); the walk fails when it stops getting closer, leaves D, or a
-    projection fails.  Returns the points after xa, ending with xb.
+    Each step moves h along the tangent projection of ``xb - p`` and projects back onto M
+    (eq. 9).  Fails (None) when the walk stops getting closer, leaves D, or a projection
+    fails.  Returns ``[(xa, B_a), ..., (last point, B), (xb, None)]``.
     """
     p = xa
     _, Fx = man.F_and_jacobian(p)
     dn = man.distance(xb, p)
-    h = 0.9 * step
-    out: list[np.ndarray] = []
+    out: list[tuple[np.ndarray, np.ndarray]] = []
     for _ in range(int(3 * dn / h) + 10):
-        if dn <= step:
-            out.append(xb)
-            return out
-        d = man.diff(xb, p)
         B = man.tangent_basis(Fx)
         if B is None:
             return None
+        out.append((p, B))
+        if dn <= h:
+            out.append((xb, None))
+            return out
+        d = man.diff(xb, p)
         v = B @ (B.T @ d)
         vn = math.sqrt(float(v @ v))
         if vn <= 0.3 * dn:  # xb lies mostly off this tangent plane: no straight walk
             return None
         x, Fx = newton_project(man, p + (h / vn) * v, B, tol=tol, max_iter=max_iter, max_dist=eps)
-        if x is None or not man.in_domain(x) or man.distance(x, p) > step:
+        if x is None or not man.in_domain(x):
             return None
         new_dn = man.distance(xb, x)
         if new_dn > dn - 0.25 * h:
             return None
-        out.append(x)
         p, dn = x, new_dn
     return None
+
+
+def _fill(man: Manifold, coarse: list[tuple[np.ndarray, np.ndarray]], step: float, *, tol: float,
+          max_iter: int, eps: float) -> list[np.ndarray] | None:
+    """The coarse walk made dense: points at most ``step`` apart, each projected onto M in the
+    tangent space of the coarse point before it and checked inside D.  Excludes the first point."""
+    out: list[np.ndarray] = []
+    for (a, B), (b, _) in zip(coarse[:-1], coarse[1:]):
+        d = man.diff(b, a)
+        n = max(1, int(math.ceil(math.sqrt(float(d @ d)) / (0.95 * step))))
+        prev = a
+        for k in range(1, n):
+            x, _ = newton_project(man, a + (k / n) * d, B, tol=tol, max_iter=max_iter, max_dist=eps)
+            if x is None or not man.in_domain(x) or man.distance(x, prev) > step:
+                return None
+            out.append(x)
+            prev = x
+        if man.distance(b, prev) > step:
+            return None
+        out.append(b)
+    return out
+
+
+def walk(man: Manifold, xa: np.ndarray, xb: np.ndarray, step: float, *, tol: float, max_iter: int,
+         eps: float, coarse_step: float | None = None) -> list[np.ndarray] | None:
+    """A path on M inside D from xa straight toward xb (points after xa, ending with xb), or None.
+
+    The walk advances ``coarse_step`` (default ``step``) at a time along the tangent projection of
+    ``xb - p``; it is then filled in so that consecutive points are at most ``step`` apart.
+    """
+    h = 0.9 * (coarse_step if coarse_step is not None else step)
+    coarse = _coarse_walk(man, xa, xb, h, tol=tol, max_iter=max_iter, eps=eps)
+    if coarse is None:
+        return None
+    return _fill(man, coarse, step, tol=tol, max_iter=max_iter, eps=eps)
 
 
 def _polyline_length(man: Manifold, pts: list[np.ndarray]) -> float:
@@ -168,13 +202,16 @@ def _polyline_length(man: Manifold, pts: list[np.ndarray]) -> float:
 
 
 def shortcut(man: Manifold, points: list[np.ndarray], step: float, *, tol: float, max_iter: int,
-             eps: float, sweeps: int = 3, min_span: int = 16) -> list[np.ndarray]:
+             eps: float, coarse_step: float | None = None, sweeps: int = 1,
+             min_span: int = 16) -> list[np.ndarray]:
     """Shorten a dense path on M by straight walks between its points (deterministic).
 
-    For spans from half the path down to ``min_span`` points, the piece between points i and i+span
-    is replaced by :func:`walk` when the walk succeeds and is shorter.  Every point of a
-    replacement is on M and inside D, at most ``step`` from the previous one.
+    For spans from half the path down to ``min_span`` points, the piece between points i and
+    i+span is replaced by a straight walk on M when the walk succeeds and is shorter.  Walks
+    advance ``coarse_step`` at a time and are filled in to ``step`` only when they would be kept.
+    Every point of a replacement is on M and inside D, at most ``step`` from the previous one.
     """
+    h = 0.9 * (coarse_step if coarse_step is not None else step)
     X = list(points)
     for _ in range(sweeps):
         improved = False
@@ -185,12 +222,14 @@ def shortcut(man: Manifold, points: list[np.ndarray], step: float, *, tol: float
                 j = i + span
                 seg = _polyline_length(man, X[i:j + 1])
                 if man.distance(X[i], X[j]) < 0.98 * seg:
-                    w = walk(man, X[i], X[j], step, tol=tol, max_iter=max_iter, eps=eps)
-                    if w is not None and _polyline_length(man, [X[i]] + w) < 0.995 * seg:
-                        X[i + 1:j + 1] = w
-                        improved = True
-                        i += len(w)
-                        continue
+                    coarse = _coarse_walk(man, X[i], X[j], h, tol=tol, max_iter=max_iter, eps=eps)
+                    if coarse is not None and _polyline_length(man, [c[0] for c in coarse]) < 0.995 * seg:
+                        w = _fill(man, coarse, step, tol=tol, max_iter=max_iter, eps=eps)
+                        if w is not None and _polyline_length(man, [X[i]] + w) < 0.995 * seg:
+                            X[i + 1:j + 1] = w
+                            improved = True
+                            i += len(w)
+                            continue
                 i += max(1, span // 2)
             span //= 2
         if not improved:

@@ -266,7 +266,7 @@ def _smoothed(atlas: Atlas, pts: list[np.ndarray], step: float) -> list[np.ndarr
     man = atlas.manifold
     opt = atlas.options
     out = shortcut(man, pts, step, tol=min(opt.newton_tol, 1e-12), max_iter=max(opt.newton_max_iter, 30),
-                   eps=opt.epsilon)
+                   eps=opt.epsilon, coarse_step=max(step, min(4 * step, opt.r)))
     for a, b in zip(out[:-1], out[1:]):
         if man.distance(a, b) > step * (1 + 1e-9):
             return pts
