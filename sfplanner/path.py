@@ -206,7 +206,7 @@ def shortcut(man: Manifold, points: list[np.ndarray], step: float, *, tol: float
              min_span: int = 16) -> list[np.ndarray]:
     """Shorten a dense path on M by straight walks between its points (deterministic).
 
-    For spans from half the path down to ``min_span`` points, the piece between points i and
+    For spans from the whole path down to ``min_span`` points (halving), the piece between points i and
     i+span is replaced by a straight walk on M when the walk succeeds and is shorter.  Walks
     advance ``coarse_step`` at a time and are filled in to ``step`` only when they would be kept.
     Every point of a replacement is on M and inside D, at most ``step`` from the previous one.
@@ -215,7 +215,7 @@ def shortcut(man: Manifold, points: list[np.ndarray], step: float, *, tol: float
     X = list(points)
     for _ in range(sweeps):
         improved = False
-        span = max(min_span, len(X) // 2)
+        span = max(min_span, len(X) - 1)
         while span >= min_span:
             i = 0
             while i + span < len(X):

@@ -1,0 +1,50 @@
+"""Path pieces on M: straight walks (the shortcut's step) and densified transitions."""
+import numpy as np
+import pytest
+
+import sfplanner as sf
+from sfplanner.manifold import Manifold
+from sfplanner.path import shortcut, walk
+
+
+def _sphere(bound=2.0):
+    return sf.ImplicitMechanism(lambda q: np.array([q @ q - 1.0]), [0, 1], [-bound] * 3, [bound] * 3,
+                                jacobian=lambda q: 2 * q[None, :], hessian=lambda q: 2 * np.eye(3)[None])
+
+
+@pytest.mark.parametrize("coarse", [None, 0.2])
+def test_walk_follows_a_great_circle(coarse):
+    man = Manifold(_sphere(), b_max=None, avoid_singularities=False)
+    a, b = np.array([1.0, 0, 0]), np.array([0, 1.0, 0])
+    pts = walk(man, a, b, 0.05, tol=1e-12, max_iter=30, eps=0.25, coarse_step=coarse)
+    assert pts is not None and np.array_equal(pts[-1], b)
+    P = np.array([a] + pts)
+    assert np.abs(np.linalg.norm(P, axis=1) - 1).max() < 1e-10
+    assert np.linalg.norm(np.diff(P, axis=0), axis=1).max() <= 0.05
+    length = np.linalg.norm(np.diff(P, axis=0), axis=1).sum()
+    assert length == pytest.approx(np.pi / 2, rel=2e-3)
+
+
+def test_walk_refuses_to_leave_the_domain():
+    man = Manifold(_sphere(bound=0.8), b_max=None, avoid_singularities=False)  # |x|, |y|, |z| <= 0.8
+    a = np.array([0.6, 0.6, np.sqrt(1 - 0.72)])
+    b = np.array([-0.6, -0.6, np.sqrt(1 - 0.72)])
+    # the straight walk passes over the pole region z > 0.8
+    assert walk(man, a, b, 0.05, tol=1e-12, max_iter=30, eps=0.25) is None
+
+
+def test_shortcut_shortens_a_detour_and_stays_on_the_manifold():
+    man = Manifold(_sphere(), b_max=None, avoid_singularities=False)
+    t = np.linspace(0, np.pi / 2, 60)
+    # a detour: up toward the pole and back down, densely sampled on the sphere
+    z = 0.6 * np.sin(2 * t)
+    detour = np.stack([np.cos(t) * np.sqrt(1 - z ** 2), np.sin(t) * np.sqrt(1 - z ** 2), z], axis=1)
+    step = float(np.linalg.norm(np.diff(detour, axis=0), axis=1).max()) * 1.01
+    out = shortcut(man, list(detour), step, tol=1e-12, max_iter=30, eps=0.25)
+    P = np.array(out)
+    before = np.linalg.norm(np.diff(detour, axis=0), axis=1).sum()
+    after = np.linalg.norm(np.diff(P, axis=0), axis=1).sum()
+    assert after < 0.9 * before
+    assert np.array_equal(P[0], detour[0]) and np.array_equal(P[-1], detour[-1])
+    assert np.abs(np.linalg.norm(P, axis=1) - 1).max() < 1e-10
+    assert np.linalg.norm(np.diff(P, axis=0), axis=1).max() <= step
