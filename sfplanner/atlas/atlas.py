@@ -145,15 +145,16 @@ class Atlas:
             cut_k = (n_k < near) & (n_k > 0)
             cut_j = (n_j < near) & (n_j > 0)
             same = np.einsum("kn,kn->k", dx, dx) == 0.0
-            own = chart.polytope
-            n_k, n_j = n_k.tolist(), n_j.tolist()
-            cut_k, cut_j, same = cut_k.tolist(), cut_j.tolist(), same.tolist()
+            # the new chart's polytope: all its cuts in one compiled call, in candidate order
+            sel = np.flatnonzero(cut_j)
+            own_changed = np.zeros(len(cand), dtype=bool)
+            own_changed[sel] = chart.polytope.cut_by_equal_balls(u_j[sel], n_j[sel], idx[sel])
+            n_k = n_k.tolist()
+            cut_k, linked_j, same = cut_k.tolist(), own_changed.tolist(), same.tolist()
             for t, k in enumerate(cand):
                 other = self.charts[k]
-                linked = k == parent or same[t]
+                linked = k == parent or same[t] or linked_j[t]
                 if cut_k[t] and other.polytope.cut_by_equal_ball(u_k[t], n_k[t], j):
-                    linked = True
-                if cut_j[t] and own.cut_by_equal_ball(u_j[t], n_j[t], k):
                     linked = True
                 if linked:
                     chart.neighbors.append(k)

@@ -159,6 +159,26 @@ class Polytope:
             return False
         return self._apply(center, 0.5 * cc, math.sqrt(cc), owner)
 
+    def cut_by_equal_balls(self, centers: np.ndarray, cc: np.ndarray, owners) -> np.ndarray:
+        """:meth:`cut_by_equal_ball` for each row of ``centers`` (K, d) in turn, in one
+        compiled call; returns which cuts changed the polytope (K,) bool."""
+        K = centers.shape[0]
+        if K == 0:
+            return np.zeros(0, dtype=bool)
+        centers = np.ascontiguousarray(centers, dtype=float)
+        cc = np.ascontiguousarray(cc, dtype=float)
+        tols = REL_TOL * self.r * np.maximum(np.sqrt(cc), 1.0)
+        changed, V, M, n2 = _cut_many_kernel(self.vertices, self.masks, centers, 0.5 * cc, tols,
+                                             len(self.offsets), self.d - 1)
+        if changed.any():
+            self.vertices, self.masks, self._n2 = V, M, n2
+            self.max_n2 = float(n2.max()) if n2.size else 0.0
+            for t in np.flatnonzero(changed).tolist():
+                self.normals.append(centers[t].copy())
+                self.offsets.append(0.5 * float(cc[t]))
+                self.owners.append(int(owners[t]))
+        return changed
+
     # -- (de)serialisation ---------------------------------------------------------
     def face_lists(self) -> list[list[int]]:
         """For each vertex, the indices of the faces it lies on."""
@@ -260,3 +280,39 @@ def _cut_kernel(V, M, normal, offset, word, bit, tol, need):
             acc += V2[i, k] * V2[i, k]
         n2[i] = acc
     return True, V2, M2, n2
+
+
+@njit
+def _cut_many_kernel(V, M, N, O, tols, first_face, need):
+    """Apply the cuts ``N[t] . u <= O[t]`` in order (see :func:`_cut_kernel`); a cut whose
+    plane lies beyond every vertex is skipped.  Returns (changed (K,), V', M', n2')."""
+    K = N.shape[0]
+    n, d = V.shape
+    changed = np.zeros(K, dtype=np.bool_)
+    n2 = np.empty(n)
+    for i in range(n):
+        acc = 0.0
+        for k in range(d):
+            acc += V[i, k] * V[i, k]
+        n2[i] = acc
+    max_n2 = n2.max() if n > 0 else 0.0
+    face = first_face
+    for t in range(K):
+        cc = 0.0
+        for k in range(d):
+            cc += N[t, k] * N[t, k]
+        if O[t] > 0 and O[t] * O[t] > max_n2 * cc * (1 + 1e-6):
+            continue
+        word = face // 64
+        if word >= M.shape[1]:
+            M3 = np.zeros((M.shape[0], word + 1), dtype=np.uint64)
+            M3[:, : M.shape[1]] = M
+            M = M3
+        bit = np.uint64(1) << np.uint64(face % 64)
+        ch, V2, M2, n2b = _cut_kernel(V, M, N[t], O[t], word, bit, tols[t], need)
+        if ch:
+            V, M, n2 = V2, M2, n2b
+            max_n2 = n2.max() if n2.shape[0] > 0 else 0.0
+            changed[t] = True
+            face += 1
+    return changed, V, M, n2
