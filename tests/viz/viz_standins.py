@@ -6,12 +6,13 @@ of the planning engine so that the viz tests stay fast and deterministic.
 """
 from __future__ import annotations
 
-import dataclasses
 import struct
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
+
+from sfplanner.path import PlanResult
 
 L = 1.0  # link length
 BASE = 1.0  # distance between the two ground pivots
@@ -130,20 +131,13 @@ class FiveBar:
         return np.array([a1, b1, a2, b2])
 
 
-@dataclasses.dataclass(frozen=True)
-class FakeResult:
-    status: str
-    path: np.ndarray
-    b: np.ndarray
-    length: float
-    n_charts: int
-    seconds: float
-    message: str
-    names: tuple
-    atlas: object = None
+def FakeResult(status, path, b, length, n_charts, seconds, message, names, atlas=None):
+    """A hand-made result: the real PlanResult filled with a stand-in path."""
+    return PlanResult(status=status, path=path, b=b, length=length, n_charts=n_charts, seconds=seconds,
+                      message=message, names=tuple(names), atlas=atlas)
 
 
-def five_bar_result(n: int = 60) -> FakeResult:
+def five_bar_result(n: int = 60) -> PlanResult:
     t = np.linspace(0.0, 1.0, n)
     a1 = 1.9 - 0.9 * t
     a2 = 1.3 - 0.9 * t
@@ -229,7 +223,7 @@ class SinusoidAtlas:
         return np.array([j for j in idx if j != i], dtype=int)
 
 
-def standin_sinusoid_result(atlas: SinusoidAtlas | None = None, n: int = 80) -> FakeResult:
+def standin_sinusoid_result(atlas: SinusoidAtlas | None = None, n: int = 80) -> PlanResult:
     """A singularity-free path from (4.33, -0.38) to (-4.33, -0.38) (q1, q2) on the surface."""
     rad = np.hypot(4.33, 0.38)  # stays in the annulus between the singular circles, q2 < 0
     ang0 = np.arctan2(-0.38, 4.33)
