@@ -137,6 +137,27 @@ def _draw_floor(vis, center: np.ndarray, z: float, size: float) -> None:
     vis[f"{ROOT}/floor"].set_object(mg.LineSegments(geom, mg.LineBasicMaterial(color=0x8890A0)))
 
 
+def _trace_and_marker(vis, base: str, line_name: str, pts: np.ndarray, marker_radius: float, info,
+                      anim, times, fps) -> None:
+    """A line through ``pts`` at ``base/line_name`` and a marker sphere riding on it (animated
+    along ``times`` when ``anim`` is given)."""
+    import meshcat.geometry as mg
+
+    if len(pts) > 1:
+        node = vis[f"{base}/{line_name}"]
+        node.set_object(_line_object(pts, TRACE_COLOR))
+        info.objects.append(node.path.lower())
+    node = vis[f"{base}/marker"]
+    node.set_object(mg.Sphere(marker_radius), mg.MeshPhongMaterial(color=MARKER_COLOR))
+    node.set_transform(_translation(pts[0]))
+    info.objects.append(node.path.lower())
+    if anim is not None:
+        for k, t in enumerate(times):
+            with anim.at_frame(vis, t * fps) as fr:
+                fr[f"{base}/marker"].set_transform(_translation(pts[k]))
+        info.animated.append(node.path.lower())
+
+
 def _keyframe_times(path: np.ndarray, duration: float) -> np.ndarray:
     """Times of the path points, proportional to the cumulative arc length in q."""
     n = len(path)
@@ -432,20 +453,8 @@ def build_scene(
             ]
         if fid is not None:
             info.frame = frame
-            trace = oMf[:, fid]
-            if len(trace) > 1:
-                node = vis[f"{ROOT}/mechanism/trace"]
-                node.set_object(_line_object(trace, TRACE_COLOR))
-                info.objects.append(node.path.lower())
-            node = vis[f"{ROOT}/mechanism/marker"]
-            node.set_object(mg.Sphere(2.2 * radius), mg.MeshPhongMaterial(color=MARKER_COLOR))
-            node.set_transform(_translation(trace[0]))
-            info.objects.append(node.path.lower())
-            if animated:
-                for k, t in enumerate(times):
-                    with anim.at_frame(vis, t * fps) as fr:
-                        fr[f"{ROOT}/mechanism/marker"].set_transform(_translation(trace[k]))
-                info.animated.append(node.path.lower())
+            _trace_and_marker(vis, f"{ROOT}/mechanism", "trace", oMf[:, fid], 2.2 * radius, info,
+                              anim if animated else None, times, fps)
         mech_lo, mech_hi = pts.min(axis=0), pts.max(axis=0)
         view_size = ext
     else:
@@ -486,20 +495,8 @@ def build_scene(
             info.objects.append(node.path.lower())
             info.atlas_coords = tuple(view_coords)
         if len(cols_path):
-            pts = norm(cols_path[keep])
-            if len(pts) > 1:
-                node = vis[f"{base}/curve"]
-                node.set_object(_line_object(pts, TRACE_COLOR))
-                info.objects.append(node.path.lower())
-            node = vis[f"{base}/marker"]
-            node.set_object(mg.Sphere(0.045 * size), mg.MeshPhongMaterial(color=MARKER_COLOR))
-            node.set_transform(_translation(pts[0]))
-            info.objects.append(node.path.lower())
-            if animated:
-                for k, t in enumerate(times):
-                    with anim.at_frame(vis, t * fps) as fr:
-                        fr[f"{base}/marker"].set_transform(_translation(pts[k]))
-                info.animated.append(node.path.lower())
+            _trace_and_marker(vis, base, "curve", norm(cols_path[keep]), 0.045 * size, info,
+                              anim if animated else None, times, fps)
         points_for_bbox.append(offset + np.array([[-size / 2] * 3, [size / 2] * 3]))
         return view_coords
 
