@@ -131,6 +131,8 @@ def _empty(man: Manifold, status: str, message: str, atlas: Atlas, t0: float, pa
 def _follow(atlas: Atlas, legs, step: float) -> list[np.ndarray]:
     """Dense points along legs (chart, u0, u1, x0, x1, edge), ending with the last x1."""
     pts: list[np.ndarray] = []
+    if not legs:  # start and goal in the same chart center
+        return pts
     man = atlas.manifold
     for chart_id, u0, u1, x0, x1, edge in legs:
         if man.distance(x0, x1) == 0.0:
@@ -313,7 +315,9 @@ def plan_on_atlas(atlas: Atlas, q_start, q_goal, *, path_step: float | None = No
         if atlas.complete:
             return _empty(man, "no_path", "no path in this exhaustive atlas", atlas, t0, params)
         return _empty(man, "budget_exhausted", "no path in this partial atlas; no conclusion", atlas, t0, params)
-    if smooth:
+    if len(pts) < 2:  # start and goal at the same chart center
+        pts = [x_s, x_g]
+    elif smooth:
         pts = _smoothed(atlas, pts, step)
     q, bvals, length = assemble(man, pts, x_s[: man.nq])
     return PlanResult(status="found", path=q, b=bvals, length=length, n_charts=len(atlas),

@@ -229,3 +229,12 @@ def test_atlas_of_a_yaml_mechanism_reloads_its_mechanism(tmp_path):
     check = sf.verify_path(mech, res.path, b_max=d["b_max"])
     assert check["ok"], check
     assert np.abs(np.diff(res.path[:, crank])).max() < 0.1
+
+
+def test_start_equal_to_goal_is_a_trivial_path(sinusoid):
+    res = sf.plan(sinusoid, Q_S, Q_S, b_max=B_MAX)
+    assert res.status == "found" and res.length == 0.0 and len(res.path) == 2
+    np.testing.assert_allclose(res.path[0], res.path[-1])
+    atlas = sf.build_atlas(sinusoid, Q_S, b_max=B_MAX, r=0.5)
+    again = atlas.plan(Q_S, Q_S)
+    assert again.status == "found" and len(again.path) == 2 and again.length == 0.0
