@@ -39,7 +39,10 @@ def project_query(man: Manifold, q, which: str, snap_tol: float) -> np.ndarray:
     """Validate a start/goal and return its point x on M (eq. 7).
 
     A configuration within ``snap_tol`` of the C-space (``||Phi|| <= snap_tol``) is
-    projected onto it by Newton's method holding its actuated (and fixed) coordinates.
+    projected onto it by Newton's method holding its actuated (and fixed) coordinates;
+    when that lands outside D (e.g. ``|b| > b_max``), by the nearest (minimum-norm)
+    projection instead.  Farther off, singular, or outside D: a QueryError naming
+    ``which``.
     """
     q = _as_query(man, q, which)
     mech = man.mech
@@ -78,6 +81,13 @@ def project_query(man: Manifold, q, which: str, snap_tol: float) -> np.ndarray:
     raise QueryError(f"{which}: could not project it onto the C-space (||Phi|| = {res:.3g})")
 
 
+def _moved(man: Manifold, q_given, x: np.ndarray, which: str) -> list[str]:
+    """A note when a query configuration was projected onto the C-space."""
+    dq = man.diff(x[: man.nq], np.asarray(q_given, dtype=float).reshape(-1))
+    n = float(np.linalg.norm(dq))
+    return [f"{which} projected onto the C-space (moved by {n:.3g})"] if n > 1e-12 else []
+
+
 def _newton_onto_c(mech, q: np.ndarray, free: list[int]) -> np.ndarray | None:
     """Gauss-Newton (minimum-norm steps) on Phi = 0 moving only the ``free`` coordinates."""
     qq = q.copy()
@@ -110,7 +120,7 @@ def _lift_checked(man: Manifold, q: np.ndarray, which: str) -> np.ndarray:
 
 
 def _options(b_max, r, epsilon, avoid_singularities, max_charts, time_limit) -> AtlasOptions:
-    return AtlasOptions(b_max=None if b_max is None else b_max, r=r, epsilon=epsilon,
+    return AtlasOptions(b_max=b_max, r=r, epsilon=epsilon,
                         avoid_singularities=avoid_singularities, max_charts=max_charts, time_limit=time_limit)
 
 
@@ -224,6 +234,9 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], *, b_max: floa
         pts = _smoothed(atlas, pts, step)
     q, bvals, length = assemble(man, pts, q_s)
     msg = f"found: {len(chain)} charts on the path, {len(atlas)} in the atlas"
+    moved = _moved(man, q_start, x_s, "start") + _moved(man, q_goal, x_g, "goal")
+    if moved:
+        msg += "; " + "; ".join(moved)
     if n_blocked:
         msg += f" ({n_blocked // 2} transitions leaving the domain were avoided)"
     return PlanResult(status="found", path=q, b=bvals, length=length, n_charts=len(atlas),
