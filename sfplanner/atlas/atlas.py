@@ -275,12 +275,14 @@ class Atlas:
         mech = man.mech
         nv = [c.polytope.n_vertices() for c in self.charts]
         verts = np.concatenate([c.polytope.vertices for c in self.charts]) if self.charts else np.zeros((0, man.d))
-        vfaces, vf_len, normals, offsets, owners, nfaces = [], [], [], [], [], []
+        words = max([c.polytope.masks.shape[1] for c in self.charts], default=1)
+        masks = np.zeros((len(verts), words), dtype=np.uint64)
+        row = 0
+        normals, offsets, owners, nfaces = [], [], [], []
         for c in self.charts:
             p = c.polytope
-            for fl in p.face_lists():
-                vfaces.extend(fl)
-                vf_len.append(len(fl))
+            masks[row:row + p.n_vertices(), : p.masks.shape[1]] = p.masks
+            row += p.n_vertices()
             normals.extend(p.normals)
             offsets.extend(p.offsets)
             owners.extend(p.owners)
@@ -301,7 +303,7 @@ class Atlas:
             in_domain=self.in_domain, failed=np.array([c.failed for c in self.charts], dtype=bool),
             parent=np.array([c.parent for c in self.charts], dtype=int),
             n_vertices=np.array(nv, dtype=int), vertices=verts,
-            vertex_faces=np.array(vfaces, dtype=int), vertex_face_count=np.array(vf_len, dtype=int),
+            vertex_masks=masks,
             normals=np.array(normals).reshape(-1, man.d), offsets=np.array(offsets), owners=np.array(owners, dtype=int),
             n_faces=np.array(nfaces, dtype=int),
             neighbors=np.array([k for row in nb for k in row], dtype=int),
@@ -330,7 +332,8 @@ class Atlas:
         if not path.is_file():
             raise QueryError(f"atlas file {str(path)!r} does not exist")
         try:
-            data = np.load(path, allow_pickle=False)
+            with np.load(path, allow_pickle=False) as npz:  # read every array once (an NpzFile
+                data = {k: npz[k] for k in npz.files}    # decompresses on each item access)
             meta = json.loads(str(data["meta"]))
         except Exception as exc:
             raise QueryError(f"{path}: not an sfplanner atlas file ({exc})") from None
@@ -339,6 +342,10 @@ class Atlas:
         if meta.get("version") != FORMAT_VERSION:
             raise QueryError(f"{path}: atlas format version {meta.get('version')} is not supported "
                              f"(this sfplanner reads version {FORMAT_VERSION}); rebuild the atlas")
+        required = {"centers", "bases", "in_domain", "failed", "parent", "n_vertices", "vertices", "vertex_masks",
+                    "normals", "offsets", "owners", "n_faces", "neighbors", "n_neighbors", "probe_q", "probe_phi"}
+        if not required <= set(data):
+            raise QueryError(f"{path}: the atlas file is incomplete (missing {sorted(required - set(data))})")
         if mechanism is None:
             src = meta.get("mechanism_source")
             if not src:
@@ -358,20 +365,14 @@ class Atlas:
         atlas.complete = bool(meta["complete"])
         atlas.n_failed_expansions = int(meta["n_failed_expansions"])
         d, r = man.d, opts.r
-        vi = fi = fc = ni = fo = 0
-        vfaces, vcount = data["vertex_faces"], data["vertex_face_count"]
+        vi = ni = fo = 0
+        masks = data["vertex_masks"]
         normals, offsets, owners = data["normals"], data["offsets"], data["owners"]
         nbrs = data["neighbors"]
         for i in range(data["centers"].shape[0]):
             nv = int(data["n_vertices"][i])
-            lists = []
-            for _ in range(nv):
-                c = int(vcount[fc])
-                lists.append(vfaces[fi:fi + c].tolist())
-                fi += c
-                fc += 1
             nfc = int(data["n_faces"][i])
-            poly = Polytope.from_data(d, r, data["vertices"][vi:vi + nv], lists,
+            poly = Polytope.from_data(d, r, data["vertices"][vi:vi + nv], masks[vi:vi + nv],
                                       normals[fo:fo + nfc], offsets[fo:fo + nfc], owners[fo:fo + nfc])
             fo += nfc
             vi += nv

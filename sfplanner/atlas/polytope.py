@@ -182,15 +182,13 @@ class Polytope:
     # -- (de)serialisation ---------------------------------------------------------
     def face_lists(self) -> list[list[int]]:
         """For each vertex, the indices of the faces it lies on."""
-        out = []
-        nf = len(self.offsets)
-        for row in self.masks:
-            faces = [k for k in range(nf) if int(row[k // 64]) >> (k % 64) & 1]
-            out.append(faces)
-        return out
+        bits = np.unpackbits(self.masks.view(np.uint8), axis=1, bitorder="little")[:, : len(self.offsets)]
+        return [np.flatnonzero(row).tolist() for row in bits]
 
     @classmethod
-    def from_data(cls, d, r, vertices, face_lists, normals, offsets, owners) -> "Polytope":
+    def from_data(cls, d, r, vertices, masks, normals, offsets, owners) -> "Polytope":
+        """A polytope from its arrays (as :meth:`Atlas.save` writes them): vertices (V, d),
+        face bit sets ``masks`` (V, W) uint64, and the faces' normals, offsets and owners."""
         p = cls.__new__(cls)
         p.d = int(d)
         p.r = float(r)
@@ -199,10 +197,10 @@ class Polytope:
         p.offsets = [float(o) for o in offsets]
         p.owners = [int(o) for o in owners]
         words = max(1, (len(p.offsets) + 63) // 64)
-        p.masks = np.zeros((p.vertices.shape[0], words), dtype=np.uint64)
-        for v, faces in enumerate(face_lists):
-            for f in faces:
-                p.masks[v, int(f) // 64] |= _ONE << np.uint64(int(f) % 64)
+        m = np.zeros((p.vertices.shape[0], words), dtype=np.uint64)
+        given = np.asarray(masks, dtype=np.uint64).reshape(p.vertices.shape[0], -1)
+        m[:, : min(words, given.shape[1])] = given[:, :words]
+        p.masks = m
         p._n2 = np.einsum("ij,ij->i", p.vertices, p.vertices)
         p.max_n2 = float(p._n2.max()) if p._n2.size else 0.0
         return p

@@ -140,6 +140,16 @@ def test_atlas_save_load_round_trip_answers_identically(sinusoid, tmp_path):
                                  names=["q1", "q2", "q3"])
     with pytest.raises(sf.QueryError, match="differ"):
         sf.Atlas.load(f, mechanism=wrong)
+    import json as _json
+
+    meta = _json.loads(str(np.load(f)["meta"]))
+    np.savez(tmp_path / "cut.npz", meta=np.array(_json.dumps(meta)))
+    with pytest.raises(sf.QueryError, match="incomplete"):
+        sf.Atlas.load(tmp_path / "cut.npz", mechanism=sinusoid)
+    meta["version"] = 99
+    np.savez(tmp_path / "future.npz", meta=np.array(_json.dumps(meta)))
+    with pytest.raises(sf.QueryError, match="version 99"):
+        sf.Atlas.load(tmp_path / "future.npz", mechanism=sinusoid)
     (tmp_path / "junk").write_bytes(b"not an atlas")
     with pytest.raises(sf.QueryError, match="not an sfplanner atlas"):
         sf.Atlas.load(tmp_path / "junk", mechanism=sinusoid)
