@@ -15,6 +15,9 @@ import numpy as np
 import sfplanner as sf
 from sfplanner.mechanism import threerrr
 from sfplanner.planner import project_query
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
 
 from sfplanner.paper import OMEGA, SIGMA, SINUSOID_QUERY, sinusoid as make_sinusoid
 
@@ -86,6 +89,22 @@ def all_queries() -> list[Query]:
               _rrr(0.4, -0.6, 0.0, "+++"), _rrr(0.4, -0.6, 0.0, "+--"),
               b_max=3.333, r=0.2, fixed={"theta": 0.0}, expect="no_path", ompl_goals=("nearest",)),
     ]
+
+
+def _pinocchio_3rrr():
+    from sfplanner.mechanism import load_mechanism
+
+    return load_mechanism(str(ROOT / "urdf" / "3rrr.yaml"))
+
+
+def pinocchio_fixed_query() -> Query:
+    """Fig. 11's query on the 3-RRR loaded through Pinocchio (urdf/3rrr.yaml; q = joint angles
+    A_i, C_i = phi_i2 - phi_i1, x, y, theta): for the per-chart cost through Pinocchio."""
+    mech = _pinocchio_3rrr()
+    return Query("rrr_fixed_pinocchio", "3-RRR constant orientation through Pinocchio (urdf/3rrr.yaml)",
+                 _pinocchio_3rrr, threerrr.configuration_from_pose(0.4, -0.6, 0.0, "+++", mech=mech),
+                 threerrr.configuration_from_pose(1.4, 1.5, 0.0, "+++", mech=mech),
+                 b_max=3.333, r=0.2, fixed={"theta": 0.0}, paper="0.05 s")
 
 
 def get(names: list[str] | None) -> list[Query]:

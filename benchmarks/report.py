@@ -22,7 +22,7 @@ OMPL_ISSUE = {
     "rrr_mode_change": {"atlas_prm": 0.33, "atlas_rrtconnect": 0.41},
 }
 US_PER_CHART_C = {"sinusoid": 38.0, "rrr_fixed": 100.0}  # 0.02 s / 524, 0.18 s / 1784
-US_PER_CHART_TARGET = {"sinusoid": 76.0, "rrr_fixed": 200.0}
+US_PER_CHART_TARGET = {"sinusoid": 76.0, "rrr_fixed": 200.0, "rrr_fixed_pinocchio": 200.0}
 
 
 def _f(v, nd=3, unit=""):
@@ -154,6 +154,13 @@ def profile_section(prof: dict) -> list[str]:
         L.append(f"| {p['query']} | {p['charts']} | {p['us_per_chart_unprofiled']:.0f} | "
                  f"{_f(US_PER_CHART_TARGET.get(p['query']))} | " + " | ".join(cells) + " |")
     L.append("")
+    for p in prof["profiles"]:
+        top = sorted(((v, k) for k, v in p["split_share"].items()), reverse=True)[:3]
+        tgt = US_PER_CHART_TARGET.get(p["query"])
+        ratio = f" = {p['us_per_chart_unprofiled'] / tgt:.1f}x the target of {tgt:.0f}" if tgt else ""
+        L.append(f"- {p['query']}: {p['us_per_chart_unprofiled']:.0f} us/chart{ratio}; largest parts: "
+                 + ", ".join(f"{k.replace('_', ' ')} {100 * v:.0f}%" for v, k in top) + ".")
+    L.append("")
     L.append("Each cell: microseconds per chart (the profile's share applied to the unprofiled wall time) and the "
              "share. Newton projections exclude the mechanism evaluations made inside them (estimated from the "
              "call graph: Newton's share of `F_and_jacobian` calls); mechanism evaluations count every entry "
@@ -204,7 +211,7 @@ any sampling), started one at a time.
 
 **This run:** {mode} mode, {date}, on {cpu} ({cores} logical cores, shared with other jobs; load
 average at start {load}), Python {python}, NumPy {numpy}, OMPL {ompl}, sfplanner commit `{commit}`{dirty}.
-Total {total:.0f} s. Times are wall-clock and noisy on this shared machine: compare ratios within
+Total {total:.0f} s for the part of the run that wrote the queries. Times are wall-clock and noisy on this shared machine: compare ratios within
 one run.
 
 ## What is measured

@@ -169,6 +169,8 @@ def main(argv=None) -> int:
     ap.add_argument("--budget", type=float, help="OMPL time budget per run in s (default 10, quick 2)")
     ap.add_argument("--simplify", type=float, help="OMPL simplification budget in s (default 1, quick 0.5)")
     ap.add_argument("--repeats", type=int, help="sfplanner runs per query (default 3, quick 1)")
+    ap.add_argument("--no-queries", action="store_true", help="skip the queries (keep their JSON); "
+                    "only the profile and/or scaling")
     ap.add_argument("--no-ompl", action="store_true")
     ap.add_argument("--no-profile", action="store_true")
     ap.add_argument("--no-scaling", action="store_true")
@@ -201,19 +203,20 @@ def main(argv=None) -> int:
             "sfplanner_repeats": args.repeats}
     t_all = time.perf_counter()
     written = []
-    res = {"meta": meta, "queries": run_queries(args, queries)}
-    path = args.out / f"queries{tag}.json"
-    path.write_text(json.dumps(res, indent=1, default=float))
-    written.append(path)
+    if not args.no_queries:
+        res = {"meta": meta, "queries": run_queries(args, queries)}
+        path = args.out / f"queries{tag}.json"
+        path.write_text(json.dumps(res, indent=1, default=float))
+        written.append(path)
 
     if not args.no_profile:
         prof = {"meta": meta, "profiles": []}
-        for q in queries:
-            if q.expect == "found" and q.name in ("sinusoid", "rrr_fixed", "rrr_mode_change"):
-                if args.quick and q.name == "rrr_mode_change":
-                    continue
-                print(f"[profile] {q.name}", flush=True)
-                prof["profiles"].append(profile_split.profile_query(q))
+        targets = [q for q in queries if q.expect == "found" and not (args.quick and q.name == "rrr_mode_change")]
+        if any(q.name == "rrr_fixed" for q in queries):
+            targets.insert(2 if len(targets) > 1 else len(targets), problems.pinocchio_fixed_query())
+        for q in targets:
+            print(f"[profile] {q.name}", flush=True)
+            prof["profiles"].append(profile_split.profile_query(q))
         path = args.out / f"profile{tag}.json"
         path.write_text(json.dumps(prof, indent=1))
         written.append(path)
@@ -231,6 +234,10 @@ def main(argv=None) -> int:
             written.append(path)
 
     meta["total_seconds"] = time.perf_counter() - t_all
+    for path in written:  # record the run's total time in each of its files
+        d = json.loads(path.read_text())
+        d["meta"]["total_seconds"] = meta["total_seconds"]
+        path.write_text(json.dumps(d, indent=1, default=float))
     doc = args.doc if args.doc is not None else (DOC if args.out.resolve() == RESULTS.resolve() else None)
     if doc is not None:
         from . import report
