@@ -84,22 +84,22 @@ def queries_section(data: dict) -> list[str]:
                  f"{om['budget_s']:g} s per run, simplification budget {om['simplify_budget_s']:g} s. "
                  f"sfplanner (deterministic): {meta['sfplanner_repeats']} runs per query.")
     L.append("")
-    L.append("| query | planner | goal copy | verified / runs | median s | min s | max s | CPU s (median) | charts (median) "
+    L.append("| query | planner | goal copy | verified / runs | median s | min s | max s | median s of verified runs | CPU s (median) | charts (median) "
              "| length best | length median | independent check |")
-    L.append("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    L.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for name, e in data["queries"].items():
         s = e["sfplanner"]["summary"]
         first = e["sfplanner"]["runs"][0]
         st = _status_cell(s) if e["query"]["expect"] == "found" else \
             f"{s['statuses']}".replace("'", "")
         L.append(f"| {name} | **sfplanner** A* | (periodic) | {st} | {_f(s['seconds_median'])} | {_f(s['seconds_min'])} | "
-                 f"{_f(s['seconds_max'])} | {_f(s.get('cpu_seconds_median'))} | {_f(s['charts_median'])} | {_f(s.get('length_best'))} | "
+                 f"{_f(s['seconds_max'])} | {_f(s.get('found_seconds_median'))} | {_f(s.get('cpu_seconds_median'))} | {_f(s['charts_median'])} | {_f(s.get('length_best'))} | "
                  f"{_f(s.get('length_median'))} | {_check_cell(e['sfplanner']['runs'])} |")
         for o in e.get("ompl", []):
             s = o["summary"]
             g = o["goal"] + (f" {o['goal_turns']}" if o.get("goal_turns") else "")
             L.append(f"| {name} | OMPL {o['config']} | {g} | {_status_cell(s)} | {_f(s['seconds_median'])} | "
-                     f"{_f(s['seconds_min'])} | {_f(s['seconds_max'])} | {_f(s.get('cpu_seconds_median'))} | {_f(s['charts_median'])} | "
+                     f"{_f(s['seconds_min'])} | {_f(s['seconds_max'])} | {_f(s.get('found_seconds_median'))} | {_f(s.get('cpu_seconds_median'))} | {_f(s['charts_median'])} | "
                      f"{_f(s.get('length_best'))} | {_f(s.get('length_median'))} | {_check_cell(o['runs'])} |")
         del first
     L.append("")
@@ -232,7 +232,9 @@ one run.
   statuses in brackets: `timeout` = no exact solution within the budget, `invalid` = returned a path
   that failed the check, `no_path` = sfplanner exhausted the start's component). *median/min/max s*:
   wall time of the planner call over the runs (sfplanner: `sf.plan` incl. densification; OMPL:
-  `SimpleSetup.solve`, without simplification; a timeout counts as its time). *CPU s*: process CPU
+  `SimpleSetup.solve`, without simplification; over all runs, a timeout counting as its time, so
+  a configuration that often fails has a median near the budget; *median s of verified runs* keeps the
+  runs that returned a verified path only). *CPU s*: process CPU
   time of the same call (closer to the C figures' CPU time when the machine is shared). *charts*: charts in the
   atlas (OMPL: `getChartCount()`). *length*: Euclidean length in x = [q, b] along a dense resampling
   (sfplanner's path, points at most r/4 apart; OMPL's path after `simplifySolution`, interpolated on the
