@@ -5,7 +5,8 @@ made inside it, estimated from the call graph), tangent bases (``Manifold.tangen
 polytope cuts (``Polytope.cut``/``cut_by_ball``), neighbour search (``PointIndex``
 ``query_radius``/``add``/flush), A* bookkeeping (``astar`` minus the chart expansions it
 triggers), mechanism evaluations (every call from outside the mechanism's code into
-phi/jacobian/hessian/evaluate), and the rest.
+phi/jacobian/hessian/evaluate), chart bookkeeping (the own time of atlas.py's functions:
+neighbour coordination in ``add_chart``, ``_try_neighbor``, ``expand``), and the rest.
 """
 from __future__ import annotations
 
@@ -53,11 +54,14 @@ def _edge(stats: dict, callee_pred, caller_pred) -> float:
     return t
 
 
-def profile_query(q: Query) -> dict:
+def profile_query(q: Query, repeats: int = 3) -> dict:
+    """Profile one sf.plan; the unprofiled time is the best of ``repeats`` plain runs."""
     mech = q.make_mechanism()
-    t0 = time.perf_counter()
-    res = sf.plan(mech, q.q_start, q.q_goal, **q.plan_kwargs())
-    plain = time.perf_counter() - t0
+    plain = float("inf")
+    for _ in range(max(1, repeats)):
+        t0 = time.perf_counter()
+        res = sf.plan(mech, q.q_start, q.q_goal, **q.plan_kwargs())
+        plain = min(plain, time.perf_counter() - t0)
     prof = cProfile.Profile()
     prof.enable()
     res = sf.plan(mech, q.q_start, q.q_goal, **q.plan_kwargs())
@@ -84,6 +88,8 @@ def profile_query(q: Query) -> dict:
         "astar_bookkeeping": _ct(st, lambda k: _is(k, "search.py", "astar"))
         - _edge(st, lambda k: _is(k, "atlas.py", "expand"), lambda k: _is(k, "search.py", "astar")),
         "mechanism_evaluations": mech_t,
+        # own time of the atlas code (add_chart's vectorised coordination, _try_neighbor, expand)
+        "chart_bookkeeping": sum(v[2] for k, v in st.items() if k[0].endswith("atlas" + sep + "atlas.py")),
     }
     rows["other"] = total - sum(rows.values())
     n = max(1, res.n_charts)

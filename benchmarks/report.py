@@ -145,8 +145,8 @@ def queries_section(data: dict) -> list[str]:
 def profile_section(prof: dict) -> list[str]:
     L = ["## Where sfplanner's time goes (cProfile of sf.plan)", ""]
     rows = ["newton_projections", "tangent_bases", "polytope_cuts", "neighbour_search", "astar_bookkeeping",
-            "mechanism_evaluations", "other"]
-    hdr = "| query | charts | us/chart (no profiler) | target us/chart | " + " | ".join(rows) + " |"
+            "mechanism_evaluations", "chart_bookkeeping", "other"]
+    hdr = "| query | charts | us/chart (no profiler, best of 3) | target us/chart | " + " | ".join(rows) + " |"
     L.append(hdr)
     L.append("|" + "---|" * (4 + len(rows)))
     for p in prof["profiles"]:
@@ -165,8 +165,10 @@ def profile_section(prof: dict) -> list[str]:
              "share. Newton projections exclude the mechanism evaluations made inside them (estimated from the "
              "call graph: Newton's share of `F_and_jacobian` calls); mechanism evaluations count every entry "
              "from sfplanner into the mechanism's phi/jacobian/hessian/evaluate; A* bookkeeping is `astar` minus "
-             "the chart expansions it triggers; `other` is the rest (chart bookkeeping in `add_chart`/"
-             "`_try_neighbor`, path densification outside Newton, query projection).")
+             "the chart expansions it triggers; chart bookkeeping is the own time of atlas.py's functions (the "
+             "vectorised neighbour coordination in `add_chart`, `_try_neighbor`, `expand`); `other` is the rest "
+             "(F/F_x assembly and linear algebra outside Newton, path densification outside Newton, query "
+             "projection, NumPy overheads).")
     L.append("")
     return L
 
@@ -242,6 +244,15 @@ one run.
   `sf.verify_path` (the mechanism's own phi and jacobian: |Phi|, sign of det(Phi_y) constant, |b| =
   1/|det| <= b_max), |F| of the manifold <= 1e-7, det(Phi_y) at every chord midpoint of the same sign,
   inside D, gaps <= 1.5 r/4, endpoints at the start and the goal (modulo 2 pi).
+* **OMPL `invalid`** means OMPL reported an exact solution but its simplified path, interpolated by
+  OMPL itself on the manifold (`PathGeometric.interpolate`, i.e. `ConstrainedStateSpace::interpolate`
+  along discrete geodesics), has a jump (a gap that does not shrink when the interpolation is refined
+  32x, sometimes across the singularity locus): the geodesic of some segment cannot be followed again.
+  This is frequent with the TangentBundle space (lazy), occasional with the Atlas space.
+* **What the times include.** sfplanner: the whole `sf.plan` (projection of the query, atlas, A*, dense
+  path at r/4). OMPL: `solve` only; simplification (`simplify_seconds` in the JSON) and the dense
+  interpolation are not counted. Per-chart figures (profile): the best of 3 unprofiled runs divided by
+  the charts.
 """
 
 FACTS = """## Facts printed beside the measurements (sources)

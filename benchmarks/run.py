@@ -122,8 +122,6 @@ def run_queries(args, queries) -> dict:
     from .ompl_side import CONFIGS
 
     out = {}
-    if not args.smoke:
-        warm_up({q.name for q in queries})
     for q in queries:
         print(f"[{q.name}] sfplanner x{args.repeats}", flush=True)
         sf_runs = sf_side.run(q, args.repeats)
@@ -203,6 +201,8 @@ def main(argv=None) -> int:
             "sfplanner_repeats": args.repeats}
     t_all = time.perf_counter()
     written = []
+    if not args.smoke:
+        warm_up({q.name for q in queries})
     if not args.no_queries:
         res = {"meta": meta, "queries": run_queries(args, queries)}
         path = args.out / f"queries{tag}.json"
@@ -216,7 +216,7 @@ def main(argv=None) -> int:
             targets.insert(2 if len(targets) > 1 else len(targets), problems.pinocchio_fixed_query())
         for q in targets:
             print(f"[profile] {q.name}", flush=True)
-            prof["profiles"].append(profile_split.profile_query(q))
+            prof["profiles"].append(profile_split.profile_query(q, repeats=1 if args.quick else 3))
         path = args.out / f"profile{tag}.json"
         path.write_text(json.dumps(prof, indent=1))
         written.append(path)
