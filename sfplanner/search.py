@@ -8,6 +8,7 @@ the heap (line 13), so a query only builds the part of the atlas it needs.
 from __future__ import annotations
 
 import heapq
+import math
 from typing import Callable
 
 import numpy as np
@@ -16,12 +17,14 @@ from .atlas.atlas import Atlas
 
 
 def astar(atlas: Atlas, start: int, goal: int, *, expand: bool = True,
-          blocked: set[tuple[int, int]] | None = None) -> list[int] | None:
+          blocked: set[tuple[int, int]] | None = None, weight: float = 1.0) -> list[int] | None:
     """Chart ids from start to goal, or None when the start's component is exhausted.
 
     ``expand`` grows the atlas from extracted charts (raises BudgetExhausted when the
     budget runs out); with ``expand=False`` only the existing graph is searched.
-    ``blocked`` holds directed edges ``(i, j)`` known to be unusable.
+    ``blocked`` holds directed edges ``(i, j)`` known to be unusable.  ``weight`` > 1
+    inflates the heuristic (weighted A*: fewer charts, a path at most ``weight`` times
+    longer than the shortest through chart centers); 1 is the paper's A*.
     """
     man = atlas.manifold
     charts = atlas.charts
@@ -30,7 +33,7 @@ def astar(atlas: Atlas, start: int, goal: int, *, expand: bool = True,
     g = {start: 0.0}
     parent = {start: -1}
     closed: set[int] = set()
-    heap = [(man.distance(charts[start].center, x_goal), 0, start)]
+    heap = [(weight * man.distance(charts[start].center, x_goal), 0, start)]
     tie = 1
     while heap:
         _, _, i = heapq.heappop(heap)
@@ -48,17 +51,18 @@ def astar(atlas: Atlas, start: int, goal: int, *, expand: bool = True,
         if expand and ci.is_open():
             atlas.expand(i)
         gi = g[i]
-        xi = ci.center
-        for j in ci.neighbors:
-            if j in closed or (i, j) in blocked:
-                continue
-            cj = charts[j]
-            if not cj.in_domain:
-                continue
-            t = gi + man.distance(xi, cj.center)
-            if t < g.get(j, np.inf):
+        nbrs = [j for j in ci.neighbors if j not in closed and charts[j].in_domain and (i, j) not in blocked]
+        if not nbrs:
+            continue
+        C = atlas._C[nbrs]
+        step = man.diff(C, ci.center)
+        to_goal = man.diff(C, x_goal)
+        cost = np.sqrt(np.einsum("ij,ij->i", step, step)) + gi
+        est = cost + weight * np.sqrt(np.einsum("ij,ij->i", to_goal, to_goal))
+        for j, t, f in zip(nbrs, cost.tolist(), est.tolist()):
+            if t < g.get(j, math.inf):
                 g[j] = t
                 parent[j] = i
-                heapq.heappush(heap, (t + man.distance(cj.center, x_goal), tie, j))
+                heapq.heappush(heap, (f, tie, j))
                 tie += 1
     return None

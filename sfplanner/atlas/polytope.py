@@ -14,6 +14,7 @@ A chart is *open* while some vertex lies outside the ball (``|v| > r``).
 from __future__ import annotations
 
 import itertools
+import math
 
 import numpy as np
 
@@ -39,7 +40,7 @@ class Polytope:
     lies on face k.
     """
 
-    __slots__ = ("d", "r", "vertices", "masks", "normals", "offsets", "owners", "_n2")
+    __slots__ = ("d", "r", "vertices", "masks", "normals", "offsets", "owners", "_n2", "max_n2")
 
     def __init__(self, d: int, r: float) -> None:
         if d < 1:
@@ -54,6 +55,7 @@ class Polytope:
             self.offsets = list(tpl.offsets)
             self.owners = list(tpl.owners)
             self._n2 = tpl._n2.copy()
+            self.max_n2 = tpl.max_n2
             return
         self.d = d
         self.r = float(r)
@@ -74,9 +76,10 @@ class Polytope:
         self.offsets: list[float] = [half] * (2 * d)
         self.owners: list[int] = [-1] * (2 * d)
         self._n2 = np.einsum("ij,ij->i", self.vertices, self.vertices)
+        self.max_n2 = float(self._n2.max())
         if len(_TEMPLATES) < 64:
             tpl = Polytope.__new__(Polytope)
-            tpl.d, tpl.r = self.d, self.r
+            tpl.d, tpl.r, tpl.max_n2 = self.d, self.r, self.max_n2
             tpl.vertices, tpl.masks, tpl._n2 = self.vertices.copy(), self.masks.copy(), self._n2.copy()
             tpl.normals, tpl.offsets, tpl.owners = list(self.normals), list(self.offsets), list(self.owners)
             _TEMPLATES[key] = tpl
@@ -87,8 +90,7 @@ class Polytope:
 
     def max_norm2(self) -> float:
         """Largest squared vertex norm (0 when empty)."""
-        n2 = self._n2
-        return float(n2.max()) if n2.size else 0.0
+        return self.max_n2
 
     def outside_vertex(self) -> int:
         """Index of a vertex outside the ball of radius r (the farthest), or -1 if closed."""
@@ -128,6 +130,7 @@ class Polytope:
         if not changed:
             return False
         self.vertices, self.masks, self._n2 = V, M, n2
+        self.max_n2 = float(n2.max()) if n2.size else 0.0
         self.normals.append(normal.copy())
         self.offsets.append(offset)
         self.owners.append(int(owner))
@@ -145,9 +148,36 @@ class Polytope:
         offset = 0.5 * (cc + self.r * self.r - rj * rj)
         # quick rejection: the plane lies at distance offset/|c| from the origin, beyond
         # every vertex when (offset/|c|)^2 exceeds the largest squared vertex norm
-        if offset > 0 and offset * offset > self.max_norm2() * cc * (1 + 1e-6):
+        if offset > 0 and offset * offset > self.max_n2 * cc * (1 + 1e-6):
             return False
         return self._apply(c, offset, cc ** 0.5, owner)
+
+    def cut_by_equal_ball(self, center: np.ndarray, cc: float, owner: int) -> bool:
+        """:meth:`cut_by_ball` for a ball of radius r whose center has squared norm ``cc``
+        (the bisector plane ``u.c <= cc/2``), for callers that computed ``cc`` already."""
+        if cc > 4.0 * self.max_n2 * (1 + 1e-6):  # the plane lies beyond every vertex
+            return False
+        return self._apply(center, 0.5 * cc, math.sqrt(cc), owner)
+
+    def cut_by_equal_balls(self, centers: np.ndarray, cc: np.ndarray, owners) -> np.ndarray:
+        """:meth:`cut_by_equal_ball` for each row of ``centers`` (K, d) in turn, in one
+        compiled call; returns which cuts changed the polytope (K,) bool."""
+        K = centers.shape[0]
+        if K == 0:
+            return np.zeros(0, dtype=bool)
+        centers = np.ascontiguousarray(centers, dtype=float)
+        cc = np.ascontiguousarray(cc, dtype=float)
+        tols = REL_TOL * self.r * np.maximum(np.sqrt(cc), 1.0)
+        changed, V, M, n2 = _cut_many_kernel(self.vertices, self.masks, centers, 0.5 * cc, tols,
+                                             len(self.offsets), self.d - 1)
+        if changed.any():
+            self.vertices, self.masks, self._n2 = V, M, n2
+            self.max_n2 = float(n2.max()) if n2.size else 0.0
+            for t in np.flatnonzero(changed).tolist():
+                self.normals.append(centers[t].copy())
+                self.offsets.append(0.5 * float(cc[t]))
+                self.owners.append(int(owners[t]))
+        return changed
 
     # -- (de)serialisation ---------------------------------------------------------
     def face_lists(self) -> list[list[int]]:
@@ -174,6 +204,7 @@ class Polytope:
             for f in faces:
                 p.masks[v, int(f) // 64] |= _ONE << np.uint64(int(f) % 64)
         p._n2 = np.einsum("ij,ij->i", p.vertices, p.vertices)
+        p.max_n2 = float(p._n2.max()) if p._n2.size else 0.0
         return p
 
 
@@ -206,20 +237,14 @@ def _cut_kernel(V, M, normal, offset, word, bit, tol, need):
             n_out += 1
     if n_out == 0:
         return False, V, M, np.empty(0)
-    # count the edges crossing the plane
-    n_new = 0
+    n_in = 0
     for i in range(n):
         if s[i] < -tol:
-            for o in range(n):
-                if s[o] > tol:
-                    c = 0
-                    for w in range(W):
-                        c += _popcount(M[i, w] & M[o, w])
-                    if c >= need:
-                        n_new += 1
-    m = n - n_out + n_new
-    V2 = np.empty((m, d))
-    M2 = np.empty((m, W), dtype=np.uint64)
+            n_in += 1
+    # room for every kept vertex and every (inside, outside) pair; trimmed below
+    cap = n - n_out + n_in * n_out
+    V2 = np.empty((cap, d))
+    M2 = np.empty((cap, W), dtype=np.uint64)
     t = 0
     for i in range(n):
         if s[i] <= tol:
@@ -237,7 +262,7 @@ def _cut_kernel(V, M, normal, offset, word, bit, tol, need):
                     c = 0
                     for w in range(W):
                         c += _popcount(M[i, w] & M[o, w])
-                    if c >= need:
+                    if c >= need:  # an edge crossing the plane: its intersection point
                         a = s[i] / (s[i] - s[o])
                         for k in range(d):
                             V2[t, k] = V[i, k] + a * (V[o, k] - V[i, k])
@@ -245,6 +270,9 @@ def _cut_kernel(V, M, normal, offset, word, bit, tol, need):
                             M2[t, w] = M[i, w] & M[o, w]
                         M2[t, word] |= bit
                         t += 1
+    m = t
+    V2 = V2[:m].copy()
+    M2 = M2[:m].copy()
     n2 = np.empty(m)
     for i in range(m):
         acc = 0.0
@@ -252,3 +280,39 @@ def _cut_kernel(V, M, normal, offset, word, bit, tol, need):
             acc += V2[i, k] * V2[i, k]
         n2[i] = acc
     return True, V2, M2, n2
+
+
+@njit
+def _cut_many_kernel(V, M, N, O, tols, first_face, need):
+    """Apply the cuts ``N[t] . u <= O[t]`` in order (see :func:`_cut_kernel`); a cut whose
+    plane lies beyond every vertex is skipped.  Returns (changed (K,), V', M', n2')."""
+    K = N.shape[0]
+    n, d = V.shape
+    changed = np.zeros(K, dtype=np.bool_)
+    n2 = np.empty(n)
+    for i in range(n):
+        acc = 0.0
+        for k in range(d):
+            acc += V[i, k] * V[i, k]
+        n2[i] = acc
+    max_n2 = n2.max() if n > 0 else 0.0
+    face = first_face
+    for t in range(K):
+        cc = 0.0
+        for k in range(d):
+            cc += N[t, k] * N[t, k]
+        if O[t] > 0 and O[t] * O[t] > max_n2 * cc * (1 + 1e-6):
+            continue
+        word = face // 64
+        if word >= M.shape[1]:
+            M3 = np.zeros((M.shape[0], word + 1), dtype=np.uint64)
+            M3[:, : M.shape[1]] = M
+            M = M3
+        bit = np.uint64(1) << np.uint64(face % 64)
+        ch, V2, M2, n2b = _cut_kernel(V, M, N[t], O[t], word, bit, tols[t], need)
+        if ch:
+            V, M, n2 = V2, M2, n2b
+            max_n2 = n2.max() if n2.shape[0] > 0 else 0.0
+            changed[t] = True
+            face += 1
+    return changed, V, M, n2

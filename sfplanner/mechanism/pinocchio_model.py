@@ -65,9 +65,11 @@ _E_SKEW = np.array([_skew(e) for e in np.eye(3)])  # [e_m]x, m = 0..2
 
 def _jlog3_coeffs(t: float) -> tuple[float, float]:
     """f(t) and f'(t)/t for Jlog3(theta) = I + S/2 + f(|theta|) S^2, S = [theta]x."""
-    if t < 1e-3:
+    if t < 0.3:  # Taylor series (the closed form of f'/t cancels catastrophically near 0)
         t2 = t * t
-        return 1.0 / 12.0 + t2 / 720.0 + t2 * t2 / 30240.0, 1.0 / 360.0 + t2 / 7560.0
+        f = 1.0 / 12.0 + t2 * (1.0 / 720.0 + t2 * (1.0 / 30240.0 + t2 * (1.0 / 1209600.0 + t2 / 47900160.0)))
+        g = 1.0 / 360.0 + t2 * (1.0 / 7560.0 + t2 * (1.0 / 201600.0 + t2 / 5987520.0))
+        return f, g
     half = 0.5 * t
     cot = math.cos(half) / math.sin(half)
     csc2 = 1.0 / math.sin(half) ** 2
@@ -106,7 +108,7 @@ class Loop:
 
 
 def _closest(name: str, choices: Sequence[str]) -> str:
-    near = difflib.get_close_matches(name, list(choices), n=3)
+    near = difflib.get_close_matches(name, list(choices), n=3, cutoff=0.5)
     if near:
         return f"did you mean {', '.join(repr(n) for n in near)}?"
     shown = list(choices)[:12]
@@ -287,8 +289,8 @@ class Mechanism:
             raise error(src, f"{lp.field}.constrain",
                         f"the loop equations are dependent: Phi_q has rank {max(ranks)} < {self.ne} at every "
                         f"sampled configuration; rows {[self.rows[i] for i in dep]} are combinations of the others",
-                        f"remove component(s) {[self._row_info[i][1] for i in dep]} from loop "
-                        f"{lp.name!r}'s constrain list")
+                        f"remove component(s) {[self._row_info[i][1] for i in dep]} from the constrain list "
+                        f"of loop {lp.name!r}")
         d = self.nq - self.ne
         self.mobility = d
 
@@ -419,7 +421,7 @@ class Mechanism:
         pin = self._pin
         m, d = self.pin_model, self._data
         qp = self.to_pinocchio(q)
-        if not np.isfinite(qp).all():
+        if not math.isfinite(qp.sum()):
             from ..errors import NumericalError
 
             raise NumericalError(f"{self.source}: non-finite configuration q = {np.asarray(q)}")
@@ -463,8 +465,10 @@ class Mechanism:
         if order == 1:
             return phi, J
         nv = self.nq
-        Hf = np.array([np.asarray(pin.getFrameKinematicHessian(m, d, f, LWA)).ravel(order="C")
-                       .reshape((6, nv, nv), order="F") for f in fids])  # (nf, 6, nv, nv)
+        # Pinocchio 4.1.0 hands back Eigen's column-major (6, nv, nv) buffer seen with C strides: its
+        # C-order memory is the F-order tensor, i.e. the C-order (nv, nv, 6) one, transposed (a view).
+        Hf = (np.array([pin.getFrameKinematicHessian(m, d, f, LWA) for f in fids])
+              .reshape(len(fids), nv, nv, 6).transpose(0, 3, 2, 1))  # Hf[f, a, j, k] = dJ_f[a, j]/dq_k
         H = np.empty((self._ne_rows, nv, nv))
         H[trows] = Hf[ta, tc] - Hf[tb, tc]
         if sc != 1.0:
@@ -583,15 +587,56 @@ class Mechanism:
 
 # ---------------------------------------------------------------------------------------------
 # Loading
+class _CaptureStderr:
+    """Capture what C++ parsers (urdfdom's console bridge) print on file descriptor 2."""
+
+    def __enter__(self) -> "_CaptureStderr":
+        import os
+        import sys
+        import tempfile
+
+        self.text = ""
+        try:
+            sys.stderr.flush()
+            self._tmp = tempfile.TemporaryFile(mode="w+b")
+            self._saved = os.dup(2)
+            os.dup2(self._tmp.fileno(), 2)
+        except (OSError, ValueError, AttributeError):  # no real fd 2 (e.g. some notebooks)
+            self._saved = None
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        import os
+
+        if self._saved is None:
+            return
+        os.dup2(self._saved, 2)
+        os.close(self._saved)
+        self._tmp.seek(0)
+        self.text = self._tmp.read().decode("utf-8", "replace")
+        self._tmp.close()
+
+
 def _wrap_parse(src: Path, fieldname: str, fn, *args):
+    cap = _CaptureStderr()
     try:
-        return fn(*args)
+        with cap:
+            out = fn(*args)
     except MechanismError:
         raise
     except Exception as exc:  # Pinocchio raises ValueError/RuntimeError with C++ context
-        raise error(src, fieldname, f"Pinocchio could not read {Path(args[0]).name}: {_first_line(exc)}",
+        detail = _first_line(exc).rstrip(".")
+        errs = [ln.strip() for ln in cap.text.splitlines() if ln.strip() and not ln.strip().startswith("at line")]
+        if errs:
+            detail += f" ({errs[0].removeprefix('Error:').strip()})"
+        raise error(src, fieldname, f"Pinocchio could not read {Path(args[0]).name}: {detail}",
                     "check that the model file is well-formed (valid XML, known joint types, existing links)"
                     ) from None
+    if cap.text.strip():
+        import sys
+
+        sys.stderr.write(cap.text)
+    return out
 
 
 def _check_joint_types(model: Any, src: Path, fieldname: str) -> None:
@@ -703,10 +748,13 @@ def _simple_shapes(pin: Any, model: Any) -> Any:
     import coal
 
     geom = pin.GeometryModel()
+    joint_color = np.array([0.85, 0.45, 0.1, 1.0])  # orange joints, grey rods: visible on any background
+    rod_color = np.array([0.55, 0.58, 0.62, 1.0])
     for j in range(1, model.njoints):
         pf = _joint_frame(model, j)
-        geom.addGeometryObject(pin.GeometryObject(f"{model.names[j]}_sphere", j, pf, pin.SE3.Identity(),
-                                                  coal.Sphere(0.004)))
+        sphere = pin.GeometryObject(f"{model.names[j]}_sphere", j, pf, pin.SE3.Identity(), coal.Sphere(0.004))
+        sphere.meshColor = joint_color
+        geom.addGeometryObject(sphere)
         for c in range(1, model.njoints):
             if model.parents[c] != j:
                 continue
@@ -718,8 +766,10 @@ def _simple_shapes(pin: Any, model: Any) -> Any:
             x = np.cross(z, [1.0, 0.0, 0.0] if abs(z[0]) < 0.9 else [0.0, 1.0, 0.0])
             x /= np.linalg.norm(x)
             R = np.column_stack([x, np.cross(z, x), z])
-            geom.addGeometryObject(pin.GeometryObject(f"{model.names[j]}_to_{model.names[c]}", j, pf,
-                                                      pin.SE3(R, 0.5 * p), coal.Cylinder(0.002, L)))
+            rod = pin.GeometryObject(f"{model.names[j]}_to_{model.names[c]}", j, pf, pin.SE3(R, 0.5 * p),
+                                     coal.Cylinder(0.002, L))
+            rod.meshColor = rod_color
+            geom.addGeometryObject(rod)
     return geom
 
 

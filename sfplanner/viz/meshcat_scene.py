@@ -114,6 +114,50 @@ def _line_object(points: np.ndarray, color: int, width: float = 3.0):
     return mg.Line(mg.PointsGeometry(pts), mg.LineBasicMaterial(color=color, linewidth=width))
 
 
+def _nice_step(x: float) -> float:
+    """1, 2 or 5 times a power of ten, close to x."""
+    e = np.floor(np.log10(x))
+    m = x / 10**e
+    return float((1 if m < 1.5 else 2 if m < 3.5 else 5 if m < 7.5 else 10) * 10**e)
+
+
+def _draw_floor(vis, center: np.ndarray, z: float, size: float) -> None:
+    """A square grid of lines in the plane z (content coordinates), centered under the content."""
+    import meshcat.geometry as mg
+
+    step = _nice_step(size / 8.0)
+    half = step * np.ceil(0.9 * size / step)
+    c = np.round(center[:2] / step) * step
+    ticks = np.arange(-half, half + 0.5 * step, step)
+    segs = []
+    for t in ticks:
+        segs += [[c[0] + t, c[1] - half, z], [c[0] + t, c[1] + half, z],
+                 [c[0] - half, c[1] + t, z], [c[0] + half, c[1] + t, z]]
+    geom = mg.PointsGeometry(np.asarray(segs, dtype=np.float32).T)
+    vis[f"{ROOT}/floor"].set_object(mg.LineSegments(geom, mg.LineBasicMaterial(color=0x8890A0)))
+
+
+def _trace_and_marker(vis, base: str, line_name: str, pts: np.ndarray, marker_radius: float, info,
+                      anim, times, fps) -> None:
+    """A line through ``pts`` at ``base/line_name`` and a marker sphere riding on it (animated
+    along ``times`` when ``anim`` is given)."""
+    import meshcat.geometry as mg
+
+    if len(pts) > 1:
+        node = vis[f"{base}/{line_name}"]
+        node.set_object(_line_object(pts, TRACE_COLOR))
+        info.objects.append(node.path.lower())
+    node = vis[f"{base}/marker"]
+    node.set_object(mg.Sphere(marker_radius), mg.MeshPhongMaterial(color=MARKER_COLOR))
+    node.set_transform(_translation(pts[0]))
+    info.objects.append(node.path.lower())
+    if anim is not None:
+        for k, t in enumerate(times):
+            with anim.at_frame(vis, t * fps) as fr:
+                fr[f"{base}/marker"].set_transform(_translation(pts[k]))
+        info.animated.append(node.path.lower())
+
+
 def _keyframe_times(path: np.ndarray, duration: float) -> np.ndarray:
     """Times of the path points, proportional to the cumulative arc length in q."""
     n = len(path)
@@ -142,11 +186,13 @@ def default_frame(model) -> str | None:
     'platform' or 'tip', else the last frame of the model (usually the tip of the last body)."""
     import pinocchio as pin
 
-    names = [f.name for f in model.frames]
-    for hint in DEFAULT_FRAME_HINTS:
-        for n in reversed(names):
-            if hint in n.lower():
-                return n
+    rank = {pin.FrameType.OP_FRAME: 0, pin.FrameType.BODY: 1}
+    names = [f.name for f in sorted(model.frames, key=lambda f: rank.get(f.type, 2))]
+    for test in (lambda n, h: n.lower() == h, lambda n, h: n.lower().startswith(h), lambda n, h: h in n.lower()):
+        for hint in DEFAULT_FRAME_HINTS:
+            for n in names:
+                if test(n, hint):
+                    return n
     frames = [f for f in model.frames if f.name != "universe"]
     for kinds in ((pin.FrameType.OP_FRAME, pin.FrameType.FIXED_JOINT), (pin.FrameType.BODY,), None):
         for f in reversed(frames):
@@ -252,9 +298,11 @@ def _draw_stick_figure(vis, model, radius: float, info: SceneInfo) -> None:
             children[f.parentJoint].append(np.asarray(f.placement.translation))
     for j in range(1, model.njoints):
         base = f"{ROOT}/mechanism/bodies/{_body_name(model, j)}"
-        node = vis[f"{base}/joint"]
-        node.set_object(mg.Sphere(1.6 * radius), joint)
-        info.objects.append(node.path.lower())
+        short = model.joints[j].shortname()
+        if not (short.startswith("JointModelP") and short != "JointModelPlanar"):  # no ball on a slider
+            node = vis[f"{base}/joint"]
+            node.set_object(mg.Sphere(1.6 * radius), joint)
+            info.objects.append(node.path.lower())
         seen = []
         for n, p in enumerate(children[j]):
             if np.linalg.norm(p) < 1e-9 or any(np.linalg.norm(p - s) < 1e-9 for s in seen):
@@ -268,7 +316,11 @@ def _draw_stick_figure(vis, model, radius: float, info: SceneInfo) -> None:
             tip.set_object(mg.Sphere(1.2 * radius), link)
             tip.set_transform(_translation(p))
             info.objects.append(tip.path.lower())
-    for n, p in enumerate(children[0]):
+    pivots: list[np.ndarray] = []
+    for p in children[0]:
+        if not any(np.linalg.norm(p - s) < 1e-9 for s in pivots):
+            pivots.append(p)
+    for n, p in enumerate(pivots):
         node = vis[f"{ROOT}/mechanism/fixed/pivot{n}"]
         node.set_object(mg.Box([4 * radius, 4 * radius, 4 * radius]), fixed)
         node.set_transform(_translation(p))
@@ -360,13 +412,11 @@ def build_scene(
 
     # ---- the mechanism -------------------------------------------------------------
     if pin_mech:
-        import pinocchio as pin
-
         model = mech.pin_model
         if len(qs) == 0:
-            q_show = getattr(mech, "q0", None)
+            q_show = getattr(mech, "home", None)
             if q_show is None:
-                raise QueryError("the result has no path to show the mechanism in")
+                raise QueryError("the result has no path, and the mechanism no home configuration, to show")
             qs_draw = np.asarray(q_show, dtype=float)[None, :]
         else:
             qs_draw = qs
@@ -403,20 +453,8 @@ def build_scene(
             ]
         if fid is not None:
             info.frame = frame
-            trace = oMf[:, fid]
-            if len(trace) > 1:
-                node = vis[f"{ROOT}/mechanism/trace"]
-                node.set_object(_line_object(trace, TRACE_COLOR))
-                info.objects.append(node.path.lower())
-            node = vis[f"{ROOT}/mechanism/marker"]
-            node.set_object(mg.Sphere(2.2 * radius), mg.MeshPhongMaterial(color=MARKER_COLOR))
-            node.set_transform(_translation(trace[0]))
-            info.objects.append(node.path.lower())
-            if animated:
-                for k, t in enumerate(times):
-                    with anim.at_frame(vis, t * fps) as fr:
-                        fr[f"{ROOT}/mechanism/marker"].set_transform(_translation(trace[k]))
-                info.animated.append(node.path.lower())
+            _trace_and_marker(vis, f"{ROOT}/mechanism", "trace", oMf[:, fid], 2.2 * radius, info,
+                              anim if animated else None, times, fps)
         mech_lo, mech_hi = pts.min(axis=0), pts.max(axis=0)
         view_size = ext
     else:
@@ -457,20 +495,8 @@ def build_scene(
             info.objects.append(node.path.lower())
             info.atlas_coords = tuple(view_coords)
         if len(cols_path):
-            pts = norm(cols_path[keep])
-            if len(pts) > 1:
-                node = vis[f"{base}/curve"]
-                node.set_object(_line_object(pts, TRACE_COLOR))
-                info.objects.append(node.path.lower())
-            node = vis[f"{base}/marker"]
-            node.set_object(mg.Sphere(0.045 * size), mg.MeshPhongMaterial(color=MARKER_COLOR))
-            node.set_transform(_translation(pts[0]))
-            info.objects.append(node.path.lower())
-            if animated:
-                for k, t in enumerate(times):
-                    with anim.at_frame(vis, t * fps) as fr:
-                        fr[f"{base}/marker"].set_transform(_translation(pts[k]))
-                info.animated.append(node.path.lower())
+            _trace_and_marker(vis, base, "curve", norm(cols_path[keep]), 0.045 * size, info,
+                              anim if animated else None, times, fps)
         points_for_bbox.append(offset + np.array([[-size / 2] * 3, [size / 2] * 3]))
         return view_coords
 
@@ -501,13 +527,21 @@ def build_scene(
     cam = vis["/Cameras/default/rotated/<object>"]
     direction = np.array([0.45, -1.0, 1.1])  # world: in front, to the right, above
     direction /= np.linalg.norm(direction)
-    eye = 1.0 * size * direction
+    eye = 0.85 * size * direction
     cam.set_property("position", [float(eye[0]), float(eye[2]), float(-eye[1])])  # y-up
     cam.set_property("near", float(0.01 * size))
     cam.set_property("far", float(100.0 * size))
-    vis["/Grid"].set_transform(_translation([0.0, 0.0, lo[2] - center[2] - 0.02 * size]))
-    vis["/Grid"].set_property("visible", bool(pin_mech))
-    vis["/Axes"].set_property("visible", bool(pin_mech))
+    vis["/Background"].set_property("top_color", [0.97, 0.97, 0.99])  # light: the dark grid lines
+    vis["/Background"].set_property("bottom_color", [0.70, 0.74, 0.82])  # stay visible everywhere
+    # meshcat's own grid and axes sit at the world origin, which the centering moved: hide them
+    # and draw a floor grid under the content and the world axes at the mechanism's origin.
+    vis["/Grid"].set_property("visible", False)
+    vis["/Axes"].set_property("visible", False)
+    if pin_mech:
+        _draw_floor(vis, center, lo[2] - 0.02 * size, size)
+        node = vis[f"{ROOT}/axes"]
+        node.set_object(mg.triad(0.15 * view_size))
+        info.objects += [f"/meshcat/{ROOT}/floor", node.path.lower()]
 
     if animated:
         vis.set_animation(anim, play=True, repetitions=float("inf") if loop else 1)

@@ -59,8 +59,13 @@ def test_different_components_give_no_path_after_exhausting_the_atlas(sinusoid):
     # same sign of det (> 0), separated by the singular line q3 = 0 and the circle w rho^2 = pi
     goal = np.array([0.5 * np.cos(0.5), 1.0, 1.0])
     assert det_y_sinusoid(goal)[0] > 0 and det_y_sinusoid(Q_S)[0] > 0
-    res = sf.plan(sinusoid, Q_S, goal, b_max=B_MAX, r=0.25, epsilon=0.25)
+    seen = []
+    res = sf.plan(sinusoid, Q_S, goal, b_max=B_MAX, r=0.25, epsilon=0.25, progress=seen.append)
     assert res.status == "no_path", res.message
+    # the progress hook reported a growing atlas while it was built
+    assert seen and set(seen[0]) == {"charts", "frontier", "seconds"}
+    assert all(a["charts"] <= b["charts"] for a, b in zip(seen[:-1], seen[1:]))
+    assert seen[-1]["charts"] <= res.n_charts
     assert res.path.shape == (0, 3)
     atlas = res.atlas
     # every chart is closed but the goal's own (chart 1, in the other component)
@@ -178,3 +183,49 @@ def test_nan_inside_user_function_is_reported_not_a_hang():
                              hessian=lambda q: np.zeros((1, 2, 2)))
     with pytest.raises(sf.SfPlannerError, match="non-finite"):
         sf.plan(m, [0.0, 0.0], [0.9, 0.9], b_max=2, r=0.1)
+
+
+def test_shortcutting_shortens_and_keeps_the_path_valid(sinusoid, sinusoid_result):
+    raw = sf.plan(sinusoid, Q_S, Q_G, b_max=B_MAX, smooth=False)
+    assert raw.status == "found"
+    assert sinusoid_result.length < 0.95 * raw.length
+    np.testing.assert_array_equal(raw.path[0], sinusoid_result.path[0])
+    np.testing.assert_allclose(raw.path[-1], sinusoid_result.path[-1], atol=1e-12)
+    X = np.column_stack([raw.path, raw.b])
+    assert np.linalg.norm(np.diff(X, axis=0), axis=1).max() <= 0.25 / 4 + 1e-12
+    for res in (raw, sinusoid_result):
+        det = det_y_sinusoid(res.path)
+        assert np.all(det > 0) and np.all(1 / det <= B_MAX)
+
+
+def test_weighted_astar_needs_fewer_charts_and_answers_alike(sinusoid, sinusoid_result):
+    w = sf.plan(sinusoid, Q_S, Q_G, b_max=B_MAX, heuristic_weight=2.0)
+    assert w.status == "found" and w.parameters["heuristic_weight"] == 2.0
+    assert w.n_charts < sinusoid_result.n_charts
+    assert sf.verify_path(sinusoid, w.path, b_max=B_MAX)["ok"]
+    other = np.array([0.5 * np.cos(0.5), 1.0, 1.0])
+    assert sf.plan(sinusoid, Q_S, other, b_max=B_MAX, heuristic_weight=2.0).status == "no_path"
+    with pytest.raises(sf.QueryError, match="heuristic_weight"):
+        sf.plan(sinusoid, Q_S, Q_G, b_max=B_MAX, heuristic_weight=0.5)
+
+
+def test_atlas_of_a_yaml_mechanism_reloads_its_mechanism(tmp_path):
+    from pathlib import Path
+
+    mech = sf.load_mechanism(Path(__file__).resolve().parents[2] / "urdf" / "fourbar.yaml")
+    d = mech.defaults
+    atlas = sf.build_atlas(mech, mech.home, b_max=d["b_max"], r=d["r"], epsilon=d["epsilon"])
+    assert atlas.complete and not atlas.is_open.any()
+    # the crank of a Grashof crank-rocker turns fully: the component is a closed curve
+    crank = mech.names.index("crank")
+    q = mech.home.copy()
+    for c in np.linspace(q[crank], q[crank] + 2.5, 12):
+        q = mech.complete(fixed={"crank": c}, guess=q)
+    atlas.save(tmp_path / "fourbar.atlas")
+    loaded = sf.Atlas.load(tmp_path / "fourbar.atlas")  # no mechanism: reloaded from the YAML
+    assert loaded.mechanism.source == mech.source
+    res = loaded.plan(mech.home, q)
+    assert res.status == "found", res.message
+    check = sf.verify_path(mech, res.path, b_max=d["b_max"])
+    assert check["ok"], check
+    assert np.abs(np.diff(res.path[:, crank])).max() < 0.1

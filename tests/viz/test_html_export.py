@@ -13,7 +13,7 @@ import sfplanner as sf
 from sfplanner.viz import export_html, show
 from sfplanner.viz.recording import RecordingWindow, recording_to_html
 
-from tests.viz.viz_standins import FiveBar, SinusoidAtlas, five_bar_result, sinusoid_mechanism, sinusoid_result, write_tetra_stl
+from tests.viz.viz_standins import FiveBar, SinusoidAtlas, five_bar_result, standin_sinusoid, standin_sinusoid_result, write_tetra_stl
 
 _B64_COMMAND = re.compile(r'^"([A-Za-z0-9+/=]{8,})",?$', re.M)
 
@@ -47,7 +47,7 @@ def test_five_bar_page_is_self_contained_and_animated(tmp_path):
     assert "MeshCat" in page and len(page) > 500_000  # meshcat's bundle (three.js) is in the page
     cmds = page_commands(page)
     kinds = [c["type"] for c in cmds]
-    assert kinds.count("set_object") == len(info.objects) >= 4 * 3 + 2
+    assert kinds.count("set_object") == len(info.objects) == 4 * 3 + 2 + 2 + 2  # bodies, 2 pivots, trace, marker, floor, axes
     anims = [c for c in cmds if c["type"] == "set_animation"]
     assert len(anims) == 1
     clips = {a["path"]: a["clip"] for a in anims[0]["animations"]}
@@ -88,9 +88,9 @@ def test_visual_model_meshes_are_inlined(tmp_path):
 
 def test_implicit_mechanism_path_and_atlas_view(tmp_path):
     atlas = SinusoidAtlas()
-    res = sinusoid_result(atlas)
+    res = standin_sinusoid_result(atlas)
     out = tmp_path / "sin.html"
-    info = export_html(sinusoid_mechanism(), res, out, coords=("q1", "q2", "q0"))
+    info = export_html(standin_sinusoid(), res, out, coords=("q1", "q2", "q0"))
     cmds = page_commands(out.read_text(encoding="utf-8"))
     paths = {c["path"] for c in cmds if c["type"] == "set_object"}
     assert {"/meshcat/sfplanner/coordinates/curve", "/meshcat/sfplanner/coordinates/marker",
@@ -119,9 +119,9 @@ def test_bad_arguments_are_query_errors(tmp_path):
     with pytest.raises(sf.QueryError, match="unknown frame 'nope'"):
         export_html(FiveBar(), five_bar_result(n=5), tmp_path / "x.html", frame="nope")
     with pytest.raises(sf.QueryError, match="unknown coordinate 'zz'"):
-        export_html(sinusoid_mechanism(), sinusoid_result(), tmp_path / "x.html", coords=("q0", "q1", "zz"))
+        export_html(standin_sinusoid(), standin_sinusoid_result(), tmp_path / "x.html", coords=("q0", "q1", "zz"))
     with pytest.raises(sf.QueryError, match="three coordinates"):
-        export_html(sinusoid_mechanism(), sinusoid_result(), tmp_path / "x.html", coords=("q0", "q1"))
+        export_html(standin_sinusoid(), standin_sinusoid_result(), tmp_path / "x.html", coords=("q0", "q1"))
     with pytest.raises(sf.QueryError, match="no atlas"):
         export_html(FiveBar(), five_bar_result(n=5), tmp_path / "x.html", atlas_coords=("a1", "b1", "b"))
 
@@ -154,3 +154,46 @@ def test_show_starts_a_live_server_and_prints_its_url(capsys):
         proc = vis.window.server_proc
         proc.kill()
         proc.wait(timeout=10)
+
+
+def test_real_sinusoid_plan_exports_path_over_coordinates(sinusoid_result, tmp_path):
+    """The engine's plan of the paper's sinusoid query, on an ImplicitMechanism (no Pinocchio)."""
+    from tests.implicit_models import make_sinusoid
+
+    res = sinusoid_result
+    info = export_html(make_sinusoid(), res, tmp_path / "fig8.html", coords=("q2", "q3", "q1"))
+    cmds = page_commands((tmp_path / "fig8.html").read_text(encoding="utf-8"))
+    by_path = {c["path"]: c for c in cmds if c["type"] == "set_object"}
+    pts = by_path["/meshcat/sfplanner/coordinates/atlas"]["object"]["geometries"][0]["data"]["attributes"]
+    assert len(pts["position"]["array"].data) // 12 == res.n_charts
+    curve = by_path["/meshcat/sfplanner/coordinates/curve"]["object"]["geometries"][0]["data"]["attributes"]
+    assert len(curve["position"]["array"].data) // 12 == len(res.path)
+    assert info.ranges["q2"][0] <= -4.3 and info.ranges["q2"][1] >= 4.3
+
+
+def test_shipped_five_bar_uses_its_urdf_visuals(fivebar_plan, tmp_path):
+    mech, res = fivebar_plan
+    info = export_html(mech, res, tmp_path / "fb.html")
+    n_vis = len(mech.visual_model.geometryObjects)
+    assert len(info.objects) == n_vis + 4  # the URDF's cylinders, trace, marker, floor, axes
+    assert len(info.animated) == mech.pin_model.njoints - 1 + 1  # every body and the marker
+    assert info.frame.startswith("leg1_tip")
+    cmds = page_commands((tmp_path / "fb.html").read_text(encoding="utf-8"))
+    anim = next(c for c in cmds if c["type"] == "set_animation")
+    tracks = anim["animations"][0]["clip"]["tracks"]
+    assert len(tracks[0]["keys"]) == len(res.path)
+
+
+def test_no_path_result_shows_the_mechanism_at_home(fivebar_plan, tmp_path):
+    import dataclasses
+
+    mech, res = fivebar_plan
+    empty = dataclasses.replace(res, status="no_path", path=np.zeros((0, mech.nq)), b=np.zeros(0),
+                                message="no path: exhausted")
+    with pytest.warns(UserWarning, match="no path"):
+        info = export_html(mech, empty, tmp_path / "none.html")
+    cmds = page_commands((tmp_path / "none.html").read_text(encoding="utf-8"))
+    assert "set_animation" not in [c["type"] for c in cmds] and info.duration == 0
+    assert any(p.endswith("/mechanism/marker") for p in info.objects)
+    with pytest.raises(sf.QueryError, match="nothing to show"):
+        export_html(mech, None, tmp_path / "x.html")
