@@ -92,12 +92,20 @@ def profile_query(q: Query, repeats: int = 3) -> dict:
         "chart_bookkeeping": sum(v[2] for k, v in st.items() if k[0].endswith("atlas" + sep + "atlas.py")),
     }
     rows["other"] = total - sum(rows.values())
+    # not disjoint from the rows above (they include Newton and mechanism time): for reading only
+    inclusive = {
+        "path_shortcut": _ct(st, lambda k: _is(k, "path.py", "shortcut")),
+        "path_densification": _set_time(st, lambda k: _is(k, "path.py", "densify_leg")),
+        "query_projection": _set_time(st, lambda k: _is(k, "planner.py", "project_query")),
+    }
     n = max(1, res.n_charts)
     return {
         "query": q.name, "status": res.status, "charts": int(res.n_charts),
         "seconds_unprofiled": plain, "us_per_chart_unprofiled": 1e6 * plain / n,
         "seconds_profiled": total, "us_per_chart_profiled": 1e6 * total / n,
         "split_seconds": rows,
+        "inclusive_seconds": inclusive,
+        "inclusive_us_per_chart": {k: 1e6 * plain * v / total / n for k, v in inclusive.items()},
         "split_share": {k: v / total for k, v in rows.items()},
         # the shares applied to the unprofiled time (cProfile inflates small calls)
         "split_us_per_chart": {k: 1e6 * plain * v / total / n for k, v in rows.items()},

@@ -158,8 +158,11 @@ def profile_section(prof: dict) -> list[str]:
         top = sorted(((v, k) for k, v in p["split_share"].items()), reverse=True)[:3]
         tgt = US_PER_CHART_TARGET.get(p["query"])
         ratio = f" = {p['us_per_chart_unprofiled'] / tgt:.1f}x the target of {tgt:.0f}" if tgt else ""
+        inc = p.get("inclusive_us_per_chart", {})
+        extra = ("; inclusive (overlapping the rows): " + ", ".join(
+            f"{k.replace('_', ' ')} {v:.0f} us/chart" for k, v in inc.items())) if inc else ""
         L.append(f"- {p['query']}: {p['us_per_chart_unprofiled']:.0f} us/chart{ratio}; largest parts: "
-                 + ", ".join(f"{k.replace('_', ' ')} {100 * v:.0f}%" for v, k in top) + ".")
+                 + ", ".join(f"{k.replace('_', ' ')} {100 * v:.0f}%" for v, k in top) + extra + ".")
     L.append("")
     L.append("Each cell: microseconds per chart (the profile's share applied to the unprofiled wall time) and the "
              "share. Newton projections exclude the mechanism evaluations made inside them (estimated from the "
