@@ -139,6 +139,11 @@ def queries_section(data: dict) -> list[str]:
                      f"OMPL: {ompl_found} paths in {ompl_runs} runs (it can only time out) | - | - | "
                      f"{'no_path in < 5 s' if st == 'no_path' and t < 5 else 'NOT no_path in < 5 s'} |")
     L.append("")
+    L.append("Best OMPL: the lowest median among the OMPL configurations (and goal copies) whose every seed "
+             "returned a verified path; if none did, the one with most verified paths. Length ratio: sfplanner's "
+             "path over the shortest verified OMPL path of the run (after OMPL's simplifier). sfplanner's time "
+             "includes its shortcut and dense path; OMPL's excludes simplification.")
+    L.append("")
     return L
 
 
