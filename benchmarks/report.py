@@ -22,7 +22,7 @@ OMPL_ISSUE = {
     "rrr_mode_change": {"atlas_prm": 0.33, "atlas_rrtconnect": 0.41},
 }
 US_PER_CHART_C = {"sinusoid": 38.0, "rrr_fixed": 100.0}  # 0.02 s / 524, 0.18 s / 1784
-US_PER_CHART_TARGET = {"sinusoid": 76.0, "rrr_fixed": 200.0}
+US_PER_CHART_TARGET = {"sinusoid": 76.0, "rrr_fixed": 200.0, "rrr_fixed_pinocchio": 200.0}
 
 
 def _f(v, nd=3, unit=""):
@@ -84,22 +84,22 @@ def queries_section(data: dict) -> list[str]:
                  f"{om['budget_s']:g} s per run, simplification budget {om['simplify_budget_s']:g} s. "
                  f"sfplanner (deterministic): {meta['sfplanner_repeats']} runs per query.")
     L.append("")
-    L.append("| query | planner | goal copy | verified / runs | median s | min s | max s | CPU s (median) | charts (median) "
+    L.append("| query | planner | goal copy | verified / runs | median s | min s | max s | median s of verified runs | CPU s (median) | charts (median) "
              "| length best | length median | independent check |")
-    L.append("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    L.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for name, e in data["queries"].items():
         s = e["sfplanner"]["summary"]
         first = e["sfplanner"]["runs"][0]
         st = _status_cell(s) if e["query"]["expect"] == "found" else \
             f"{s['statuses']}".replace("'", "")
         L.append(f"| {name} | **sfplanner** A* | (periodic) | {st} | {_f(s['seconds_median'])} | {_f(s['seconds_min'])} | "
-                 f"{_f(s['seconds_max'])} | {_f(s.get('cpu_seconds_median'))} | {_f(s['charts_median'])} | {_f(s.get('length_best'))} | "
+                 f"{_f(s['seconds_max'])} | {_f(s.get('found_seconds_median'))} | {_f(s.get('cpu_seconds_median'))} | {_f(s['charts_median'])} | {_f(s.get('length_best'))} | "
                  f"{_f(s.get('length_median'))} | {_check_cell(e['sfplanner']['runs'])} |")
         for o in e.get("ompl", []):
             s = o["summary"]
             g = o["goal"] + (f" {o['goal_turns']}" if o.get("goal_turns") else "")
             L.append(f"| {name} | OMPL {o['config']} | {g} | {_status_cell(s)} | {_f(s['seconds_median'])} | "
-                     f"{_f(s['seconds_min'])} | {_f(s['seconds_max'])} | {_f(s.get('cpu_seconds_median'))} | {_f(s['charts_median'])} | "
+                     f"{_f(s['seconds_min'])} | {_f(s['seconds_max'])} | {_f(s.get('found_seconds_median'))} | {_f(s.get('cpu_seconds_median'))} | {_f(s['charts_median'])} | "
                      f"{_f(s.get('length_best'))} | {_f(s.get('length_median'))} | {_check_cell(o['runs'])} |")
         del first
     L.append("")
@@ -139,14 +139,19 @@ def queries_section(data: dict) -> list[str]:
                      f"OMPL: {ompl_found} paths in {ompl_runs} runs (it can only time out) | - | - | "
                      f"{'no_path in < 5 s' if st == 'no_path' and t < 5 else 'NOT no_path in < 5 s'} |")
     L.append("")
+    L.append("Best OMPL: the lowest median among the OMPL configurations (and goal copies) whose every seed "
+             "returned a verified path; if none did, the one with most verified paths. Length ratio: sfplanner's "
+             "path over the shortest verified OMPL path of the run (after OMPL's simplifier). sfplanner's time "
+             "includes its shortcut and dense path; OMPL's excludes simplification.")
+    L.append("")
     return L
 
 
 def profile_section(prof: dict) -> list[str]:
     L = ["## Where sfplanner's time goes (cProfile of sf.plan)", ""]
     rows = ["newton_projections", "tangent_bases", "polytope_cuts", "neighbour_search", "astar_bookkeeping",
-            "mechanism_evaluations", "other"]
-    hdr = "| query | charts | us/chart (no profiler) | target us/chart | " + " | ".join(rows) + " |"
+            "mechanism_evaluations", "chart_bookkeeping", "other"]
+    hdr = "| query | charts | us/chart (no profiler, best of 3) | target us/chart | " + " | ".join(rows) + " |"
     L.append(hdr)
     L.append("|" + "---|" * (4 + len(rows)))
     for p in prof["profiles"]:
@@ -154,12 +159,24 @@ def profile_section(prof: dict) -> list[str]:
         L.append(f"| {p['query']} | {p['charts']} | {p['us_per_chart_unprofiled']:.0f} | "
                  f"{_f(US_PER_CHART_TARGET.get(p['query']))} | " + " | ".join(cells) + " |")
     L.append("")
+    for p in prof["profiles"]:
+        top = sorted(((v, k) for k, v in p["split_share"].items()), reverse=True)[:3]
+        tgt = US_PER_CHART_TARGET.get(p["query"])
+        ratio = f" = {p['us_per_chart_unprofiled'] / tgt:.1f}x the target of {tgt:.0f}" if tgt else ""
+        inc = p.get("inclusive_us_per_chart", {})
+        extra = ("; inclusive (overlapping the rows): " + ", ".join(
+            f"{k.replace('_', ' ')} {v:.0f} us/chart" for k, v in inc.items())) if inc else ""
+        L.append(f"- {p['query']}: {p['us_per_chart_unprofiled']:.0f} us/chart{ratio}; largest parts: "
+                 + ", ".join(f"{k.replace('_', ' ')} {100 * v:.0f}%" for v, k in top) + extra + ".")
+    L.append("")
     L.append("Each cell: microseconds per chart (the profile's share applied to the unprofiled wall time) and the "
              "share. Newton projections exclude the mechanism evaluations made inside them (estimated from the "
              "call graph: Newton's share of `F_and_jacobian` calls); mechanism evaluations count every entry "
              "from sfplanner into the mechanism's phi/jacobian/hessian/evaluate; A* bookkeeping is `astar` minus "
-             "the chart expansions it triggers; `other` is the rest (chart bookkeeping in `add_chart`/"
-             "`_try_neighbor`, path densification outside Newton, query projection).")
+             "the chart expansions it triggers; chart bookkeeping is the own time of atlas.py's functions (the "
+             "vectorised neighbour coordination in `add_chart`, `_try_neighbor`, `expand`); `other` is the rest "
+             "(F/F_x assembly and linear algebra outside Newton, path densification outside Newton, query "
+             "projection, NumPy overheads).")
     L.append("")
     return L
 
@@ -204,7 +221,7 @@ any sampling), started one at a time.
 
 **This run:** {mode} mode, {date}, on {cpu} ({cores} logical cores, shared with other jobs; load
 average at start {load}), Python {python}, NumPy {numpy}, OMPL {ompl}, sfplanner commit `{commit}`{dirty}.
-Total {total:.0f} s. Times are wall-clock and noisy on this shared machine: compare ratios within
+Total {total:.0f} s for the part of the run that wrote the queries. Times are wall-clock and noisy on this shared machine: compare ratios within
 one run.
 
 ## What is measured
@@ -225,7 +242,9 @@ one run.
   statuses in brackets: `timeout` = no exact solution within the budget, `invalid` = returned a path
   that failed the check, `no_path` = sfplanner exhausted the start's component). *median/min/max s*:
   wall time of the planner call over the runs (sfplanner: `sf.plan` incl. densification; OMPL:
-  `SimpleSetup.solve`, without simplification; a timeout counts as its time). *CPU s*: process CPU
+  `SimpleSetup.solve`, without simplification; over all runs, a timeout counting as its time, so
+  a configuration that often fails has a median near the budget; *median s of verified runs* keeps the
+  runs that returned a verified path only). *CPU s*: process CPU
   time of the same call (closer to the C figures' CPU time when the machine is shared). *charts*: charts in the
   atlas (OMPL: `getChartCount()`). *length*: Euclidean length in x = [q, b] along a dense resampling
   (sfplanner's path, points at most r/4 apart; OMPL's path after `simplifySolution`, interpolated on the
@@ -233,6 +252,15 @@ one run.
   `sf.verify_path` (the mechanism's own phi and jacobian: |Phi|, sign of det(Phi_y) constant, |b| =
   1/|det| <= b_max), |F| of the manifold <= 1e-7, det(Phi_y) at every chord midpoint of the same sign,
   inside D, gaps <= 1.5 r/4, endpoints at the start and the goal (modulo 2 pi).
+* **OMPL `invalid`** means OMPL reported an exact solution but its simplified path, interpolated by
+  OMPL itself on the manifold (`PathGeometric.interpolate`, i.e. `ConstrainedStateSpace::interpolate`
+  along discrete geodesics), has a jump (a gap that does not shrink when the interpolation is refined
+  32x, sometimes across the singularity locus): the geodesic of some segment cannot be followed again.
+  This is frequent with the TangentBundle space (lazy), occasional with the Atlas space.
+* **What the times include.** sfplanner: the whole `sf.plan` (projection of the query, atlas, A*, dense
+  path at r/4). OMPL: `solve` only; simplification (`simplify_seconds` in the JSON) and the dense
+  interpolation are not counted. Per-chart figures (profile): the best of 3 unprofiled runs divided by
+  the charts.
 """
 
 FACTS = """## Facts printed beside the measurements (sources)
