@@ -302,6 +302,33 @@ FACTS = """## Facts printed beside the measurements (sources)
 """
 
 
+def weighted_section(wd: dict, q: dict | None) -> list[str]:
+    """sfplanner's A* (w = 1, the baseline of the same run) against weighted A*."""
+    m = wd["machine"]
+    L = ["## Weighted A*: `heuristic_weight` (sfplanner only, one run)", "",
+         f"`python -m benchmarks.weighted`, {m['date_utc']}, commit `{m.get('git_commit')}`, load average at start "
+         f"{', '.join(f'{v:.1f}' for v in m.get('load_average_at_start', []))}; {wd['repeats']} runs per row, median "
+         "wall s; every path through the same independent check. w = 1 is the paper's A* (the default).", "",
+         "| query | w | status | charts | median s | time / w=1 | length | check | authors' C s | best OMPL median s (queries run) |",
+         "|---|---|---|---|---|---|---|---|---|---|"]
+    for name, rows in wd["queries"].items():
+        base = next((r for r in rows if r["weight"] == 1.0), rows[0])
+        c = C_IMPL.get(name, {}).get("seconds")
+        ompl = None
+        if q and name in q.get("queries", {}):
+            _, summ = best_ompl(q["queries"][name])
+            ompl = summ["seconds_median"] if summ else None
+        for r in rows:
+            L.append(f"| {name} | {r['weight']:g} | {r['status']} | {r['charts']} | {_f(r['seconds_median'])} | "
+                     f"{_f(r['seconds_median'] / base['seconds_median'])} | {_f(r.get('length'))} | "
+                     f"{'ok' if r.get('check_ok') else ('-' if r.get('check_ok') is None else 'FAILED')} | "
+                     f"{_f(c)} | {_f(ompl)} |")
+    L += ["", "Weighted A* keeps the answer (found / no_path: exhaustion is still a proof) and bounds the chart "
+          "path by w times the shortest; with the shortcut on M the final lengths stay within a few percent of "
+          "w = 1 here.", ""]
+    return L
+
+
 def write(doc: Path, out: Path, tag: str = "") -> None:
     q = _load(out, "queries", tag)
     prof = _load(out, "profile", tag)
@@ -320,6 +347,9 @@ def write(doc: Path, out: Path, tag: str = "") -> None:
         L += profile_section(prof)
     if sc:
         L += scaling_section(sc)
+    wd = _load(out, "weighted", tag)
+    if wd:
+        L += weighted_section(wd, q)
     L.append(FACTS)
     doc.parent.mkdir(parents=True, exist_ok=True)
     doc.write_text("\n".join(L))

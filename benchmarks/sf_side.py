@@ -12,10 +12,11 @@ from .check import check_path, x_length
 from .problems import Query
 
 
-def run_once(q: Query) -> dict:
+def run_once(q: Query, **options) -> dict:
+    """One timed sf.plan on the query (``options`` are extra keywords, e.g. heuristic_weight)."""
     mech = q.make_mechanism()
     c0, t0 = time.process_time(), time.perf_counter()
-    res = sf.plan(mech, q.q_start, q.q_goal, **q.plan_kwargs())
+    res = sf.plan(mech, q.q_start, q.q_goal, **q.plan_kwargs(), **options)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     out = {"planner": "sfplanner", "status": res.status, "seconds": wall, "cpu_seconds": cpu,
            "plan_seconds": res.seconds,
@@ -38,5 +39,5 @@ def run_once(q: Query) -> dict:
     return out
 
 
-def run(q: Query, repeats: int) -> list[dict]:
-    return [run_once(q) for _ in range(repeats)]
+def run(q: Query, repeats: int, **options) -> list[dict]:
+    return [run_once(q, **options) for _ in range(repeats)]
