@@ -211,6 +211,7 @@ python -m pip install -e '.[bench]'         # OMPL 2.x wheel (pip package `ompl`
 python -m benchmarks.run                     # full run: 10 seeds, 10 s budget per OMPL run (~1 h here)
 python -m benchmarks.run --quick             # smoke run: 2 seeds, 2 s budgets, small atlases (~5 min)
 python -m benchmarks.run --only sinusoid rrr_fixed --no-scaling   # a subset
+python -m benchmarks.weighted                # sfplanner's A* against weighted A* (heuristic_weight)
 ```
 
 Flags: `--seeds N`, `--budget S` (OMPL time budget per run), `--simplify S` (OMPL simplification
