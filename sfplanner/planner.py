@@ -209,8 +209,8 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], *, b_max: floa
     atlas.progress = progress
     if opts.time_limit is not None:
         atlas.deadline = t0 + opts.time_limit
-    s = atlas.chart_at(x_s)
-    g = atlas.chart_at(x_g) if man.distance(x_s, x_g) > 0 else s
+    s = atlas.chart_at(x_s, which="start")
+    g = atlas.chart_at(x_g, which="goal") if man.distance(x_s, x_g) > 0 else s
     try:
         chain, pts, n_blocked = _search_and_follow(atlas, s, g, step, expand=True,
                                                    legs_for=lambda ch: _center_legs(atlas, ch),
@@ -262,7 +262,7 @@ def build_atlas(mech, q_start: Sequence[float], *, b_max: float | None = None, r
     atlas.progress = progress
     if opts.time_limit is not None:
         atlas.deadline = t0 + opts.time_limit
-    atlas.chart_at(x_s)
+    atlas.chart_at(x_s, which="start")
     try:
         atlas.build()
         atlas.status = "complete"

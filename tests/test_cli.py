@@ -94,3 +94,10 @@ def test_console_script_help_runs_in_a_subprocess():
     r = subprocess.run([sys.executable, "-m", "sfplanner.cli", "plan", "sinusoid", "--start", "x",
                         "--goal", "y", "--b-max", "1"], capture_output=True, text=True, timeout=60)
     assert r.returncode == 65 and "Traceback" not in r.stderr and r.stderr.count("\n") == 1
+
+
+def test_plot_option_writes_a_png(tmp_path):
+    png = tmp_path / "atlas.png"
+    assert main(["plan", "sinusoid", "--start", "0,4.33,-0.38", "--goal=0,-4.33,-0.38", "--b-max", "12",
+                 "--plot", str(png), "--plot-coords", "q2,q3", "-q"]) == 0
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000

@@ -167,12 +167,13 @@ class Atlas:
                                "seconds": now - self._t_start})
         return j
 
-    def chart_at(self, x: np.ndarray, parent: int = -1) -> int:
-        """Add a chart centered at a point x of M (start or goal)."""
+    def chart_at(self, x: np.ndarray, parent: int = -1, which: str = "the point") -> int:
+        """Add a chart centered at a point x of M (``which``: "start" or "goal", for errors)."""
         _, Fx = self.manifold.F_and_jacobian(x)
         basis = self.manifold.tangent_basis(Fx)
         if basis is None:
-            raise QueryError("the point is a singular point of the manifold (F_x rank deficient)")
+            raise QueryError(f"{which} is a singular point of the C-space (Phi_q rank deficient there): "
+                             "no chart can be centered on it; move it off the singularity")
         return self.add_chart(x, basis, parent)
 
     def expand(self, i: int) -> int:

@@ -207,6 +207,19 @@ class Polytope:
 
 
 @njit
+def _sq_norms(V):
+    """Squared norms of the rows of V."""
+    n, d = V.shape
+    out = np.empty(n)
+    for i in range(n):
+        acc = 0.0
+        for k in range(d):
+            acc += V[i, k] * V[i, k]
+        out[i] = acc
+    return out
+
+
+@njit
 def _popcount(x):
     x = x - ((x >> np.uint64(1)) & np.uint64(0x5555555555555555))
     x = (x & np.uint64(0x3333333333333333)) + ((x >> np.uint64(2)) & np.uint64(0x3333333333333333))
@@ -268,16 +281,9 @@ def _cut_kernel(V, M, normal, offset, word, bit, tol, need):
                             M2[t, w] = M[i, w] & M[o, w]
                         M2[t, word] |= bit
                         t += 1
-    m = t
-    V2 = V2[:m].copy()
-    M2 = M2[:m].copy()
-    n2 = np.empty(m)
-    for i in range(m):
-        acc = 0.0
-        for k in range(d):
-            acc += V2[i, k] * V2[i, k]
-        n2[i] = acc
-    return True, V2, M2, n2
+    V2 = V2[:t].copy()
+    M2 = M2[:t].copy()
+    return True, V2, M2, _sq_norms(V2)
 
 
 @njit
@@ -287,12 +293,7 @@ def _cut_many_kernel(V, M, N, O, tols, first_face, need):
     K = N.shape[0]
     n, d = V.shape
     changed = np.zeros(K, dtype=np.bool_)
-    n2 = np.empty(n)
-    for i in range(n):
-        acc = 0.0
-        for k in range(d):
-            acc += V[i, k] * V[i, k]
-        n2[i] = acc
+    n2 = _sq_norms(V)
     max_n2 = n2.max() if n > 0 else 0.0
     face = first_face
     for t in range(K):

@@ -248,3 +248,11 @@ def test_start_equal_to_goal_is_a_trivial_path(sinusoid):
     atlas = sf.build_atlas(sinusoid, Q_S, b_max=B_MAX, r=0.5)
     again = atlas.plan(Q_S, Q_S)
     assert again.status == "found" and len(again.path) == 2 and again.length == 0.0
+
+
+def test_start_on_a_cspace_singularity_is_named():
+    # a cone x^2 + y^2 - z^2 = 0: its apex is a C-space singularity (Phi_q = 0 there)
+    cone = sf.ImplicitMechanism(lambda q: np.array([q[0] ** 2 + q[1] ** 2 - q[2] ** 2]), [0, 1], [-1] * 3, [1] * 3,
+                                jacobian=lambda q: np.array([[2 * q[0], 2 * q[1], -2 * q[2]]]))
+    with pytest.raises(sf.QueryError, match="start is a singular point of the C-space"):
+        sf.plan(cone, [0.0, 0.0, 0.0], [0.6, 0.0, 0.6], avoid_singularities=False, r=0.1)
