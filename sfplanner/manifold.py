@@ -21,6 +21,7 @@ import numpy as np
 
 from scipy.linalg import lapack
 
+from ._dense import lu_det, lu_factor, lu_solve
 from ._jit import njit
 from .errors import NumericalError, QueryError
 
@@ -28,6 +29,7 @@ _dgeqrf = lapack.dgeqrf
 _dorgqr = lapack.dorgqr
 
 TWO_PI = 2.0 * np.pi
+_NO_H = np.zeros((0, 0, 0))  # the kernels' Hessian argument when F_x needs none
 
 
 def adjugate(A: np.ndarray, det: float | None = None) -> np.ndarray:
@@ -112,6 +114,7 @@ class Manifold:
         self._hi_plain = np.where(self.is_periodic, np.inf, self.upper)
         self._plain_bound = ~self.is_periodic
         self._eval = getattr(mech, "evaluate", None)
+        self._order = 2 if self.avoid else 1  # derivatives of Phi that F_x needs
         self._fixed_rows = self.ne + np.arange(self.nfix)
         self._any_periodic = bool(self.is_periodic.any())
         self._periodic_idx = np.nonzero(self.is_periodic)[0]
@@ -173,7 +176,10 @@ class Manifold:
     def det_y(self, q: np.ndarray) -> float:
         """det(Phi_y(q))."""
         _, J = self._mech_eval(q, 1)
-        return float(np.linalg.det(J[:, self.y]))
+        det = float(np.linalg.det(np.asarray(J, dtype=float)[:, self.y]))
+        if not math.isfinite(det):
+            raise self._eval_error(NONFINITE, np.asarray(q, dtype=float))
+        return det
 
     def F(self, x: np.ndarray) -> np.ndarray:
         """F(x), shape (nf,)."""
@@ -188,27 +194,61 @@ class Manifold:
             out[:ne] = self._mech_eval(q, 0)[0]
         if self.nfix:
             out[ne:ne + self.nfix] = q[self.fixed_idx] - self.fixed_val
+        if not math.isfinite(float(out.sum())):
+            raise self._eval_error(NONFINITE, x)
         return out
 
     def F_and_jacobian(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """F(x) (nf,) and its exact Jacobian F_x (nf, nx)."""
-        q = x[: self.nq]
-        if self.avoid:
-            phi, J, H = self._mech_eval(q, 2)
-            F, Fx, ok = _assemble_avoid(np.asarray(phi, dtype=float), np.asarray(J, dtype=float),
-                                        np.asarray(H, dtype=float), x, self.y, self.fixed_idx, self.fixed_val)
-            if not ok:  # det(Phi_y) ~ 0: the adjugate by the SVD
-                A = J[:, self.y]
-                Fx[-1, : self.nq] = x[-1] * (adjugate(A).T.reshape(-1) @ H[:, self.y, :].reshape(-1, self.nq))
-        else:
-            phi, J = self._mech_eval(q, 1)
-            F, Fx = _assemble_plain(np.asarray(phi, dtype=float), np.asarray(J, dtype=float), x,
-                                    self.fixed_idx, self.fixed_val)
-        # one reduction: NaN/inf anywhere makes the sum non-finite
-        if not math.isfinite(float(F.sum()) + float(Fx.sum())):
-            if not (np.isfinite(F).all() and np.isfinite(Fx).all()):
-                raise NumericalError(f"F or its Jacobian is not finite at x = {np.array2string(x, precision=6)}")
+        ev = self._mech_eval(x[: self.nq], self._order)
+        F = np.empty(self.nf)
+        Fx = np.empty((self.nf, self.nx))
+        st = _assemble(*self._arrays(ev, x), x, self.y, self.fixed_idx, self.fixed_val, self.avoid, F, Fx)
+        if st == SINGULAR_DET:
+            self._adjugate_row(ev, x, Fx)
+        elif st != OK:
+            raise self._eval_error(st, x)
         return F, Fx
+
+    # -- the compiled kernels' plumbing -------------------------------------------------
+    def _arrays(self, ev, x: np.ndarray):
+        """(phi, J, H) as float arrays for the kernels (H empty without avoidance)."""
+        phi = np.asarray(ev[0], dtype=float).reshape(-1)
+        J = np.asarray(ev[1], dtype=float)
+        H = np.asarray(ev[2], dtype=float) if self.avoid else _NO_H
+        if J.ndim != 2 or H.ndim != 3:
+            raise self._eval_error(BAD_SHAPE, x)
+        return phi, J, H
+
+    def _adjugate_row(self, ev, x, Fx) -> None:
+        """The det row of F_x where det(Phi_y) ~ 0: adj(A) from the SVD (see :func:`adjugate`)."""
+        J = np.asarray(ev[1], dtype=float)
+        H = np.asarray(ev[2], dtype=float)
+        A = J[:, self.y]
+        Fx[-1, : self.nq] = x[-1] * (adjugate(A).T.reshape(-1) @ H[:, self.y, :].reshape(-1, self.nq))
+
+    def _eval_error(self, status: int, x: np.ndarray) -> Exception:
+        """The error for a kernel status: which of the mechanism's functions misbehaved, and where."""
+        q = x[: self.nq]
+        where = f"q = {np.array2string(np.asarray(q), precision=6)}"
+        m = self.mech
+        if status == BAD_SHAPE:
+            ev = self._mech_eval(q, self._order)
+            shapes = ", ".join(f"{n} {np.shape(a)}" for n, a in zip(("phi", "jacobian", "hessian"), ev))
+            return NumericalError(
+                f"the mechanism returned arrays of the wrong shape at {where}: {shapes}; expected phi "
+                f"({self.ne},), jacobian ({self.ne}, {self.nq}), hessian ({self.ne}, {self.nq}, {self.nq})")
+        for name in ("phi", "jacobian", "hessian")[: self._order + 1]:
+            fn = getattr(m, name, None)
+            if fn is None:
+                continue
+            try:
+                val = np.asarray(fn(q), dtype=float)
+            except NumericalError as exc:
+                return exc
+            if not np.isfinite(val).all():
+                return NumericalError(f"the mechanism's {name} returned a non-finite value (NaN or inf) at {where}")
+        return NumericalError(f"F or its Jacobian is not finite at x = {np.array2string(x, precision=6)}")
 
     def tangent_basis(self, Fx: np.ndarray) -> np.ndarray | None:
         """Orthonormal basis (nx, d) of ker(F_x), or None when F_x is rank deficient.
@@ -240,59 +280,122 @@ class Manifold:
         return np.append(q, b)
 
 
+#: Status codes of the compiled kernels.
+OK, CONVERGED, FAILED, SINGULAR_DET, NONFINITE, BAD_SHAPE = 0, 1, 2, 3, 4, 5
+
+
 @njit
-def _fill_common(F, Fx, phi, J, x, fixed_idx, fixed_val):
-    """Rows of Phi and of the fixed coordinates: F[:ne + nfix] and their Jacobian."""
-    ne, nq = J.shape
+def _assemble(phi, J, H, x, y, fixed_idx, fixed_val, avoid, F, Fx):
+    """Fill F (nf,) and its exact Jacobian Fx (nf, nx) from Phi, Phi_q and (avoid) Phi_qq.
+
+    ``F = [phi; q_f - value; det(A) b - 1]`` with ``A = J[:, y]`` (eq. 6); the last row
+    of F_x is ``[b tr(A^-1 dA/dq_k) det(A) ..., det(A)]``.  Without ``avoid``,
+    ``F = [phi; q_f - value]``.  Returns OK, BAD_SHAPE (the mechanism's arrays do not
+    have the shapes nq and ne imply), NONFINITE (NaN or inf in what was read), or
+    SINGULAR_DET (|det A| <= 1e-10, where the caller takes the adjugate from the SVD).
+    """
+    nf, nx = Fx.shape
+    nfix = fixed_idx.shape[0]
+    nq = nx - 1 if avoid else nx
+    ne = nf - nfix - (1 if avoid else 0)
+    if phi.shape[0] != ne or J.shape[0] != ne or J.shape[1] != nq:
+        return BAD_SHAPE
+    if avoid and (H.shape[0] != ne or H.shape[1] != nq or H.shape[2] != nq):
+        return BAD_SHAPE
+    acc = 0.0
     for i in range(ne):
         F[i] = phi[i]
+        acc += phi[i]
         for k in range(nq):
             Fx[i, k] = J[i, k]
-    for t in range(fixed_idx.shape[0]):
+            acc += J[i, k]
+        if avoid:
+            Fx[i, nq] = 0.0
+    for t in range(nfix):
         k = fixed_idx[t]
         F[ne + t] = x[k] - fixed_val[t]
+        for c in range(nx):
+            Fx[ne + t, c] = 0.0
         Fx[ne + t, k] = 1.0
-
-
-@njit
-def _assemble_avoid(phi, J, H, x, y, fixed_idx, fixed_val):
-    """F = [phi; q_f - value; det(A) b - 1] and F_x, A = J[:, y] (eq. 6).
-
-    The last row of F_x is ``[b tr(adj(A) dA/dq_k) ..., det(A)]``.  Returns
-    (F, F_x, ok); ok is False when |det(A)| is too small for ``det * inv(A)`` (the
-    caller then fills that row from the SVD adjugate).
-    """
-    ne, nq = J.shape
-    nf = ne + fixed_idx.shape[0] + 1
-    F = np.empty(nf)
-    Fx = np.zeros((nf, nq + 1))
-    _fill_common(F, Fx, phi, J, x, fixed_idx, fixed_val)
+    if not avoid:
+        return OK if np.isfinite(acc) else NONFINITE
     A = np.empty((ne, ne))
     for i in range(ne):
         for j in range(ne):
             A[i, j] = J[i, y[j]]
-    det = np.linalg.det(A)
+    piv = np.empty(ne, dtype=np.int64)
+    sign = lu_factor(A, piv)
+    det = lu_det(A, sign)
     b = x[nq]
-    F[nf - 1] = det * b - 1.0
-    Fx[nf - 1, nq] = det
-    ok = abs(det) > 1e-10
-    if ok:
-        adj = det * np.linalg.inv(A)
-        for k in range(nq):
-            acc = 0.0
-            for a in range(ne):
-                for c in range(ne):
-                    acc += adj[c, a] * H[a, y[c], k]
-            Fx[nf - 1, k] = b * acc
-    return F, Fx, ok
+    last = nf - 1
+    F[last] = det * b - 1.0
+    Fx[last, nq] = det
+    if not np.isfinite(acc + det * b):
+        return NONFINITE
+    if abs(det) <= 1e-10:
+        return SINGULAR_DET
+    # d det / dq_k = det tr(A^-1 dA/dq_k), dA[a, c]/dq_k = H[a, y[c], k]; column c of A^-1
+    inv = np.empty((ne, ne))
+    e = np.empty(ne)
+    for c in range(ne):
+        for i in range(ne):
+            e[i] = 0.0
+        e[c] = 1.0
+        lu_solve(A, piv, e)
+        for i in range(ne):
+            inv[i, c] = e[i]
+    hs = 0.0
+    for k in range(nq):
+        s = 0.0
+        for a in range(ne):
+            for c in range(ne):
+                h = H[a, y[c], k]
+                hs += h
+                s += inv[c, a] * h
+        Fx[last, k] = b * det * s
+    return OK if np.isfinite(hs) else NONFINITE
 
 
 @njit
-def _assemble_plain(phi, J, x, fixed_idx, fixed_val):
-    """F = [phi; q_f - value] and F_x (the C-space itself, no b)."""
-    ne, nq = J.shape
-    nf = ne + fixed_idx.shape[0]
-    F = np.empty(nf)
-    Fx = np.zeros((nf, nq))
-    _fill_common(F, Fx, phi, J, x, fixed_idx, fixed_val)
-    return F, Fx
+def _newton_step(phi, J, H, x, x0, basis, y, fixed_idx, fixed_val, avoid, tol, max_dist2, F, Fx):
+    """One iteration of the eq. 9 projection: assemble F, F_x at x; stop when max |F| <= tol,
+    else solve ``[F_x; Psi^T] dx = [F; 0]`` and update x in place.
+
+    Returns CONVERGED (F, Fx hold the values at x), OK (x was updated), FAILED (singular
+    system, or x left the ball of radius sqrt(max_dist2) around x0), or a status of
+    :func:`_assemble`.  The tangent rows Psi^T (x - x0) = 0 are linear: they hold at x0 and
+    after every step (to rounding), so their right-hand side stays 0.
+    """
+    st = _assemble(phi, J, H, x, y, fixed_idx, fixed_val, avoid, F, Fx)
+    if st != OK:
+        return st
+    nf, nx = Fx.shape
+    resid = 0.0
+    for i in range(nf):
+        v = abs(F[i])
+        if v > resid:
+            resid = v
+    if resid <= tol:
+        return CONVERGED
+    M = np.empty((nx, nx))
+    rhs = np.zeros(nx)
+    for i in range(nf):
+        rhs[i] = F[i]
+        for c in range(nx):
+            M[i, c] = Fx[i, c]
+    d = basis.shape[1]
+    for t in range(d):
+        for c in range(nx):
+            M[nf + t, c] = basis[c, t]
+    piv = np.empty(nx, dtype=np.int64)
+    if lu_factor(M, piv) == 0.0:
+        return FAILED
+    lu_solve(M, piv, rhs)
+    dist2 = 0.0
+    for c in range(nx):
+        x[c] -= rhs[c]
+        s = x[c] - x0[c]
+        dist2 += s * s
+    if not np.isfinite(dist2) or dist2 > max_dist2:
+        return FAILED
+    return OK

@@ -12,7 +12,7 @@ import math
 import numpy as np
 from scipy.linalg import lapack
 
-from ..manifold import Manifold
+from ..manifold import CONVERGED, FAILED, OK, SINGULAR_DET, Manifold, _newton_step
 from .polytope import Polytope
 
 _dgesv = lapack.dgesv
@@ -42,32 +42,39 @@ def newton_project(manifold: Manifold, x0: np.ndarray, basis: np.ndarray, *, tol
                    max_iter: int, max_dist: float = np.inf) -> tuple[np.ndarray | None, np.ndarray | None]:
     """Project x0 onto M orthogonally to ``basis`` (eq. 9).
 
-    Solves ``F(x) = 0, Psi^T (x - x0) = 0`` by Newton's method from x0.  Returns the
-    point and F_x there, or ``(None, None)`` when it does not converge within
-    ``max_iter`` iterations or wanders farther than ``max_dist`` from x0 (which eq. 11
-    would reject anyway).
+    Solves ``F(x) = 0, Psi^T (x - x0) = 0`` by Newton's method from x0, one compiled
+    kernel call per iteration (:func:`sfplanner.manifold._newton_step`).  Returns the point
+    and F_x there, or ``(None, None)`` when it does not converge within ``max_iter``
+    iterations or wanders farther than ``max_dist`` from x0 (which eq. 11 would reject
+    anyway).
     """
+    m = manifold
     x = np.array(x0, dtype=float)
-    d = basis.shape[1]
-    nf = manifold.nf
-    M = np.empty((nf + d, x.size))
-    M[nf:] = basis.T
-    # The tangent rows Psi^T (x - x0) = 0 are linear: they hold at x0 and after every
-    # Newton step (to rounding), so their right-hand side stays 0.
-    rhs = np.zeros(nf + d)
+    x0 = x.copy()
+    F = np.empty(m.nf)
+    Fx = np.empty((m.nf, m.nx))
+    max_dist2 = max_dist * max_dist
+    nq, order, y, fidx, fval, avoid = m.nq, m._order, m.y, m.fixed_idx, m.fixed_val, m.avoid
     for _ in range(max_iter + 1):
-        F, Fx = manifold.F_and_jacobian(x)
-        if float(np.abs(F).max()) <= tol:
+        phi, J, H = m._arrays(m._mech_eval(x[:nq], order), x)
+        st = _newton_step(phi, J, H, x, x0, basis, y, fidx, fval, avoid, tol, max_dist2, F, Fx)
+        if st == OK:
+            continue
+        if st == CONVERGED:
             return x, Fx
-        rhs[:nf] = F
-        M[:nf] = Fx
-        _, _, dx, info = _dgesv(M, rhs)
-        if info != 0:
+        if st == SINGULAR_DET:  # |det(Phi_y)| ~ 0 (outside D): the slow, exact step
+            F, Fx = m.F_and_jacobian(x)
+            if float(np.abs(F).max()) <= tol:
+                return x, Fx
+            _, _, dx, info = _dgesv(np.vstack([Fx, basis.T]), np.concatenate([F, np.zeros(basis.shape[1])]))
+            if info != 0:
+                return None, None
+            x -= dx
+            step = x - x0
+            if not math.isfinite(float(step @ step)) or float(step @ step) > max_dist2:
+                return None, None
+            continue
+        if st == FAILED:
             return None, None
-        x -= dx
-        if not math.isfinite(float(x.sum())):
-            return None, None
-        step = x - x0
-        if float(step @ step) > max_dist * max_dist:
-            return None, None
+        raise m._eval_error(st, x)
     return None, None

@@ -194,18 +194,19 @@ class ImplicitMechanism:
     def evaluate(self, q: np.ndarray, order: int = 1) -> tuple[np.ndarray, ...]:
         """``(phi,)``, ``(phi, J)`` or ``(phi, J, H)`` for ``order`` 0, 1 or 2.
 
-        The fused entry point the engine calls; here it simply calls :meth:`phi`,
-        :meth:`jacobian` and :meth:`hessian` (the Pinocchio layer shares one kinematics pass).
+        The fused entry point the engine calls in its inner loop.  Unlike :meth:`phi`,
+        :meth:`jacobian` and :meth:`hessian` it does not check the values for NaN/inf:
+        the engine's kernels do, and then call those methods to name the culprit.
         """
         if order not in (0, 1, 2):
             raise ValueError(f"evaluate: order must be 0, 1 or 2, got {order!r}")
-        phi = self.phi(q)
+        phi = self._phi(q)
         if order == 0:
             return (phi,)
-        J = self.jacobian(q)
+        J = self._jac(q) if self._jac is not None else self.jacobian(q)
         if order == 1:
             return phi, J
-        return phi, J, self.hessian(q)
+        return phi, J, self._hess(q) if self._hess is not None else self.hessian(q)
 
     def __repr__(self) -> str:
         act = [self.names[i] for i in self.actuated]

@@ -37,3 +37,22 @@ def test_nan_from_user_phi_is_reported():
     m = sf.ImplicitMechanism(lambda q: np.array([q[0] - np.sqrt(q[1])]), [1], [-1, -1], [1, 1])
     with pytest.raises(sf.SfPlannerError, match="non-finite"):
         m.phi(np.array([0.0, -1.0]))
+
+
+def _line(jac=None, hess=None):
+    """phi = q0 - q1 with user derivatives that misbehave once q1 > 0.3."""
+    return sf.ImplicitMechanism(lambda q: np.array([q[0] - q[1]]), [1], [-1, -1], [1, 1],
+                                jacobian=jac or (lambda q: np.array([[1.0, -1.0]])),
+                                hessian=hess or (lambda q: np.zeros((1, 2, 2))))
+
+
+def test_nan_in_the_hessian_is_named():
+    m = _line(hess=lambda q: np.full((1, 2, 2), np.nan if q[1] > 0.3 else 0.0))
+    with pytest.raises(sf.NumericalError, match="hessian returned a non-finite"):
+        sf.plan(m, [0.0, 0.0], [0.9, 0.9], b_max=2, r=0.1)
+
+
+def test_a_jacobian_of_the_wrong_shape_mid_run_is_named():
+    m = _line(jac=lambda q: np.array([[1.0, -1.0]]) if q[1] <= 0.3 else np.array([[1.0, -1.0, 0.0]]))
+    with pytest.raises(sf.NumericalError, match=r"wrong shape.*jacobian \(1, 3\)"):
+        sf.plan(m, [0.0, 0.0], [0.9, 0.9], b_max=2, r=0.1)
