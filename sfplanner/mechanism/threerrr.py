@@ -17,6 +17,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from .._jit import njit
 from ..errors import MechanismError
 from .implicit import ImplicitMechanism
 
@@ -37,53 +38,76 @@ def _rot(t: float) -> np.ndarray:
     return np.array([[c, -s], [s, c]])
 
 
+# Eq. 13 and its derivatives as compiled scalar loops: the benchmarks plan through these
+# (and OMPL sees the same functions), so they should not be the bottleneck.
+_AX, _AY = A_POINTS[:, 0].copy(), A_POINTS[:, 1].copy()
+_BX, _BY = B_POINTS[:, 0].copy(), B_POINTS[:, 1].copy()
+
+
+@njit
+def _phi13(q, ax, ay, bx, by, l1, l2):
+    c, s = math.cos(q[2]), math.sin(q[2])
+    out = np.empty(6)
+    for i in range(3):
+        p1, p2 = q[3 + i], q[6 + i]
+        out[2 * i] = ax[i] + l1[i] * math.cos(p1) + l2[i] * math.cos(p2) - (c * bx[i] - s * by[i]) - q[0]
+        out[2 * i + 1] = ay[i] + l1[i] * math.sin(p1) + l2[i] * math.sin(p2) - (s * bx[i] + c * by[i]) - q[1]
+    return out
+
+
+@njit
+def _jac13(q, bx, by, l1, l2):
+    c, s = math.cos(q[2]), math.sin(q[2])
+    J = np.zeros((6, 9))
+    for i in range(3):
+        rx, ry = 2 * i, 2 * i + 1
+        J[rx, 0] = -1.0
+        J[ry, 1] = -1.0
+        J[rx, 2] = s * bx[i] + c * by[i]  # -d(R b)_x / dtheta
+        J[ry, 2] = -(c * bx[i] - s * by[i])  # -d(R b)_y / dtheta
+        J[rx, 3 + i] = -l1[i] * math.sin(q[3 + i])
+        J[ry, 3 + i] = l1[i] * math.cos(q[3 + i])
+        J[rx, 6 + i] = -l2[i] * math.sin(q[6 + i])
+        J[ry, 6 + i] = l2[i] * math.cos(q[6 + i])
+    return J
+
+
+@njit
+def _hess13(q, bx, by, l1, l2):
+    c, s = math.cos(q[2]), math.sin(q[2])
+    H = np.zeros((6, 9, 9))
+    for i in range(3):
+        rx, ry = 2 * i, 2 * i + 1
+        H[rx, 2, 2] = c * bx[i] - s * by[i]  # -d^2(R b)/dtheta^2 = R b
+        H[ry, 2, 2] = s * bx[i] + c * by[i]
+        a, b = 3 + i, 6 + i
+        H[rx, a, a] = -l1[i] * math.cos(q[a])
+        H[ry, a, a] = -l1[i] * math.sin(q[a])
+        H[rx, b, b] = -l2[i] * math.cos(q[b])
+        H[ry, b, b] = -l2[i] * math.sin(q[b])
+    return H
+
+
+def _q9(q) -> np.ndarray:
+    q = np.asarray(q, dtype=float).reshape(-1)
+    if q.shape != (9,):
+        raise MechanismError(f"3-RRR (paper coordinates): q must have 9 entries {PAPER_NAMES}, got {q.size}")
+    return q
+
+
 def paper_phi(q: np.ndarray) -> np.ndarray:
     """Eq. (13): a_i + l_i1 u(phi_i1) + l_i2 u(phi_i2) - R(theta) b_i - p, stacked (x, y) per leg."""
-    x, y, t = q[0], q[1], q[2]
-    p1, p2 = q[3:6], q[6:9]
-    Rb = B_POINTS @ _rot(t).T
-    ex = A_POINTS[:, 0] + L1 * np.cos(p1) + L2 * np.cos(p2) - Rb[:, 0] - x
-    ey = A_POINTS[:, 1] + L1 * np.sin(p1) + L2 * np.sin(p2) - Rb[:, 1] - y
-    return np.column_stack([ex, ey]).reshape(-1)
-
-
-_ROWS_X = np.arange(0, 6, 2)
-_ROWS_Y = _ROWS_X + 1
-_LEGS = np.arange(3)
+    return _phi13(_q9(q), _AX, _AY, _BX, _BY, L1, L2)
 
 
 def paper_jacobian(q: np.ndarray) -> np.ndarray:
     """d(eq. 13)/dq, shape (6, 9)."""
-    t = q[2]
-    p1, p2 = q[3:6], q[6:9]
-    c, s = math.cos(t), math.sin(t)
-    bx, by = B_POINTS[:, 0], B_POINTS[:, 1]
-    J = np.zeros((6, 9))
-    J[_ROWS_X, 0] = -1.0
-    J[_ROWS_Y, 1] = -1.0
-    J[_ROWS_X, 2] = s * bx + c * by          # -d(R b)_x / dtheta
-    J[_ROWS_Y, 2] = -(c * bx - s * by)       # -d(R b)_y / dtheta
-    J[_ROWS_X, 3 + _LEGS] = -L1 * np.sin(p1)
-    J[_ROWS_Y, 3 + _LEGS] = L1 * np.cos(p1)
-    J[_ROWS_X, 6 + _LEGS] = -L2 * np.sin(p2)
-    J[_ROWS_Y, 6 + _LEGS] = L2 * np.cos(p2)
-    return J
+    return _jac13(_q9(q), _BX, _BY, L1, L2)
 
 
 def paper_hessian(q: np.ndarray) -> np.ndarray:
     """Second derivatives of eq. 13, H[i, j, k] = d^2 Phi_i / dq_j dq_k, shape (6, 9, 9)."""
-    t = q[2]
-    p1, p2 = q[3:6], q[6:9]
-    c, s = math.cos(t), math.sin(t)
-    bx, by = B_POINTS[:, 0], B_POINTS[:, 1]
-    H = np.zeros((6, 9, 9))
-    H[_ROWS_X, 2, 2] = c * bx - s * by       # -d^2(R b)/dtheta^2 = R b
-    H[_ROWS_Y, 2, 2] = s * bx + c * by
-    H[_ROWS_X, 3 + _LEGS, 3 + _LEGS] = -L1 * np.cos(p1)
-    H[_ROWS_Y, 3 + _LEGS, 3 + _LEGS] = -L1 * np.sin(p1)
-    H[_ROWS_X, 6 + _LEGS, 6 + _LEGS] = -L2 * np.cos(p2)
-    H[_ROWS_Y, 6 + _LEGS, 6 + _LEGS] = -L2 * np.sin(p2)
-    return H
+    return _hess13(_q9(q), _BX, _BY, L1, L2)
 
 
 def paper_mechanism() -> ImplicitMechanism:
