@@ -126,9 +126,7 @@ class Manifold:
         """a - b with periodic coordinates wrapped into [-pi, pi)."""
         d = np.subtract(a, b, dtype=float)
         if self._any_periodic:
-            idx = self._periodic_idx
-            p = d[..., idx]
-            d[..., idx] = p - TWO_PI * np.round(p / TWO_PI)
+            _wrap_angles(d.reshape(-1, d.shape[-1]), self._periodic_idx)
         return d
 
     def distance(self, a: np.ndarray, b: np.ndarray) -> float:
@@ -278,6 +276,15 @@ class Manifold:
         det = self.det_y(q)
         b = np.inf if det == 0 else 1.0 / det
         return np.append(q, b)
+
+
+@njit
+def _wrap_angles(D, idx):
+    """Columns idx of D (m, n) mapped into [-pi, pi] in place (the nearest 2 pi image)."""
+    for i in range(D.shape[0]):
+        for t in range(idx.shape[0]):
+            k = idx[t]
+            D[i, k] -= TWO_PI * np.round(D[i, k] / TWO_PI)
 
 
 #: Status codes of the compiled kernels.

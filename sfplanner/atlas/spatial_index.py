@@ -11,8 +11,10 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
-#: Points scanned by brute force before they are put in a tree.
-BUFFER = 256
+from .._jit import njit
+
+#: Points scanned by brute force (a compiled loop) before they are put in a tree.
+BUFFER = 512
 
 
 class PointIndex:
@@ -42,12 +44,10 @@ class PointIndex:
         return self._n
 
     def wrap(self, x: np.ndarray) -> np.ndarray:
-        """Map the periodic axes of x into [0, period)."""
+        """Map the periodic axes of a point x (n,) into [0, period)."""
         x = np.array(x, dtype=float)
         if self._pidx.size:
-            w = np.mod(x[..., self._pidx], self._pp)
-            w[w >= self._pp] = 0.0
-            x[..., self._pidx] = w
+            _wrap_into(x, self.period)
         return x
 
     def add(self, x: np.ndarray) -> int:
@@ -83,18 +83,13 @@ class PointIndex:
                 out.extend([lo + h for h in hit])
         b0 = self._buffer_start
         if b0 < self._n:
-            near = np.flatnonzero(self._buffer_sq_dist(x) <= radius * radius)
-            out.extend((near + b0).tolist())
+            out.extend(_scan_within(self._P, b0, self._n, x, self.period, radius * radius).tolist())
         out.sort()
         return out
 
     def _buffer_sq_dist(self, x: np.ndarray) -> np.ndarray:
         """Squared (periodic) distances from a wrapped x to the buffered points."""
-        diff = self._P[self._buffer_start:self._n] - x
-        if self._pidx.size:
-            dp = diff[:, self._pidx]
-            diff[:, self._pidx] = dp - self._pp * np.round(dp / self._pp)
-        return np.einsum("ij,ij->i", diff, diff)
+        return _sq_dists(self._P, self._buffer_start, self._n, x, self.period)
 
     def nearest(self, x: np.ndarray, k: int = 8) -> list[int]:
         """Ids of (up to) the k nearest points, nearest first."""
@@ -111,3 +106,49 @@ class PointIndex:
             cand.extend((float(dd), b0 + i) for i, dd in enumerate(d))
         cand.sort()
         return [j for _, j in cand[:k]]
+
+
+@njit
+def _wrap_into(x, period):
+    """x (n,) with its periodic axes (period > 0) mapped into [0, period), in place."""
+    for k in range(x.shape[0]):
+        p = period[k]
+        if p > 0.0:
+            w = x[k] % p
+            x[k] = 0.0 if w >= p else w
+
+
+@njit
+def _sq_dist(P, i, x, period):
+    acc = 0.0
+    for k in range(x.shape[0]):
+        d = P[i, k] - x[k]
+        p = period[k]
+        if p > 0.0:  # both in [0, p): the nearest image is within half a period
+            if d > 0.5 * p:
+                d -= p
+            elif d < -0.5 * p:
+                d += p
+        acc += d * d
+    return acc
+
+
+@njit
+def _sq_dists(P, lo, hi, x, period):
+    """Squared periodic distances from x to the rows lo..hi-1 of P (all wrapped)."""
+    out = np.empty(hi - lo)
+    for i in range(lo, hi):
+        out[i - lo] = _sq_dist(P, i, x, period)
+    return out
+
+
+@njit
+def _scan_within(P, lo, hi, x, period, r2):
+    """Ids i in lo..hi-1 with |P[i] - x|^2 <= r2 (periodic), ascending."""
+    out = np.empty(hi - lo, dtype=np.int64)
+    n = 0
+    for i in range(lo, hi):
+        if _sq_dist(P, i, x, period) <= r2:
+            out[n] = i
+            n += 1
+    return out[:n]
