@@ -13,6 +13,7 @@ from typing import Callable
 
 import numpy as np
 
+from ._jit import njit
 from .atlas.atlas import Atlas
 
 
@@ -30,6 +31,7 @@ def astar(atlas: Atlas, start: int, goal: int, *, expand: bool = True,
     charts = atlas.charts
     blocked = blocked or set()
     x_goal = charts[goal].center
+    period = man.period
     g = {start: 0.0}
     parent = {start: -1}
     closed: set[int] = set()
@@ -54,11 +56,7 @@ def astar(atlas: Atlas, start: int, goal: int, *, expand: bool = True,
         nbrs = [j for j in ci.neighbors if j not in closed and charts[j].in_domain and (i, j) not in blocked]
         if not nbrs:
             continue
-        C = atlas._C[nbrs]
-        step = man.diff(C, ci.center)
-        to_goal = man.diff(C, x_goal)
-        cost = np.sqrt(np.einsum("ij,ij->i", step, step)) + gi
-        est = cost + weight * np.sqrt(np.einsum("ij,ij->i", to_goal, to_goal))
+        cost, est = _costs(atlas._C, np.array(nbrs), ci.center, x_goal, period, gi, weight)
         for j, t, f in zip(nbrs, cost.tolist(), est.tolist()):
             if t < g.get(j, math.inf):
                 g[j] = t
@@ -66,3 +64,29 @@ def astar(atlas: Atlas, start: int, goal: int, *, expand: bool = True,
                 heapq.heappush(heap, (f, tie, j))
                 tie += 1
     return None
+
+
+@njit
+def _costs(C, nbrs, x_i, x_goal, period, g_i, weight):
+    """For each chart j in nbrs: g_i + |x_j - x_i| and that plus weight |x_j - x_goal|
+    (Euclidean, periodic coordinates wrapped to the nearest 2 pi image)."""
+    K = nbrs.shape[0]
+    n = x_i.shape[0]
+    cost = np.empty(K)
+    est = np.empty(K)
+    for t in range(K):
+        j = nbrs[t]
+        a = 0.0
+        b = 0.0
+        for k in range(n):
+            da = C[j, k] - x_i[k]
+            db = C[j, k] - x_goal[k]
+            p = period[k]
+            if p > 0.0:
+                da -= p * np.round(da / p)
+                db -= p * np.round(db / p)
+            a += da * da
+            b += db * db
+        cost[t] = g_i + np.sqrt(a)
+        est[t] = cost[t] + weight * np.sqrt(b)
+    return cost, est
