@@ -21,6 +21,7 @@ from ..manifold import Manifold
 from ..options import AtlasOptions
 from .chart import Chart, newton_project
 from .polytope import Polytope
+from .._jit import njit
 from .spatial_index import PointIndex
 
 FORMAT = "sfplanner-atlas"
@@ -136,15 +137,8 @@ class Atlas:
         self.n_in_domain += chart.in_domain
         if cand:
             idx = np.asarray(cand)
-            dx = man.diff(x, self._C[idx])  # (k, nx)
-            u_k = np.einsum("kni,kn->ki", self._B[idx], dx)  # chart j seen from each k
-            u_j = -(dx @ basis)  # each k seen from j
-            n_k = np.einsum("ki,ki->k", u_k, u_k)
-            n_j = np.einsum("ki,ki->k", u_j, u_j)
-            near = 4.0 * r * r
-            cut_k = (n_k < near) & (n_k > 0)
-            cut_j = (n_j < near) & (n_j > 0)
-            same = np.einsum("kn,kn->k", dx, dx) == 0.0
+            u_k, u_j, n_k, n_j, cut_k, cut_j, same = _relative_coords(self._C, self._B, idx, x, basis,
+                                                                      man.period, 4.0 * r * r)
             # the new chart's polytope: all its cuts in one compiled call, in candidate order
             sel = np.flatnonzero(cut_j)
             own_changed = np.zeros(len(cand), dtype=bool)
@@ -390,3 +384,52 @@ class Atlas:
             atlas.index.add(chart.center)
             atlas.n_in_domain += chart.in_domain
         return atlas
+
+
+@njit
+def _relative_coords(C, B, idx, x, basis, period, near2):
+    """How a new chart at x (basis (nx, d)) and the candidate charts idx see each other.
+
+    For each candidate k: u_k = Psi_k^T (x - x_k) (the new center in k's tangent space),
+    u_j = -Psi^T (x - x_k) (k's center in the new chart's), their squared norms, whether
+    each lies strictly inside 2r (``0 < |u|^2 < near2``: that polytope gets cut), and
+    whether the two centers coincide.  Periodic coordinates are wrapped.
+    """
+    K = idx.shape[0]
+    nx, d = basis.shape
+    u_k = np.empty((K, d))
+    u_j = np.empty((K, d))
+    n_k = np.empty(K)
+    n_j = np.empty(K)
+    cut_k = np.empty(K, dtype=np.bool_)
+    cut_j = np.empty(K, dtype=np.bool_)
+    same = np.empty(K, dtype=np.bool_)
+    dx = np.empty(nx)
+    for t in range(K):
+        k = idx[t]
+        dd = 0.0
+        for c in range(nx):
+            v = x[c] - C[k, c]
+            p = period[c]
+            if p > 0.0:
+                v -= p * np.round(v / p)
+            dx[c] = v
+            dd += v * v
+        a2 = 0.0
+        b2 = 0.0
+        for i in range(d):
+            a = 0.0
+            b = 0.0
+            for c in range(nx):
+                a += B[k, c, i] * dx[c]
+                b -= basis[c, i] * dx[c]
+            u_k[t, i] = a
+            u_j[t, i] = b
+            a2 += a * a
+            b2 += b * b
+        n_k[t] = a2
+        n_j[t] = b2
+        cut_k[t] = 0.0 < a2 < near2
+        cut_j[t] = 0.0 < b2 < near2
+        same[t] = dd == 0.0
+    return u_k, u_j, n_k, n_j, cut_k, cut_j, same
