@@ -120,17 +120,11 @@ class Polytope:
 
     def _apply(self, normal: np.ndarray, offset: float, norm: float, owner: int) -> bool:
         tol = REL_TOL * self.r * (norm if norm > 1.0 else 1.0)
-        face = len(self.offsets)
-        word = face // 64
-        masks = self.masks
-        if word >= masks.shape[1]:
-            masks = np.hstack([masks, np.zeros((masks.shape[0], 1), dtype=np.uint64)])
-        changed, V, M, n2 = _cut_kernel(self.vertices, masks, normal, offset, word,
-                                        np.uint64(1) << np.uint64(face % 64), tol, self.d - 1)
+        changed, V, M, n2, max_n2 = _cut_face(self.vertices, self.masks, normal, offset,
+                                              len(self.offsets), tol, self.d - 1)
         if not changed:
             return False
-        self.vertices, self.masks, self._n2 = V, M, n2
-        self.max_n2 = float(n2.max()) if n2.size else 0.0
+        self.vertices, self.masks, self._n2, self.max_n2 = V, M, n2, max_n2
         self.normals.append(normal.copy())
         self.offsets.append(offset)
         self.owners.append(int(owner))
@@ -287,6 +281,26 @@ def _cut_kernel(V, M, normal, offset, word, bit, tol, need):
 
 
 @njit
+def _cut_face(V, M, normal, offset, face, tol, need):
+    """:func:`_cut_kernel` for a new face number ``face`` (its bit set grown when needed);
+    returns (changed, V', M', squared norms, their max)."""
+    word = face // 64
+    if word >= M.shape[1]:
+        M3 = np.zeros((M.shape[0], word + 1), dtype=np.uint64)
+        M3[:, : M.shape[1]] = M
+        M = M3
+    bit = np.uint64(1) << np.uint64(face % 64)
+    ch, V2, M2, n2 = _cut_kernel(V, M, normal, offset, word, bit, tol, need)
+    if not ch:
+        return False, V, M, n2, 0.0
+    mx = 0.0
+    for i in range(n2.shape[0]):
+        if n2[i] > mx:
+            mx = n2[i]
+    return True, V2, M2, n2, mx
+
+
+@njit
 def _cut_many_kernel(V, M, N, O, tols, first_face, need):
     """Apply the cuts ``N[t] . u <= O[t]`` in order (see :func:`_cut_kernel`); a cut whose
     plane lies beyond every vertex is skipped.  Returns (changed (K,), V', M', n2')."""
@@ -302,16 +316,9 @@ def _cut_many_kernel(V, M, N, O, tols, first_face, need):
             cc += N[t, k] * N[t, k]
         if O[t] > 0 and O[t] * O[t] > max_n2 * cc * (1 + 1e-6):
             continue
-        word = face // 64
-        if word >= M.shape[1]:
-            M3 = np.zeros((M.shape[0], word + 1), dtype=np.uint64)
-            M3[:, : M.shape[1]] = M
-            M = M3
-        bit = np.uint64(1) << np.uint64(face % 64)
-        ch, V2, M2, n2b = _cut_kernel(V, M, N[t], O[t], word, bit, tols[t], need)
+        ch, V2, M2, n2b, mx = _cut_face(V, M, N[t], O[t], face, tols[t], need)
         if ch:
-            V, M, n2 = V2, M2, n2b
-            max_n2 = n2.max() if n2.shape[0] > 0 else 0.0
+            V, M, n2, max_n2 = V2, M2, n2b, mx
             changed[t] = True
             face += 1
     return changed, V, M, n2
