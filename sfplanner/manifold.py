@@ -108,11 +108,6 @@ class Manifold:
         span_all = self.is_periodic & ((hi - lo) >= TWO_PI - 1e-9)
         self.lower = np.where(span_all, -np.inf, lo)
         self.upper = np.where(span_all, np.inf, hi)
-        self._check_periodic_bound = self.is_periodic & np.isfinite(self.lower)
-        self._any_periodic_bound = bool(self._check_periodic_bound.any())
-        self._lo_plain = np.where(self.is_periodic, -np.inf, self.lower)
-        self._hi_plain = np.where(self.is_periodic, np.inf, self.upper)
-        self._plain_bound = ~self.is_periodic
         self._eval = getattr(mech, "evaluate", None)
         self._order = 2 if self.avoid else 1  # derivatives of Phi that F_x needs
         self._fixed_rows = self.ne + np.arange(self.nfix)
@@ -135,14 +130,7 @@ class Manifold:
 
     def in_domain(self, x: np.ndarray) -> bool:
         """Whether x lies in D (bounds, |b| <= b_max), periodic bounds modulo 2 pi."""
-        if (x < self._lo_plain).any() or (x > self._hi_plain).any():
-            return False
-        cp = self._check_periodic_bound
-        if self._any_periodic_bound:
-            rel = np.mod(x[cp] - self.lower[cp], TWO_PI)
-            if np.any(rel > self.upper[cp] - self.lower[cp]):
-                return False
-        return True
+        return _in_domain(np.asarray(x, dtype=float), self.lower, self.upper, self.is_periodic)
 
     def domain_violation(self, x: np.ndarray) -> str | None:
         """A sentence naming the first bound x violates, or None."""
@@ -276,6 +264,22 @@ class Manifold:
         det = self.det_y(q)
         b = np.inf if det == 0 else 1.0 / det
         return np.append(q, b)
+
+
+@njit
+def _in_domain(x, lower, upper, periodic):
+    """lower <= x <= upper, periodic coordinates modulo 2 pi (an infinite bound never binds)."""
+    for k in range(x.shape[0]):
+        v = x[k]
+        if v != v:  # NaN
+            return False
+        lo, hi = lower[k], upper[k]
+        if periodic[k]:
+            if lo > -np.inf and (v - lo) % TWO_PI > hi - lo:
+                return False
+        elif v < lo or v > hi:
+            return False
+    return True
 
 
 @njit
