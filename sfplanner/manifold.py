@@ -19,14 +19,10 @@ from typing import Mapping
 
 import numpy as np
 
-from scipy.linalg import lapack
-
 from ._dense import lu_det, lu_factor, lu_solve
 from ._jit import njit
 from .errors import NumericalError, QueryError
 
-_dgeqrf = lapack.dgeqrf
-_dorgqr = lapack.dorgqr
 
 TWO_PI = 2.0 * np.pi
 _NO_H = np.zeros((0, 0, 0))  # the kernels' Hessian argument when F_x needs none
@@ -239,22 +235,13 @@ class Manifold:
     def tangent_basis(self, Fx: np.ndarray) -> np.ndarray | None:
         """Orthonormal basis (nx, d) of ker(F_x), or None when F_x is rank deficient.
 
-        The last d columns of the complete Q of ``F_x^T = Q R`` (Householder QR).
+        The last d columns of the complete Q of ``F_x^T = Q R`` (Householder QR, LAPACK's
+        sign convention), rank deficient when some |R_jj| <= 1e-10 max(1, max |F_x|).
         """
-        nx, nf = self.nx, self.nf
-        qr, tau, _, info = _dgeqrf(Fx.T)
-        diag = np.abs(np.diagonal(qr)[:nf])
-        scale = max(1.0, float(np.abs(Fx).max()))
-        if info != 0 or diag.min() <= 1e-10 * scale:
+        Q = np.empty((self.nx, self.d))
+        if not _null_basis(np.asarray(Fx, dtype=float), Q):
             return None
-        full = np.zeros((nx, nx), order="F")
-        full[:, :nf] = qr
-        taus = np.zeros(nx)
-        taus[:nf] = tau
-        Q, _, info = _dorgqr(full, taus)
-        if info != 0:
-            return None
-        return np.ascontiguousarray(Q[:, nf:])
+        return Q
 
     def lift(self, q: np.ndarray) -> np.ndarray:
         """x = [q, b(q)] (eq. 7), or q when not avoiding singularities."""
@@ -264,6 +251,69 @@ class Manifold:
         det = self.det_y(q)
         b = np.inf if det == 0 else 1.0 / det
         return np.append(q, b)
+
+
+@njit
+def _null_basis(Fx, out):
+    """Householder QR of Fx^T (nx, nf); writes the last d = nx - nf columns of Q into out.
+
+    Reflectors follow LAPACK's dlarfg (beta = -sign(alpha) |x|, v_0 = 1).  Returns False
+    when Fx is rank deficient (some |R_jj| <= 1e-10 max(1, max |Fx|)) or not finite.
+    """
+    nf, nx = Fx.shape
+    A = Fx.T.copy()  # (nx, nf)
+    scale = 1.0
+    for i in range(nf):
+        for j in range(nx):
+            v = abs(Fx[i, j])
+            if not v < np.inf:
+                return False
+            if v > scale:
+                scale = v
+    taus = np.zeros(nf)
+    for j in range(nf):
+        alpha = A[j, j]
+        xn = 0.0
+        for i in range(j + 1, nx):
+            xn += A[i, j] * A[i, j]
+        if xn == 0.0:
+            taus[j] = 0.0
+            beta = alpha
+        else:
+            beta = -math.copysign(math.sqrt(alpha * alpha + xn), alpha)
+            taus[j] = (beta - alpha) / beta
+            f = 1.0 / (alpha - beta)
+            for i in range(j + 1, nx):
+                A[i, j] *= f
+            # apply H_j = I - tau v v^T (v = [1, A[j+1:, j]]) to the remaining columns
+            for c in range(j + 1, nf):
+                w = A[j, c]
+                for i in range(j + 1, nx):
+                    w += A[i, j] * A[i, c]
+                w *= taus[j]
+                A[j, c] -= w
+                for i in range(j + 1, nx):
+                    A[i, c] -= w * A[i, j]
+        A[j, j] = beta
+        if abs(beta) <= 1e-10 * scale:
+            return False
+    d = nx - nf
+    for i in range(nx):
+        for c in range(d):
+            out[i, c] = 1.0 if i == nf + c else 0.0
+    for j in range(nf - 1, -1, -1):
+        t = taus[j]
+        if t == 0.0:
+            continue
+        for c in range(d):
+            w = out[j, c]
+            for i in range(j + 1, nx):
+                w += A[i, j] * out[i, c]
+            w *= t
+            out[j, c] -= w
+            for i in range(j + 1, nx):
+                out[i, c] -= w * A[i, j]
+    return True
 
 
 @njit

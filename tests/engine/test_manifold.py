@@ -95,3 +95,34 @@ def test_adjugate_including_singular_matrices(seed, n):
         np.testing.assert_allclose(adj @ A, 0, atol=1e-9)
         minor = np.linalg.det(np.delete(np.delete(A, 0, axis=0), 0, axis=1))
         assert adj[0, 0] == pytest.approx(minor, abs=1e-9)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(1, 7), st.integers(1, 3), st.integers(0, 10_000), st.booleans())
+def test_null_basis_kernel_against_lapack(nf, d, seed, deficient):
+    """The compiled Householder null basis: orthonormal, in ker(F_x), equal to LAPACK's
+    complete-QR columns, and None when a row depends on the others."""
+    from scipy.linalg import lapack
+
+    from sfplanner.manifold import _null_basis
+
+    rng = np.random.default_rng(seed)
+    nx = nf + d
+    Fx = rng.normal(size=(nf, nx))
+    if deficient and nf > 1:
+        Fx[-1] = rng.normal() * Fx[0]
+    Q = np.empty((nx, d))
+    ok = _null_basis(Fx, Q)
+    if deficient and nf > 1:
+        assert not ok
+        return
+    assert ok
+    np.testing.assert_allclose(Q.T @ Q, np.eye(d), atol=1e-12)
+    np.testing.assert_allclose(Fx @ Q, 0.0, atol=1e-12)
+    qr, tau, _, _ = lapack.dgeqrf(Fx.T)
+    full = np.zeros((nx, nx), order="F")
+    full[:, :nf] = qr
+    taus = np.zeros(nx)
+    taus[:nf] = tau
+    Qref, _, _ = lapack.dorgqr(full, taus)
+    np.testing.assert_allclose(Q, Qref[:, nf:], atol=1e-12)
