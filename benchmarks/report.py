@@ -330,6 +330,32 @@ def weighted_section(wd: dict, q: dict | None) -> list[str]:
     return L
 
 
+def formulation_section(fd: dict) -> list[str]:
+    """The sinusoid in the paper's formulation and in the authors' input file's (b scaled to [-1, 1])."""
+    m = fd["machine"]
+    L = ["## The scale of b: why the authors' C opens about half the charts on the sinusoid", "",
+         f"`python -m benchmarks.formulation`, {m['date_utc']}, commit `{m.get('git_commit')}`; "
+         f"{fd['repeats']} runs per row, median wall s; r = 0.25, epsilon = 0.25 in both rows.", "",
+         "The authors' sinusoid input (CuikSuite's SingFree example) writes the singularity equation as "
+         "12 det(Phi_y) b' = 1 with abs(b') <= 1: the clearance of abs(b) <= 12, but b enters the metric of x 12x "
+         "smaller. sfplanner plans that formulation unchanged when Phi is multiplied by 12 (YAML "
+         "`phi_scale`, or scaling an ImplicitMechanism's functions), since that multiplies det(Phi_y) by 12. "
+         "The clearance column re-evaluates abs(det(Phi_y)) of the unscaled Phi on a 4x linear resampling of "
+         "the returned path (the bound is 1/12 = 0.0833).", "",
+         "| formulation | status | charts | median s | length in q | min abs(det Phi_y), unscaled |",
+         "|---|---|---|---|---|---|"]
+    for r in fd["rows"]:
+        L.append(f"| {r['formulation']} | {r['status']} | {r['charts']} | {_f(r['seconds_median'])} | "
+                 f"{r['q_length']:.3f} | {r['min_abs_det_unscaled']:.4f} |" if r.get("q_length") else "- | - |")
+    L += ["", "The authors' C reports 524 charts in the second formulation (issue 5); sfplanner opens about as "
+          "many there. In the paper's formulation b changes fast near the clearance boundary (b = 1/det), "
+          "so that part of M is long and curved in x and takes more charts. Other "
+          "differences read in the authors' code (facts, not measured here): their A* has no goal chart and "
+          "stops when a popped chart covers the goal; a candidate center outside D is not created and its "
+          "parent is closed; their eq. 12 tolerance is a separate parameter (default 0.4).", ""]
+    return L
+
+
 def write(doc: Path, out: Path, tag: str = "") -> None:
     q = _load(out, "queries", tag)
     prof = _load(out, "profile", tag)
@@ -351,6 +377,9 @@ def write(doc: Path, out: Path, tag: str = "") -> None:
     wd = _load(out, "weighted", tag)
     if wd:
         L += weighted_section(wd, q)
+    fd = _load(out, "formulation", "")
+    if fd:
+        L += formulation_section(fd)
     L.append(FACTS)
     doc.parent.mkdir(parents=True, exist_ok=True)
     doc.write_text("\n".join(L))

@@ -1,0 +1,81 @@
+"""Why the authors' C opens about half the charts on the sinusoid: the scale of b.
+
+    python -m benchmarks.formulation [--repeats 3]
+
+The authors' sinusoid input (CuikSuite's SingFree example, read for its facts) writes the
+singularity equation with b scaled to [-1, 1]: ``12 det(Phi_y) b' = 1``, ``|b'| <= 1``.  That is
+the same clearance as ``|b| <= 12`` but a different metric on x = [q, b]: b moves 12x less for
+the same change of det, so charts of radius r reach farther across the clearance.  sfplanner
+plans that formulation unchanged once Phi is multiplied by 12 (which multiplies det(Phi_y) by
+12): this script runs the paper's query both ways, same r and epsilon, in one run, and checks
+that both paths keep |det(Phi_y)| >= 1/12 of the *unscaled* Phi along a dense resampling.
+Writes ``benchmarks/results/formulation.json``; ``python -m benchmarks.report`` adds the table.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+
+import numpy as np
+
+import sfplanner as sf
+from sfplanner.paper import OMEGA, SIGMA, SINUSOID_QUERY, sinusoid
+
+from .run import RESULTS, machine, warm_up
+
+
+def scaled_sinusoid(k: float) -> sf.ImplicitMechanism:
+    """The sinusoid with Phi (and so det(Phi_y)) multiplied by k."""
+    base = sinusoid(SIGMA, OMEGA)
+    return sf.ImplicitMechanism(lambda q: k * base.phi(q), ["q1", "q2"], base.lower, base.upper,
+                                jacobian=lambda q: k * base.jacobian(q), hessian=lambda q: k * base.hessian(q),
+                                names=list(base.names))
+
+
+def _min_abs_det(path: np.ndarray) -> float:
+    """min |det(Phi_y)| of the unscaled sinusoid along the path, resampled 4x (det = dPhi/dq3)."""
+    base = sinusoid(SIGMA, OMEGA)
+    t = np.linspace(0.0, 1.0, 4 * len(path))
+    s = np.linspace(0.0, 1.0, len(path))
+    dense = np.column_stack([np.interp(t, s, path[:, k]) for k in range(path.shape[1])])
+    return float(min(abs(base.jacobian(q)[0, 2]) for q in dense))
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m benchmarks.formulation", description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=3)
+    args = ap.parse_args(argv)
+    Q = SINUSOID_QUERY
+    b_max = float(Q["b_max"])
+    warm_up({"sinusoid"})
+    rows = []
+    for label, k, bm in (("paper: det b - 1 = 0, abs(b) <= 12", 1.0, b_max),
+                         ("authors' file: 12 det b' - 1 = 0, abs(b') <= 1", b_max, 1.0)):
+        mech = scaled_sinusoid(k)
+        times, res = [], None
+        for _ in range(args.repeats):
+            t0 = time.perf_counter()
+            res = sf.plan(mech, Q["q_start"], Q["q_goal"], b_max=bm, r=Q["r"], epsilon=Q["epsilon"],
+                          snap_tol=k * 1e-2)
+            times.append(time.perf_counter() - t0)
+        row = {"formulation": label, "phi_scale": k, "b_max": bm, "status": res.status, "charts": res.n_charts,
+               "seconds_median": statistics.median(times)}
+        if res.found:
+            q_path = np.asarray(res.path)
+            row["q_length"] = float(np.sum(np.linalg.norm(np.diff(q_path, axis=0), axis=1)))
+            row["min_abs_det_unscaled"] = _min_abs_det(q_path)
+        rows.append(row)
+        print(f"{label}: {row['status']} {row['charts']} charts {row['seconds_median']:.3f} s"
+              + (f" q-length {row['q_length']:.3f} min|det| {row['min_abs_det_unscaled']:.4f}" if res.found else ""),
+              flush=True)
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    (RESULTS / "formulation.json").write_text(json.dumps({"machine": machine(), "repeats": args.repeats,
+                                                          "rows": rows}, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
