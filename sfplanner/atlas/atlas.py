@@ -21,6 +21,7 @@ from ..manifold import Manifold
 from ..options import AtlasOptions
 from .chart import Chart, newton_project
 from .polytope import Polytope
+from .._dense import lu_det, lu_factor
 from .._jit import njit
 from .spatial_index import PointIndex
 
@@ -217,14 +218,15 @@ class Atlas:
         if x is None:
             self.stats["newton_failures"] += 1
             return None
-        if float(np.linalg.norm(x - x0)) > opt.epsilon:  # eq. 11
+        dx = x - x0
+        if float(dx @ dx) > opt.epsilon * opt.epsilon:  # eq. 11
             self.stats["eq11_rejections"] += 1
             return None
         basis = man.tangent_basis(Fx)
         if basis is None:
             self.stats["singular_basis"] += 1
             return None
-        if abs(float(np.linalg.det(chart.basis.T @ basis))) < 1.0 - opt.epsilon:  # eq. 12
+        if abs(_det_cross(chart.basis, basis)) < 1.0 - opt.epsilon:  # eq. 12
             self.stats["eq12_rejections"] += 1
             return None
         return x, basis
@@ -384,6 +386,21 @@ class Atlas:
             atlas.index.add(chart.center)
             atlas.n_in_domain += chart.in_domain
         return atlas
+
+
+@njit
+def _det_cross(Bi, Bj):
+    """det(Bi^T Bj) for two (nx, d) bases (eq. 12)."""
+    nx, d = Bi.shape
+    G = np.empty((d, d))
+    for a in range(d):
+        for b in range(d):
+            acc = 0.0
+            for c in range(nx):
+                acc += Bi[c, a] * Bj[c, b]
+            G[a, b] = acc
+    piv = np.empty(d, dtype=np.int64)
+    return lu_det(G, lu_factor(G, piv))
 
 
 @njit

@@ -159,18 +159,16 @@ class Polytope:
         K = centers.shape[0]
         if K == 0:
             return np.zeros(0, dtype=bool)
-        centers = np.ascontiguousarray(centers, dtype=float)
+        centers = np.array(centers, dtype=float)  # a copy: the new faces' normals are its rows
         cc = np.ascontiguousarray(cc, dtype=float)
-        tols = REL_TOL * self.r * np.maximum(np.sqrt(cc), 1.0)
-        changed, V, M, n2 = _cut_many_kernel(self.vertices, self.masks, centers, 0.5 * cc, tols,
-                                             len(self.offsets), self.d - 1)
-        if changed.any():
-            self.vertices, self.masks, self._n2 = V, M, n2
-            self.max_n2 = float(n2.max()) if n2.size else 0.0
-            for t in np.flatnonzero(changed).tolist():
-                self.normals.append(centers[t].copy())
-                self.offsets.append(0.5 * float(cc[t]))
-                self.owners.append(int(owners[t]))
+        changed, V, M, n2, max_n2 = _cut_many_kernel(self.vertices, self.masks, centers, cc, REL_TOL * self.r,
+                                                     len(self.offsets), self.d - 1)
+        sel = np.flatnonzero(changed)
+        if sel.size:
+            self.vertices, self.masks, self._n2, self.max_n2 = V, M, n2, max_n2
+            self.normals.extend(centers[sel])
+            self.offsets.extend((0.5 * cc[sel]).tolist())
+            self.owners.extend(np.asarray(owners)[sel].tolist())
         return changed
 
     # -- (de)serialisation ---------------------------------------------------------
@@ -301,24 +299,25 @@ def _cut_face(V, M, normal, offset, face, tol, need):
 
 
 @njit
-def _cut_many_kernel(V, M, N, O, tols, first_face, need):
-    """Apply the cuts ``N[t] . u <= O[t]`` in order (see :func:`_cut_kernel`); a cut whose
-    plane lies beyond every vertex is skipped.  Returns (changed (K,), V', M', n2')."""
+def _cut_many_kernel(V, M, N, cc, rel_tol, first_face, need):
+    """Cut by the equal balls centered at the rows of N (squared norms cc), in order: the
+    bisector planes ``N[t] . u <= cc[t] / 2`` (see :func:`_cut_kernel`, tolerance
+    ``rel_tol max(1, |N[t]|)``); a plane beyond every vertex is skipped.  Returns
+    (changed (K,), V', M', n2', max n2')."""
     K = N.shape[0]
-    n, d = V.shape
+    n = V.shape[0]
     changed = np.zeros(K, dtype=np.bool_)
     n2 = _sq_norms(V)
     max_n2 = n2.max() if n > 0 else 0.0
     face = first_face
     for t in range(K):
-        cc = 0.0
-        for k in range(d):
-            cc += N[t, k] * N[t, k]
-        if O[t] > 0 and O[t] * O[t] > max_n2 * cc * (1 + 1e-6):
+        if cc[t] > 4.0 * max_n2 * (1 + 1e-6):  # the plane lies beyond every vertex
             continue
-        ch, V2, M2, n2b, mx = _cut_face(V, M, N[t], O[t], face, tols[t], need)
+        nrm = np.sqrt(cc[t])
+        tol = rel_tol * (nrm if nrm > 1.0 else 1.0)
+        ch, V2, M2, n2b, mx = _cut_face(V, M, N[t], 0.5 * cc[t], face, tol, need)
         if ch:
             V, M, n2, max_n2 = V2, M2, n2b, mx
             changed[t] = True
             face += 1
-    return changed, V, M, n2
+    return changed, V, M, n2, max_n2
