@@ -25,7 +25,8 @@ from .errors import NumericalError, QueryError
 
 
 TWO_PI = 2.0 * np.pi
-_NO_H = np.zeros((0, 0, 0))  # the kernels' Hessian argument when F_x needs none
+_NO_H = np.zeros((0, 0, 0))
+_F64 = np.dtype(np.float64)  # the kernels' Hessian argument when F_x needs none
 
 
 def adjugate(A: np.ndarray, det: float | None = None) -> np.ndarray:
@@ -195,6 +196,11 @@ class Manifold:
     # -- the compiled kernels' plumbing -------------------------------------------------
     def _arrays(self, ev, x: np.ndarray):
         """(phi, J, H) as float arrays for the kernels (H empty without avoidance)."""
+        phi, J = ev[0], ev[1]
+        H = ev[2] if self.avoid else _NO_H
+        if (type(phi) is np.ndarray and type(J) is np.ndarray and type(H) is np.ndarray and phi.ndim == 1
+                and J.ndim == 2 and H.ndim == 3 and phi.dtype is _F64 and J.dtype is _F64 and H.dtype is _F64):
+            return phi, J, H  # the usual case, as they come
         phi = np.asarray(ev[0], dtype=float).reshape(-1)
         J = np.asarray(ev[1], dtype=float)
         H = np.asarray(ev[2], dtype=float) if self.avoid else _NO_H
