@@ -24,6 +24,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from .._jit import njit
 from ..errors import MechanismError
 from .spec import COMPONENTS, LoopSpec, MechanismSpec, error, read_spec
 
@@ -56,6 +57,36 @@ class MechanismWarning(UserWarning):
 
 # ---------------------------------------------------------------------------------------------
 # SO(3) helpers: the inverse right Jacobian of exp (= pin.Jlog3) and its derivative.
+@njit
+def _translation_rows(pos, ta, tb, tc, trows, sc, phi):
+    """phi[row] = sc (p_a - p_b)[axis] for each translational row (pos (nf, 3))."""
+    for t in range(trows.shape[0]):
+        phi[trows[t]] = sc * (pos[ta[t], tc[t]] - pos[tb[t], tc[t]])
+
+
+@njit
+def _translation_rows_j(pos, Jf, ta, tb, tc, trows, sc, phi, J):
+    """:func:`_translation_rows` and their Jacobian rows from the frame Jacobians Jf (nf, 6, nv)."""
+    _translation_rows(pos, ta, tb, tc, trows, sc, phi)
+    nv = Jf.shape[2]
+    for t in range(trows.shape[0]):
+        a, b, c, row = ta[t], tb[t], tc[t], trows[t]
+        for j in range(nv):
+            J[row, j] = sc * (Jf[a, c, j] - Jf[b, c, j])
+
+
+@njit
+def _translation_rows_jh(pos, Jf, Hraw, ta, tb, tc, trows, sc, phi, J, H):
+    """:func:`_translation_rows_j` and the Hessian rows, Hraw[f, k, j, a] = dJ_f[a, j]/dq_k."""
+    _translation_rows_j(pos, Jf, ta, tb, tc, trows, sc, phi, J)
+    nv = Jf.shape[2]
+    for t in range(trows.shape[0]):
+        a, b, c, row = ta[t], tb[t], tc[t], trows[t]
+        for j in range(nv):
+            for k in range(nv):
+                H[row, j, k] = sc * (Hraw[a, k, j, c] - Hraw[b, k, j, c])
+
+
 def _skew(v: np.ndarray) -> np.ndarray:
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
@@ -435,11 +466,11 @@ class Mechanism:
         placements = [pin.updateFramePlacement(m, d, f) for f in fids]
         pos = np.array([M.translation for M in placements])
         ta, tb, tc, trows = self._tr
-        phi = np.empty(self._ne_rows)
-        phi[trows] = pos[ta, tc] - pos[tb, tc]
         sc = self.phi_scale
-        if sc != 1.0:
-            phi[trows] *= sc
+        ne, nv = self._ne_rows, self.nq
+        phi = np.empty(ne)
+        if order == 0:
+            _translation_rows(pos, ta, tb, tc, trows, sc, phi)
         rot_data = []
         for sa, sb, axes, rows in self._rot:
             Ra, Rb = placements[sa].rotation, placements[sb].rotation
@@ -450,10 +481,9 @@ class Mechanism:
             return (phi,)
         LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
         Jf = np.array([pin.getFrameJacobian(m, d, f, LWA) for f in fids])  # (nf, 6, nv)
-        J = np.empty((self._ne_rows, self.nq))
-        J[trows] = Jf[ta, tc] - Jf[tb, tc]
-        if sc != 1.0:
-            J[trows] *= sc
+        J = np.empty((ne, nv))
+        if order == 1:
+            _translation_rows_j(pos, Jf, ta, tb, tc, trows, sc, phi, J)
         rot_jac = []
         for (sa, sb, axes, rows), (theta, Rb) in zip(self._rot, rot_data):
             W = Jf[sb, 3:] - Jf[sa, 3:]
@@ -464,15 +494,14 @@ class Mechanism:
             rot_jac.append((A, AB, W, JR))
         if order == 1:
             return phi, J
-        nv = self.nq
         # Pinocchio 4.1.0 hands back Eigen's column-major (6, nv, nv) buffer seen with C strides: its
-        # C-order memory is the F-order tensor, i.e. the C-order (nv, nv, 6) one, transposed (a view).
-        Hf = (np.array([pin.getFrameKinematicHessian(m, d, f, LWA) for f in fids])
-              .reshape(len(fids), nv, nv, 6).transpose(0, 3, 2, 1))  # Hf[f, a, j, k] = dJ_f[a, j]/dq_k
-        H = np.empty((self._ne_rows, nv, nv))
-        H[trows] = Hf[ta, tc] - Hf[tb, tc]
-        if sc != 1.0:
-            H[trows] *= sc
+        # C-order memory is the F-order tensor, i.e. the C-order (nv, nv, 6) one.  Hraw[f, k, j, a] =
+        # dJ_f[a, j]/dq_k.
+        Hraw = np.array([pin.getFrameKinematicHessian(m, d, f, LWA) for f in fids]).reshape(len(fids), nv, nv, 6)
+        H = np.empty((ne, nv, nv))
+        _translation_rows_jh(pos, Jf, Hraw, ta, tb, tc, trows, sc, phi, J, H)
+        if self._rot:
+            Hf = Hraw.transpose(0, 3, 2, 1)  # Hf[f, a, j, k] = dJ_f[a, j]/dq_k
         for (sa, sb, axes, rows), (theta, Rb), (A, AB, W, JR) in zip(self._rot, rot_data, rot_jac):
             dA = np.einsum("mab,mk->kab", jlog3_derivative(theta), JR)
             BW = Rb.T @ W
