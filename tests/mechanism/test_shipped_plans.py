@@ -1,4 +1,4 @@
-"""Short singularity-free plans on the planar shipped mechanisms (the five-bar and the four-bar)."""
+"""Short singularity-free plans on the shipped mechanisms (five-bar, four-bar, spatial Delta)."""
 from __future__ import annotations
 
 import numpy as np
@@ -16,10 +16,16 @@ def continuation_goal(mech, fixed_end, steps=20):
     return q
 
 
-@pytest.mark.parametrize("name, goal", [("fivebar", {"A1": 1.5, "A2": 1.6}), ("fourbar", {"crank": 4.0})])
-def test_plan_on_shipped_planar_mechanism(mechanisms, name, goal):
+def _delta_goal(mech):
+    # the platform moved to (0.15, -0.1, -0.7) from home (0, 0, -0.92), on the home branch
+    return mech.complete(fixed={"x": 0.15, "y": -0.1, "z": -0.7}, guess=mech.home)
+
+
+@pytest.mark.parametrize("name, goal", [("fivebar", {"A1": 1.5, "A2": 1.6}), ("fourbar", {"crank": 4.0}),
+                                        ("delta", None)])
+def test_plan_on_shipped_mechanism(mechanisms, name, goal):
     mech = mechanisms[name]
-    qg = continuation_goal(mech, goal)
+    qg = _delta_goal(mech) if name == "delta" else continuation_goal(mech, goal)
     d = mech.defaults
     res = sf.plan(mech, mech.home, qg, b_max=d["b_max"], r=d["r"], epsilon=d["epsilon"])
     assert res.status == "found", res.message
