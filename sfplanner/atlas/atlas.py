@@ -292,6 +292,8 @@ class Atlas:
             "names": list(mech.names), "nq": man.nq, "ne": man.ne, "d": man.d,
             "complete": self.complete, "n_failed_expansions": self.n_failed_expansions,
             "mechanism_source": str(getattr(mech, "source", "") or ""),
+            # the same file seen from the atlas's folder: found again when both are moved together
+            "mechanism_source_relative": _relative_to(getattr(mech, "source", None), path.parent),
         }
         probe = self.charts[0].center[: man.nq] if self.charts else np.zeros(man.nq)
         arrays = dict(
@@ -349,7 +351,14 @@ class Atlas:
                 raise QueryError(f"{path}: this atlas was built on a mechanism given as Python functions; "
                                  "pass it: Atlas.load(path, mechanism=mech)")
             from .. import load_mechanism  # the URDF layer, only when asked for
-            mechanism = load_mechanism(src)
+            rel = meta.get("mechanism_source_relative")
+            candidates = [Path(src)] + ([path.parent / rel] if rel else [])
+            found = next((c for c in candidates if c.is_file()), None)
+            if found is None:
+                raise QueryError(f"{path}: the atlas's mechanism file is not found (tried "
+                                 f"{', '.join(repr(str(c)) for c in candidates)}); pass it: "
+                                 "Atlas.load(path, mechanism=sf.load_mechanism(...))")
+            mechanism = load_mechanism(found)
         if list(mechanism.names) != meta["names"]:
             raise QueryError(f"{path}: the atlas is for coordinates {meta['names']}, the mechanism has {list(mechanism.names)}")
         probe_phi = np.asarray(mechanism.phi(data["probe_q"]), dtype=float)
@@ -386,6 +395,16 @@ class Atlas:
             atlas.index.add(chart.center)
             atlas.n_in_domain += chart.in_domain
         return atlas
+
+
+def _relative_to(source, folder: Path) -> str:
+    """``source`` relative to ``folder`` ('' when there is none or no relative path exists)."""
+    if not source or not Path(source).is_file():
+        return ""
+    try:
+        return os.path.relpath(Path(source).resolve(), Path(folder).resolve())
+    except ValueError:  # another drive (Windows)
+        return ""
 
 
 @njit

@@ -256,3 +256,25 @@ def test_start_on_a_cspace_singularity_is_named():
                                 jacobian=lambda q: np.array([[2 * q[0], 2 * q[1], -2 * q[2]]]))
     with pytest.raises(sf.QueryError, match="start is a singular point of the C-space"):
         sf.plan(cone, [0.0, 0.0, 0.0], [0.6, 0.0, 0.6], avoid_singularities=False, r=0.1)
+
+
+def test_atlas_moved_with_its_mechanism_files_still_loads(tmp_path):
+    import shutil
+    from pathlib import Path
+
+    urdf = Path(__file__).resolve().parents[2] / "urdf"
+    a = tmp_path / "a"
+    a.mkdir()
+    for f in ("fourbar.yaml", "fourbar.urdf"):
+        shutil.copy(urdf / f, a / f)
+    mech = sf.load_mechanism(a / "fourbar.yaml")
+    d = mech.defaults
+    atlas = sf.build_atlas(mech, mech.home, b_max=d["b_max"], r=d["r"], epsilon=d["epsilon"])
+    atlas.save(a / "fourbar.atlas")
+    moved = shutil.move(str(a), str(tmp_path / "b"))
+    loaded = sf.Atlas.load(Path(moved) / "fourbar.atlas")  # the recorded absolute path is gone
+    assert Path(loaded.mechanism.source).resolve() == (Path(moved) / "fourbar.yaml").resolve()
+    assert len(loaded) == len(atlas) and loaded.complete
+    (Path(moved) / "fourbar.yaml").unlink()
+    with pytest.raises(sf.QueryError, match="mechanism file is not found.*mechanism="):
+        sf.Atlas.load(Path(moved) / "fourbar.atlas")
