@@ -126,3 +126,18 @@ def test_null_basis_kernel_against_lapack(nf, d, seed, deficient):
     taus[:nf] = tau
     Qref, _, _ = lapack.dorgqr(full, taus)
     np.testing.assert_allclose(Q, Qref[:, nf:], atol=1e-12)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.floats(-3.0, 3.0), st.floats(0.0, 6.2), st.floats(-50.0, 50.0), st.floats(-3.0, 3.0),
+       st.floats(-15.0, 15.0))
+def test_in_domain_against_a_direct_reading_of_the_bounds(lo, width, angle, q0, b):
+    """D = plain bounds on q0, an angle bounded to [lo, lo + width] modulo 2 pi, |b| <= b_max."""
+    m = sf.ImplicitMechanism(lambda q: np.array([q[0] - np.sin(q[1])]), [1], [-2, lo], [2, lo + width],
+                             periodic=[1])
+    man = Manifold(m, b_max=12.0)
+    x = np.array([q0, angle, b])
+    rel = (angle - lo) % (2 * np.pi)
+    angle_ok = width >= 2 * np.pi - 1e-9 or rel <= width
+    assert man.in_domain(x) == (abs(q0) <= 2 and angle_ok and abs(b) <= 12.0)
+    assert not man.in_domain(np.array([q0, np.nan, b]))
