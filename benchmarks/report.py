@@ -170,8 +170,8 @@ def profile_section(prof: dict) -> list[str]:
                  + ", ".join(f"{k.replace('_', ' ')} {100 * v:.0f}%" for v, k in top) + extra + ".")
     L.append("")
     L.append("Each cell: microseconds per chart (the profile's share applied to the unprofiled wall time) and the "
-             "share. Newton projections exclude the mechanism evaluations made inside them (estimated from the "
-             "call graph: Newton's share of `F_and_jacobian` calls); mechanism evaluations count every entry "
+             "share. Newton projections exclude the mechanism evaluations made inside them (those the Newton loop "
+             "makes itself, plus its share of `F_and_jacobian`'s from the call graph); mechanism evaluations count every entry "
              "from sfplanner into the mechanism's phi/jacobian/hessian/evaluate; A* bookkeeping is `astar` minus "
              "the chart expansions it triggers; chart bookkeeping is the own time of atlas.py's functions (the "
              "vectorised neighbour coordination in `add_chart`, `_try_neighbor`, `expand`); `other` is the rest "

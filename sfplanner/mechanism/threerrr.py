@@ -88,7 +88,12 @@ def _hess13(q, bx, by, l1, l2):
     return H
 
 
+_F64 = np.dtype(np.float64)
+
+
 def _q9(q) -> np.ndarray:
+    if type(q) is np.ndarray and q.shape == (9,) and q.dtype is _F64:
+        return q  # the engine's calls
     q = np.asarray(q, dtype=float).reshape(-1)
     if q.shape != (9,):
         raise MechanismError(f"3-RRR (paper coordinates): q must have 9 entries {PAPER_NAMES}, got {q.size}")
