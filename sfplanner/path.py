@@ -198,7 +198,11 @@ def walk(man: Manifold, xa: np.ndarray, xb: np.ndarray, step: float, *, tol: flo
 
 
 def _polyline_length(man: Manifold, pts: list[np.ndarray]) -> float:
-    return float(sum(man.distance(a, b) for a, b in zip(pts[:-1], pts[1:])))
+    if len(pts) < 2:
+        return 0.0
+    X = np.asarray(pts)
+    steps = man.diff(X[1:], X[:-1])
+    return float(np.sqrt(np.einsum("ij,ij->i", steps, steps)).sum())
 
 
 def shortcut(man: Manifold, points: list[np.ndarray], step: float, *, tol: float, max_iter: int,

@@ -57,6 +57,10 @@ class ImplicitMechanism:
     periodic:
         Indices or names of angular coordinates (period 2 pi).  Their bounds may be
         infinite; when finite they are checked modulo 2 pi.
+    evaluate:
+        Optional fused callable ``(q, order) -> (phi, J, H)`` (at least ``order + 1``
+        leading entries) computing the three in one call, for speed; it must agree with
+        ``phi``/``jacobian``/``hessian`` (checked once, at the probe point).
     """
 
     def __init__(
@@ -69,6 +73,7 @@ class ImplicitMechanism:
         hessian: Callable[[np.ndarray], np.ndarray] | None = None,
         names: Sequence[str] | None = None,
         periodic: Iterable[int | str] | None = None,
+        evaluate: Callable[[np.ndarray, int], tuple] | None = None,
     ) -> None:
         if not callable(phi):
             raise MechanismError("phi must be a callable q -> Phi(q)")
@@ -136,6 +141,19 @@ class ImplicitMechanism:
                 raise MechanismError(
                     f"hessian returns shape {H.shape}, expected {(self.ne, self.nq, self.nq)}"
                 )
+        self._fused = None
+        if evaluate is not None:
+            if not callable(evaluate):
+                raise MechanismError("evaluate must be a callable (q, order) -> (phi, J, H) or None")
+            try:
+                got = tuple(np.asarray(a, dtype=float) for a in evaluate(q0, 2)[:3])
+            except Exception as exc:
+                raise MechanismError(f"evaluate failed when called with q of length {self.nq}: {exc!r}") from exc
+            want = (self.phi(q0), self.jacobian(q0), self.hessian(q0))
+            for name, a, b in zip(("phi", "jacobian", "hessian"), got, want):
+                if a.shape != b.shape or not np.allclose(a.reshape(b.shape), b, rtol=1e-9, atol=1e-9):
+                    raise MechanismError(f"evaluate disagrees with {name} at the probe point q = {q0.tolist()}")
+            self._fused = evaluate
         mask = np.ones(self.nq, dtype=bool)
         mask[self.actuated] = False
         #: Indices of the non-actuated coordinates y (the columns of Phi_y).
@@ -200,6 +218,9 @@ class ImplicitMechanism:
         """
         if order not in (0, 1, 2):
             raise ValueError(f"evaluate: order must be 0, 1 or 2, got {order!r}")
+        if self._fused is not None:
+            out = self._fused(q, order)
+            return out if len(out) == order + 1 else tuple(out[: order + 1])
         phi = self._phi(q)
         if order == 0:
             return (phi,)

@@ -100,6 +100,17 @@ def _q9(q) -> np.ndarray:
     return q
 
 
+@njit
+def _all13(q, ax, ay, bx, by, l1, l2):
+    return _phi13(q, ax, ay, bx, by, l1, l2), _jac13(q, bx, by, l1, l2), _hess13(q, bx, by, l1, l2)
+
+
+def paper_evaluate(q: np.ndarray, order: int = 2) -> tuple[np.ndarray, ...]:
+    """(Phi, Phi_q, Phi_qq) of eq. 13 in one compiled call (the first ``order + 1`` of them)."""
+    out = _all13(_q9(q), _AX, _AY, _BX, _BY, L1, L2)
+    return out if order == 2 else out[: order + 1]
+
+
 def paper_phi(q: np.ndarray) -> np.ndarray:
     """Eq. (13): a_i + l_i1 u(phi_i1) + l_i2 u(phi_i2) - R(theta) b_i - p, stacked (x, y) per leg."""
     return _phi13(_q9(q), _AX, _AY, _BX, _BY, L1, L2)
@@ -120,7 +131,8 @@ def paper_mechanism() -> ImplicitMechanism:
     lo = [XY_BOUNDS[0], XY_BOUNDS[0], THETA_BOUNDS[0]] + [-math.inf] * 6
     hi = [XY_BOUNDS[1], XY_BOUNDS[1], THETA_BOUNDS[1]] + [math.inf] * 6
     return ImplicitMechanism(paper_phi, ["phi11", "phi21", "phi31"], lo, hi, jacobian=paper_jacobian,
-                             hessian=paper_hessian, names=PAPER_NAMES, periodic=list(range(2, 9)))
+                             hessian=paper_hessian, names=PAPER_NAMES, periodic=list(range(2, 9)),
+                             evaluate=paper_evaluate)
 
 
 # ---------------------------------------------------------------------------------------------

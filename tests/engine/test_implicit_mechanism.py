@@ -56,3 +56,36 @@ def test_a_jacobian_of_the_wrong_shape_mid_run_is_named():
     m = _line(jac=lambda q: np.array([[1.0, -1.0]]) if q[1] <= 0.3 else np.array([[1.0, -1.0, 0.0]]))
     with pytest.raises(sf.NumericalError, match=r"wrong shape.*jacobian \(1, 3\)"):
         sf.plan(m, [0.0, 0.0], [0.9, 0.9], b_max=2, r=0.1)
+
+
+def test_a_fused_evaluate_is_checked_against_the_separate_functions():
+    phi = lambda q: np.array([q[0] - q[1] ** 2])  # noqa: E731
+    jac = lambda q: np.array([[1.0, -2 * q[1]]])  # noqa: E731
+    hess = lambda q: np.array([[[0.0, 0.0], [0.0, -2.0]]])  # noqa: E731
+    good = sf.ImplicitMechanism(phi, [1], [-1, -1], [1, 1], jacobian=jac, hessian=hess,
+                                evaluate=lambda q, order: (phi(q), jac(q), hess(q)))
+    q = np.array([0.25, 0.5])
+    for order in (0, 1, 2):
+        got = good.evaluate(q, order)
+        assert len(got) == order + 1
+        np.testing.assert_allclose(got[0], phi(q))
+    with pytest.raises(sf.MechanismError, match="evaluate disagrees with hessian"):
+        sf.ImplicitMechanism(phi, [1], [-1, -1], [1, 1], jacobian=jac, hessian=hess,
+                             evaluate=lambda q, order: (phi(q), jac(q), 2 * hess(q)))
+    with pytest.raises(sf.MechanismError, match="evaluate must be a callable"):
+        sf.ImplicitMechanism(phi, [1], [-1, -1], [1, 1], evaluate=3)
+
+
+def test_the_paper_3rrr_fused_evaluate_matches_its_functions():
+    from sfplanner.mechanism import threerrr
+
+    m = threerrr.paper_mechanism()
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        q = rng.uniform(-3, 3, 9)
+        phi, J, H = m.evaluate(q, 2)
+        np.testing.assert_array_equal(phi, threerrr.paper_phi(q))
+        np.testing.assert_array_equal(J, threerrr.paper_jacobian(q))
+        np.testing.assert_array_equal(H, threerrr.paper_hessian(q))
+    with pytest.raises(sf.MechanismError, match="9 entries"):
+        threerrr.paper_phi(np.zeros(8))
