@@ -25,8 +25,8 @@ from .errors import NumericalError, QueryError
 
 
 TWO_PI = 2.0 * np.pi
-_NO_H = np.zeros((0, 0, 0))
-_F64 = np.dtype(np.float64)  # the kernels' Hessian argument when F_x needs none
+_NO_H = np.zeros((0, 0, 0))  # the kernels' Hessian argument when F_x needs none
+_F64 = np.dtype(np.float64)
 
 
 def adjugate(A: np.ndarray, det: float | None = None) -> np.ndarray:
@@ -169,12 +169,16 @@ class Manifold:
         q = x[: self.nq]
         ne = self.ne
         out = np.empty(self.nf)
+        ev = self._mech_eval(q, 1 if self.avoid else 0)
+        phi = np.asarray(ev[0], dtype=float).reshape(-1)
+        if phi.shape != (ne,):
+            raise self._eval_error(BAD_SHAPE, x)
+        out[:ne] = phi
         if self.avoid:
-            phi, J = self._mech_eval(q, 1)
-            out[:ne] = phi
+            J = np.asarray(ev[1], dtype=float)
+            if J.shape != (ne, self.nq):
+                raise self._eval_error(BAD_SHAPE, x)
             out[-1] = np.linalg.det(J[:, self.y]) * x[-1] - 1.0
-        else:
-            out[:ne] = self._mech_eval(q, 0)[0]
         if self.nfix:
             out[ne:ne + self.nfix] = q[self.fixed_idx] - self.fixed_val
         if not math.isfinite(float(out.sum())):

@@ -89,3 +89,14 @@ def test_the_paper_3rrr_fused_evaluate_matches_its_functions():
         np.testing.assert_array_equal(H, threerrr.paper_hessian(q))
     with pytest.raises(sf.MechanismError, match="9 entries"):
         threerrr.paper_phi(np.zeros(8))
+
+
+def test_user_functions_returning_a_column_and_lists_are_accepted():
+    m = sf.ImplicitMechanism(lambda q: np.array([[q[0] - q[1]]]), [1], [-1, -1], [1, 1],
+                             jacobian=lambda q: [[1.0, -1.0]], hessian=lambda q: np.zeros((1, 2, 2)))
+    man = sf.Manifold(m, b_max=2)
+    x = np.array([0.1, 0.1, 1.0])
+    np.testing.assert_allclose(man.F(x), [0.0, 0.0])
+    np.testing.assert_allclose(man.F_and_jacobian(x)[1], [[1.0, -1.0, 0.0], [0.0, 0.0, 1.0]])
+    res = sf.plan(m, [0.0, 0.0], [0.9, 0.9], b_max=2, r=0.1)
+    assert res.status == "found" and sf.verify_path(m, res.path, b_max=2)["ok"]
