@@ -107,6 +107,20 @@ def pinocchio_fixed_query() -> Query:
                  b_max=3.333, r=0.2, fixed={"theta": 0.0}, paper="0.05 s")
 
 
+def _sinusoid_separate() -> sf.ImplicitMechanism:
+    """The paper's sinusoid given only as three separate Python functions (no fused evaluate)."""
+    m = make_sinusoid()
+    return sf.ImplicitMechanism(m._phi, ["q1", "q2"], list(m.lower), list(m.upper),
+                                jacobian=m._jac, hessian=m._hess, names=list(m.names))
+
+
+def sinusoid_separate_query() -> Query:
+    """The sinusoid query on that mechanism: the per-chart cost when the user writes phi, jacobian
+    and hessian as three functions (the engine then makes three Python calls per evaluation)."""
+    return Query("sinusoid_separate", "Sinusoid, phi/jacobian/hessian as three separate functions",
+                 _sinusoid_separate, SIN_Q_S, SIN_Q_G, b_max=12.0, r=0.25, paper="0.04 s")
+
+
 def get(names: list[str] | None) -> list[Query]:
     qs = all_queries()
     if not names:

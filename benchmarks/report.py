@@ -22,7 +22,7 @@ OMPL_ISSUE = {
     "rrr_mode_change": {"atlas_prm": 0.33, "atlas_rrtconnect": 0.41},
 }
 US_PER_CHART_C = {"sinusoid": 38.0, "rrr_fixed": 100.0}  # 0.02 s / 524, 0.18 s / 1784
-US_PER_CHART_TARGET = {"sinusoid": 76.0, "rrr_fixed": 200.0, "rrr_fixed_pinocchio": 200.0}
+US_PER_CHART_TARGET = {"sinusoid": 76.0, "sinusoid_separate": 76.0, "rrr_fixed": 200.0, "rrr_fixed_pinocchio": 200.0}
 
 
 def _f(v, nd=3, unit=""):

@@ -212,8 +212,11 @@ def main(argv=None) -> int:
     if not args.no_profile:
         prof = {"meta": meta, "profiles": []}
         targets = [q for q in queries if q.expect == "found" and not (args.quick and q.name == "rrr_mode_change")]
-        if any(q.name == "rrr_fixed" for q in queries):
-            targets.insert(2 if len(targets) > 1 else len(targets), problems.pinocchio_fixed_query())
+        if targets and targets[0].name == "sinusoid":
+            targets.insert(1, problems.sinusoid_separate_query())
+        names = [q.name for q in targets]
+        if "rrr_fixed" in names:
+            targets.insert(names.index("rrr_fixed") + 1, problems.pinocchio_fixed_query())
         for q in targets:
             print(f"[profile] {q.name}", flush=True)
             prof["profiles"].append(profile_split.profile_query(q, repeats=1 if args.quick else 3))

@@ -6,6 +6,8 @@ is :data:`SINUSOID_QUERY`.  The 3-RRR examples of Sec. IV-B live with the URDF m
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .mechanism.implicit import ImplicitMechanism
@@ -27,7 +29,8 @@ def sinusoid(sigma: float = SIGMA, omega: float = OMEGA) -> ImplicitMechanism:
     """Phi(q) = q1 - sigma cos(omega (q2^2 + q3^2)) on [-1, 1] x [-20, 20]^2, v = [q1, q2].
 
     det(Phi_y) = dPhi/dq3 = 2 sigma omega q3 sin(omega (q2^2 + q3^2)) (Sec. IV-A).
-    Exact Jacobian and Hessian are given.
+    Exact Jacobian and Hessian are given, and a fused ``evaluate`` that computes the three
+    from one sine and cosine (checked against them when the mechanism is made).
     """
 
     def phi(q):
@@ -47,5 +50,29 @@ def sinusoid(sigma: float = SIGMA, omega: float = OMEGA) -> ImplicitMechanism:
         h22 = k * (s + 2.0 * omega * q[2] * q[2] * c)
         return np.array([[[0.0, 0.0, 0.0], [0.0, h11, h12], [0.0, h12, h22]]])
 
+    k = 2.0 * sigma * omega
+    zeros3 = np.zeros((1, 3, 3))
+
+    def evaluate(q, order=2):
+        # phi, J and H share one sin/cos (plain Python floats: a few numpy allocations per call)
+        q1, q2, q3 = float(q[0]), float(q[1]), float(q[2])
+        a = omega * (q2 * q2 + q3 * q3)
+        c = math.cos(a)
+        phi = np.array([q1 - sigma * c])
+        if order == 0:
+            return (phi,)
+        s = math.sin(a)
+        ks = k * s
+        J = np.array([[1.0, ks * q2, ks * q3]])
+        if order == 1:
+            return phi, J
+        kc = 2.0 * omega * k * c
+        H = zeros3.copy()
+        H[0, 1, 1] = ks + kc * q2 * q2
+        H[0, 1, 2] = H[0, 2, 1] = kc * q2 * q3
+        H[0, 2, 2] = ks + kc * q3 * q3
+        return phi, J, H
+
     return ImplicitMechanism(phi, ["q1", "q2"], [-1.0, -20.0, -20.0], [1.0, 20.0, 20.0],
-                             jacobian=jacobian, hessian=hessian, names=["q1", "q2", "q3"])
+                             jacobian=jacobian, hessian=hessian, names=["q1", "q2", "q3"],
+                             evaluate=evaluate)

@@ -85,21 +85,44 @@ class EdgeFailure(Exception):
         self.edge = edge
 
 
-def _project(man: Manifold, atlas: Atlas, chart_id: int, u: np.ndarray) -> np.ndarray | None:
+def _project(man: Manifold, atlas: Atlas, chart_id: int, u: np.ndarray, offset: np.ndarray) -> np.ndarray | None:
+    """The point of M with tangent coordinates u in a chart (eq. 9), Newton started at
+    ``center + Psi u + offset`` (``offset`` normal to the tangent space: a predictor only)."""
     c = atlas.charts[chart_id]
     opt = atlas.options
-    x, _ = newton_project(man, c.center + c.basis @ u, c.basis, tol=min(opt.newton_tol, 1e-12),
-                          max_iter=max(opt.newton_max_iter, 30), max_dist=opt.epsilon)
+    x0 = c.center + c.basis @ u
+    x, _ = newton_project(man, x0 + offset, c.basis, tol=min(opt.newton_tol, 1e-12),
+                          max_iter=max(opt.newton_max_iter, 30), max_dist=opt.epsilon, origin=x0)
     return x
+
+
+def _bend(t: float, u0: np.ndarray, u1: np.ndarray, n0: np.ndarray, n1: np.ndarray) -> np.ndarray:
+    """Normal offset predicted at ``u0 + t (u1 - u0)``: the parabola ``n(u) = n0 + k (|u|^2 - |u0|^2)``
+    through the two ends when one end is the chart's center (``u = 0``), else the linear blend."""
+    a, b = float(u0 @ u0), float(u1 @ u1)
+    if b > a and a == 0.0:
+        u = u0 + t * (u1 - u0)
+        return n0 + (float(u @ u) / b) * (n1 - n0)
+    if a > b and b == 0.0:
+        u = u0 + t * (u1 - u0)
+        return n1 + (float(u @ u) / a) * (n0 - n1)
+    return (1.0 - t) * n0 + t * n1
 
 
 def densify_leg(atlas: Atlas, chart_id: int, u0: np.ndarray, u1: np.ndarray, x0: np.ndarray,
                 x1: np.ndarray, step: float, edge: tuple[int, int]) -> list[np.ndarray]:
     """Points on M from x0 to x1 (excluded) along the tangent segment u0 -> u1 of a chart."""
     man = atlas.manifold
+    c = atlas.charts[chart_id]
+    # Normal offsets of the segment's ends from the tangent space (x0 and x1 are on M); the
+    # projection of a point is sought from the tangent point plus their interpolation by a
+    # parabola, which changes no projected point (eq. 9 fixes the tangent coordinates) but
+    # starts Newton closer: one iteration fewer on most points.
+    n0 = man.diff(x0, c.center) - c.basis @ u0
+    n1 = man.diff(x1, c.center) - c.basis @ u1
 
     def point(t: float) -> np.ndarray:
-        x = _project(man, atlas, chart_id, u0 + t * (u1 - u0))
+        x = _project(man, atlas, chart_id, u0 + t * (u1 - u0), _bend(t, u0, u1, n0, n1))
         if x is None:
             raise EdgeFailure(edge, "the Newton projection failed along the transition")
         if not man.in_domain(x):
@@ -170,9 +193,15 @@ def _fill(man: Manifold, coarse: list[tuple[np.ndarray, np.ndarray]], step: floa
     for (a, B), (b, _) in zip(coarse[:-1], coarse[1:]):
         d = man.diff(b, a)
         n = max(1, int(math.ceil(math.sqrt(float(d @ d)) / (0.95 * step))))
+        # the part of d normal to a's tangent space: M bends away from the chord d like t^2
+        # (a predictor only: eq. 9 fixes the tangent coordinates, so the points do not change)
+        nrm = d - B @ (B.T @ d)
         prev = a
         for k in range(1, n):
-            x, _ = newton_project(man, a + (k / n) * d, B, tol=tol, max_iter=max_iter, max_dist=eps)
+            t = k / n
+            x0 = a + t * d
+            x, _ = newton_project(man, x0 - (t * (1.0 - t)) * nrm, B, tol=tol, max_iter=max_iter,
+                                  max_dist=eps, origin=x0)
             if x is None or not man.in_domain(x) or man.distance(x, prev) > step:
                 return None
             out.append(x)
@@ -217,6 +246,11 @@ def shortcut(man: Manifold, points: list[np.ndarray], step: float, *, tol: float
     """
     h = 0.9 * (coarse_step if coarse_step is not None else step)
     X = list(points)
+    # walk[k] = id of the straight walk that put X[k] there (-1: an input point).  A span whose
+    # points after its first all come from one walk is that walk's own piece: walking it again
+    # retraces it, so it is not tried.
+    walk_of = [-1] * len(X)
+    n_walks = 0
     for _ in range(sweeps):
         improved = False
         span = max(min_span, len(X) - 1)
@@ -224,6 +258,10 @@ def shortcut(man: Manifold, points: list[np.ndarray], step: float, *, tol: float
             i = 0
             while i + span < len(X):
                 j = i + span
+                w_id = walk_of[j]
+                if w_id >= 0 and walk_of[i + 1] == w_id and all(walk_of[k] == w_id for k in range(i + 2, j)):
+                    i += max(1, span // 2)
+                    continue
                 seg = _polyline_length(man, X[i:j + 1])
                 if man.distance(X[i], X[j]) < 0.98 * seg:
                     coarse = _coarse_walk(man, X[i], X[j], h, tol=tol, max_iter=max_iter, eps=eps)
@@ -231,6 +269,8 @@ def shortcut(man: Manifold, points: list[np.ndarray], step: float, *, tol: float
                         w = _fill(man, coarse, step, tol=tol, max_iter=max_iter, eps=eps)
                         if w is not None and _polyline_length(man, [X[i]] + w) < 0.995 * seg:
                             X[i + 1:j + 1] = w
+                            walk_of[i + 1:j + 1] = [n_walks] * len(w)
+                            n_walks += 1
                             improved = True
                             i += len(w)
                             continue

@@ -39,18 +39,22 @@ class Chart:
 
 
 def newton_project(manifold: Manifold, x0: np.ndarray, basis: np.ndarray, *, tol: float,
-                   max_iter: int, max_dist: float = np.inf) -> tuple[np.ndarray | None, np.ndarray | None]:
-    """Project x0 onto M orthogonally to ``basis`` (eq. 9).
+                   max_iter: int, max_dist: float = np.inf,
+                   origin: np.ndarray | None = None) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """Project a point onto M orthogonally to ``basis`` (eq. 9).
 
-    Solves ``F(x) = 0, Psi^T (x - x0) = 0`` by Newton's method from x0, one compiled
-    kernel call per iteration (:func:`sfplanner.manifold._newton_step`).  Returns the point
-    and F_x there, or ``(None, None)`` when it does not converge within ``max_iter``
-    iterations or wanders farther than ``max_dist`` from x0 (which eq. 11 would reject
-    anyway).
+    Solves ``F(x) = 0, Psi^T (x - origin) = 0`` by Newton's method started at x0, one
+    compiled kernel call per iteration (:func:`sfplanner.manifold._newton_step`).
+    ``origin`` defaults to x0; a caller with a better first guess passes it as x0 and the
+    point to project as ``origin`` (same result, fewer iterations); ``x0 - origin`` must be
+    orthogonal to ``basis``, as the tangent rows are not re-imposed.  Returns the point and
+    F_x there, or ``(None, None)`` when it does not converge within ``max_iter``
+    iterations or wanders farther than ``max_dist`` from ``origin`` (which eq. 11 would
+    reject anyway).
     """
     m = manifold
     x = np.array(x0, dtype=float)
-    x0 = x.copy()
+    x0 = x.copy() if origin is None else np.array(origin, dtype=float)
     F = np.empty(m.nf)
     Fx = np.empty((m.nf, m.nx))
     max_dist2 = max_dist * max_dist

@@ -91,6 +91,28 @@ def test_the_paper_3rrr_fused_evaluate_matches_its_functions():
         threerrr.paper_phi(np.zeros(8))
 
 
+def test_the_paper_sinusoid_fused_evaluate_matches_its_functions():
+    from sfplanner.paper import sinusoid
+
+    m = sinusoid()
+    rng = np.random.default_rng(4)
+    for _ in range(50):
+        q = rng.uniform([-1, -20, -20], [1, 20, 20])
+        for order in (0, 1, 2):
+            out = m.evaluate(q, order)
+            assert len(out) == order + 1
+            np.testing.assert_allclose(out[0], m._phi(q), rtol=0, atol=1e-15)
+            if order >= 1:
+                np.testing.assert_allclose(out[1], m._jac(q), rtol=1e-14, atol=1e-15)
+            if order == 2:
+                np.testing.assert_allclose(out[2], m._hess(q), rtol=1e-13, atol=1e-15)
+    # the Hessian must be a fresh array each call (the engine may keep it)
+    q = np.array([0.1, 2.0, -1.0])
+    h1 = m.evaluate(q, 2)[2]
+    h2 = m.evaluate(q + 1.0, 2)[2]
+    assert h1 is not h2 and not np.array_equal(h1, h2)
+
+
 def test_user_functions_returning_a_column_and_lists_are_accepted():
     m = sf.ImplicitMechanism(lambda q: np.array([[q[0] - q[1]]]), [1], [-1, -1], [1, 1],
                              jacobian=lambda q: [[1.0, -1.0]], hessian=lambda q: np.zeros((1, 2, 2)))

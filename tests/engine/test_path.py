@@ -1,6 +1,8 @@
 """Path pieces on M: straight walks (the shortcut's step) and densified transitions."""
 import numpy as np
 import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 
 import sfplanner as sf
 from sfplanner.manifold import Manifold
@@ -48,3 +50,45 @@ def test_shortcut_shortens_a_detour_and_stays_on_the_manifold():
     assert np.array_equal(P[0], detour[0]) and np.array_equal(P[-1], detour[-1])
     assert np.abs(np.linalg.norm(P, axis=1) - 1).max() < 1e-10
     assert np.linalg.norm(np.diff(P, axis=0), axis=1).max() <= step
+
+
+def _count_evals(mech):
+    calls = {"n": 0}
+    inner = mech.evaluate
+
+    def counted(q, order=1):
+        calls["n"] += 1
+        return inner(q, order)
+
+    mech.evaluate = counted
+    return calls
+
+
+@settings(max_examples=60, deadline=None)
+@given(q2=st.floats(-6, 6), q3=st.floats(0.6, 4.0), ang=st.floats(0, 2 * np.pi), t=st.floats(0.05, 0.95))
+def test_a_predicted_start_projects_to_the_same_point(q2, q3, ang, t):
+    """newton_project(origin=...) solves eq. 9 for the origin's tangent coordinates, whatever the
+    (normal) offset of the start: the path's predictors change no point, only the iterations."""
+    from sfplanner.atlas.chart import newton_project
+    from sfplanner.paper import sinusoid
+
+    mech = sinusoid()
+    man = Manifold(mech, b_max=None, avoid_singularities=False)
+    c = np.array([0.5 * np.cos(0.25 * (q2 * q2 + q3 * q3)), q2, q3])
+    _, Fx = man.F_and_jacobian(c)
+    B = man.tangent_basis(Fx)
+    u1 = 0.22 * np.array([np.cos(ang), np.sin(ang)])
+    x1, _ = newton_project(man, c + B @ u1, B, tol=1e-12, max_iter=30, max_dist=0.25)
+    assume(x1 is not None)
+    n1 = x1 - c - B @ (B.T @ (x1 - c))  # the end's normal offset
+    origin = c + B @ (t * u1)
+    calls = _count_evals(mech)
+    plain, _ = newton_project(man, origin, B, tol=1e-12, max_iter=30, max_dist=0.25)
+    n_plain = calls["n"]
+    calls["n"] = 0
+    pred, _ = newton_project(man, origin + t * t * n1, B, tol=1e-12, max_iter=30, max_dist=0.25, origin=origin)
+    assume(plain is not None)
+    assert pred is not None
+    np.testing.assert_allclose(pred, plain, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(B.T @ (pred - origin), 0.0, atol=1e-12)  # the same tangent coordinates
+    assert calls["n"] <= n_plain
