@@ -95,7 +95,7 @@ def profile_query(q: Query, repeats: int = 3) -> dict:
     rows["other"] = total - sum(rows.values())
     # not disjoint from the rows above (they include Newton and mechanism time): for reading only
     inclusive = {
-        "path_shortcut": _ct(st, lambda k: _is(k, "path.py", "shortcut")),
+        "path_shortcut": _ct(st, lambda k: _is(k, "path.py", "shortcut_pieces")),
         "path_densification": _set_time(st, lambda k: _is(k, "path.py", "densify_leg")),
         "query_projection": _set_time(st, lambda k: _is(k, "planner.py", "project_query")),
     }

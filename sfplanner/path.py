@@ -186,10 +186,11 @@ def _coarse_walk(man: Manifold, xa: np.ndarray, xb: np.ndarray, h: float, *, tol
 
 
 def _fill(man: Manifold, coarse: list[tuple[np.ndarray, np.ndarray]], step: float, *, tol: float,
-          max_iter: int, eps: float) -> list[np.ndarray] | None:
-    """The coarse walk made dense: points at most ``step`` apart, each projected onto M in the
-    tangent space of the coarse point before it and checked inside D.  Excludes the first point."""
-    out: list[np.ndarray] = []
+          max_iter: int, eps: float) -> list[list[np.ndarray]] | None:
+    """The coarse walk made dense: for each coarse step, the points strictly between its ends, at
+    most ``step`` apart, each projected onto M in the tangent space of the step's first point and
+    checked inside D; None when one fails."""
+    out: list[list[np.ndarray]] = []
     for (a, B), (b, _) in zip(coarse[:-1], coarse[1:]):
         d = man.diff(b, a)
         n = max(1, int(math.ceil(math.sqrt(float(d @ d)) / (0.95 * step))))
@@ -197,6 +198,7 @@ def _fill(man: Manifold, coarse: list[tuple[np.ndarray, np.ndarray]], step: floa
         # (a predictor only: eq. 9 fixes the tangent coordinates, so the points do not change)
         nrm = d - B @ (B.T @ d)
         prev = a
+        inner: list[np.ndarray] = []
         for k in range(1, n):
             t = k / n
             x0 = a + t * d
@@ -204,11 +206,11 @@ def _fill(man: Manifold, coarse: list[tuple[np.ndarray, np.ndarray]], step: floa
                                   max_dist=eps, origin=x0)
             if x is None or not man.in_domain(x) or man.distance(x, prev) > step:
                 return None
-            out.append(x)
+            inner.append(x)
             prev = x
         if man.distance(b, prev) > step:
             return None
-        out.append(b)
+        out.append(inner)
     return out
 
 
@@ -223,7 +225,10 @@ def walk(man: Manifold, xa: np.ndarray, xb: np.ndarray, step: float, *, tol: flo
     coarse = _coarse_walk(man, xa, xb, h, tol=tol, max_iter=max_iter, eps=eps)
     if coarse is None:
         return None
-    return _fill(man, coarse, step, tol=tol, max_iter=max_iter, eps=eps)
+    filled = _fill(man, coarse, step, tol=tol, max_iter=max_iter, eps=eps)
+    if filled is None:
+        return None
+    return [x for inner, (b, _) in zip(filled, coarse[1:]) for x in inner + [b]]
 
 
 def _polyline_length(man: Manifold, pts: list[np.ndarray]) -> float:
@@ -234,21 +239,40 @@ def _polyline_length(man: Manifold, pts: list[np.ndarray]) -> float:
     return float(np.sqrt(np.einsum("ij,ij->i", steps, steps)).sum())
 
 
-def shortcut(man: Manifold, points: list[np.ndarray], step: float, *, tol: float, max_iter: int,
-             eps: float, coarse_step: float | None = None, sweeps: int = 1,
-             min_span: int = 16) -> list[np.ndarray]:
-    """Shorten a dense path on M by straight walks between its points (deterministic).
+#: A chart transition ``(chart, u0, u1, x0, x1, edge)``, followed on M only if it is kept.
+Leg = tuple
 
-    For spans from the whole path down to ``min_span`` points (halving), the piece between points i and
-    i+span is replaced by a straight walk on M when the walk succeeds and is shorter.  Walks
-    advance ``coarse_step`` at a time and are filled in to ``step`` only when they would be kept.
-    Every point of a replacement is on M and inside D, at most ``step`` from the previous one.
+
+def _piece_length(man: Manifold, a: np.ndarray, b: np.ndarray, piece) -> float:
+    """Length of the piece from a to b: its dense polyline, or for a leg not yet followed its chord
+    (a lower bound of the followed leg's length)."""
+    if isinstance(piece, tuple):
+        return man.distance(a, b)
+    return _polyline_length(man, [a] + piece + [b])
+
+
+def shortcut_pieces(man: Manifold, nodes: list[np.ndarray], pieces: list, step: float, *, tol: float,
+                    max_iter: int, eps: float, coarse_step: float | None = None, sweeps: int = 1,
+                    min_span: int = 16) -> tuple[list[np.ndarray], list]:
+    """Shorten a path on M given as nodes joined by pieces (deterministic).
+
+    ``pieces[k]`` joins ``nodes[k]`` to ``nodes[k + 1]``: a list of the dense points strictly
+    between them, or a :data:`Leg` (a chart transition to be followed later, counted at its
+    chord length).  For spans from the whole path down to ``min_span`` nodes (halving), the
+    span from node i to node i + span is replaced by a straight walk on M when the walk
+    succeeds and is at least 0.5% shorter; the walk's coarse points become nodes and its
+    filled-in points their pieces.  A span inside one walk is not walked again.  Every point
+    put in is on M and inside D, at most ``step`` from the previous one.  Returns the new
+    (nodes, pieces); the inputs are not changed.
     """
     h = 0.9 * (coarse_step if coarse_step is not None else step)
-    X = list(points)
-    # walk[k] = id of the straight walk that put X[k] there (-1: an input point).  A span whose
-    # points after its first all come from one walk is that walk's own piece: walking it again
-    # retraces it, so it is not tried.
+    X = list(nodes)
+    P = list(pieces)
+    if len(P) != len(X) - 1:
+        raise ValueError(f"shortcut_pieces: {len(X)} nodes need {len(X) - 1} pieces, got {len(P)}")
+    L = [_piece_length(man, X[k], X[k + 1], P[k]) for k in range(len(P))]
+    # walk_of[k] = id of the walk that put node k there (-1: an input node).  A span whose nodes
+    # after its first all come from one walk is that walk's own piece: walking it again retraces it.
     walk_of = [-1] * len(X)
     n_walks = 0
     for _ in range(sweeps):
@@ -262,23 +286,43 @@ def shortcut(man: Manifold, points: list[np.ndarray], step: float, *, tol: float
                 if w_id >= 0 and walk_of[i + 1] == w_id and all(walk_of[k] == w_id for k in range(i + 2, j)):
                     i += max(1, span // 2)
                     continue
-                seg = _polyline_length(man, X[i:j + 1])
+                seg = sum(L[i:j])
                 if man.distance(X[i], X[j]) < 0.98 * seg:
                     coarse = _coarse_walk(man, X[i], X[j], h, tol=tol, max_iter=max_iter, eps=eps)
                     if coarse is not None and _polyline_length(man, [c[0] for c in coarse]) < 0.995 * seg:
-                        w = _fill(man, coarse, step, tol=tol, max_iter=max_iter, eps=eps)
-                        if w is not None and _polyline_length(man, [X[i]] + w) < 0.995 * seg:
-                            X[i + 1:j + 1] = w
-                            walk_of[i + 1:j + 1] = [n_walks] * len(w)
-                            n_walks += 1
-                            improved = True
-                            i += len(w)
-                            continue
+                        filled = _fill(man, coarse, step, tol=tol, max_iter=max_iter, eps=eps)
+                        if filled is not None:
+                            ends = [c[0] for c in coarse]
+                            lens = [_polyline_length(man, [a] + f + [b]) for a, f, b in zip(ends[:-1], filled, ends[1:])]
+                            if sum(lens) < 0.995 * seg:
+                                X[i + 1:j + 1] = ends[1:]
+                                P[i:j] = filled
+                                L[i:j] = lens
+                                walk_of[i + 1:j + 1] = [n_walks] * (len(ends) - 1)
+                                n_walks += 1
+                                improved = True
+                                i += len(ends) - 1
+                                continue
                 i += max(1, span // 2)
             span //= 2
         if not improved:
             break
-    return X
+    return X, P
+
+
+def shortcut(man: Manifold, points: list[np.ndarray], step: float, *, tol: float, max_iter: int,
+             eps: float, coarse_step: float | None = None, sweeps: int = 1,
+             min_span: int = 16) -> list[np.ndarray]:
+    """Shorten a dense path on M (consecutive points at most ``step`` apart) by straight walks
+    between its points: :func:`shortcut_pieces` with every point a node.  Returns the dense path."""
+    nodes, pieces = shortcut_pieces(man, list(points), [[] for _ in range(len(points) - 1)], step, tol=tol,
+                                    max_iter=max_iter, eps=eps, coarse_step=coarse_step, sweeps=sweeps,
+                                    min_span=min_span)
+    out = [nodes[0]] if nodes else []
+    for piece, b in zip(pieces, nodes[1:]):
+        out.extend(piece)
+        out.append(b)
+    return out
 
 
 def assemble(man: Manifold, points: list[np.ndarray], q_start: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:

@@ -15,7 +15,7 @@ from .atlas.atlas import Atlas, BudgetExhausted
 from .errors import QueryError
 from .manifold import Manifold
 from .options import AtlasOptions, QueryOptions
-from .path import EdgeFailure, PlanResult, assemble, densify_leg, shortcut
+from .path import EdgeFailure, PlanResult, assemble, densify_leg, shortcut_pieces
 from .search import astar
 
 #: |det(Phi_y)| below this (relative to the scale of Phi_y) is a singular query.
@@ -138,17 +138,32 @@ def _empty(man: Manifold, status: str, message: str, atlas: Atlas, t0: float, pa
                       names=tuple(man.mech.names), atlas=atlas, parameters=params)
 
 
-def _follow(atlas: Atlas, legs, step: float) -> list[np.ndarray]:
-    """Dense points along legs (chart, u0, u1, x0, x1, edge), ending with the last x1."""
-    pts: list[np.ndarray] = []
-    if not legs:  # start and goal in the same chart center
-        return pts
+def _follow(atlas: Atlas, legs, step: float, smooth: bool) -> list[np.ndarray]:
+    """Dense points along legs (chart, u0, u1, x0, x1, edge), from the first x0 to the last x1.
+
+    With ``smooth``, the chain of leg ends is first shortened by straight walks on M
+    (:func:`~sfplanner.path.shortcut_pieces`, spans down to 4 nodes); only the legs it keeps are
+    followed.  Raises EdgeFailure when a kept leg cannot be followed inside D.
+    """
     man = atlas.manifold
-    for chart_id, u0, u1, x0, x1, edge in legs:
-        if man.distance(x0, x1) == 0.0:
-            continue
-        pts.extend(densify_leg(atlas, chart_id, u0, u1, x0, x1, step, edge))
-    pts.append(legs[-1][4])
+    legs = [leg for leg in legs if man.distance(leg[3], leg[4]) > 0.0]
+    if not legs:  # start and goal in the same chart center
+        return []
+    nodes = [legs[0][3]] + [leg[4] for leg in legs]
+    pieces: list = list(legs)
+    if smooth:
+        opt = atlas.options
+        nodes, pieces = shortcut_pieces(man, nodes, pieces, step, tol=min(opt.newton_tol, 1e-12),
+                                        max_iter=max(opt.newton_max_iter, 30), eps=opt.epsilon,
+                                        coarse_step=max(step, min(4 * step, opt.r)), min_span=2, sweeps=2)
+    pts = [nodes[0]]
+    for piece, b in zip(pieces, nodes[1:]):
+        if isinstance(piece, tuple):
+            chart_id, u0, u1, x0, x1, edge = piece
+            pts.extend(densify_leg(atlas, chart_id, u0, u1, x0, x1, step, edge)[1:])
+        else:
+            pts.extend(piece)
+        pts.append(b)
     return pts
 
 
@@ -161,15 +176,15 @@ def _center_legs(atlas: Atlas, chain: list[int]):
     return legs
 
 
-def _search_and_follow(atlas, s, g, step, *, expand, legs_for, weight=1.0):
-    """Run A* and densify; on an unusable transition block it and search again."""
+def _search_and_follow(atlas, s, g, step, *, expand, legs_for, weight=1.0, smooth=True):
+    """Run A*, shortcut (``smooth``) and densify; on an unusable transition block it and search again."""
     blocked: set[tuple[int, int]] = set()
     for _ in range(MAX_REPLANS):
         chain = astar(atlas, s, g, expand=expand, blocked=blocked, weight=weight)
         if chain is None:
             return None, None, len(blocked)
         try:
-            return chain, _follow(atlas, legs_for(chain), step), len(blocked)
+            return chain, _follow(atlas, legs_for(chain), step, smooth), len(blocked)
         except EdgeFailure as exc:
             a, b = exc.edge
             blocked.add((a, b))
@@ -190,7 +205,7 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], *, b_max: floa
     indices to values held constant (extra equations ``q_k - value = 0``, not part of
     Phi_y).  ``heuristic_weight`` > 1 runs weighted A* (see
     :class:`~sfplanner.options.QueryOptions`).  ``smooth`` shortens the path through chart centers by straight walks on M
-    (:func:`~sfplanner.path.shortcut`; every point stays on M inside D).  ``progress``, if given, is called about every 0.25 s with a dict
+    (:func:`~sfplanner.path.shortcut_pieces`; every point stays on M inside D).  ``progress``, if given, is called about every 0.25 s with a dict
     ``{"charts", "frontier", "seconds"}``.  Returns a :class:`PlanResult`; "no_path"
     only when the start's component was exhausted, "budget_exhausted" when
     ``max_charts``/``time_limit`` ran out.
@@ -214,7 +229,7 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], *, b_max: floa
     try:
         chain, pts, n_blocked = _search_and_follow(atlas, s, g, step, expand=True,
                                                    legs_for=lambda ch: _center_legs(atlas, ch),
-                                                   weight=qopts.heuristic_weight)
+                                                   weight=qopts.heuristic_weight, smooth=bool(smooth))
     except BudgetExhausted as exc:
         return _empty(man, "budget_exhausted", f"budget exhausted after {len(atlas)} charts ({exc}); "
                       "no conclusion: raise max_charts/time_limit", atlas, t0, params)
@@ -228,10 +243,8 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], *, b_max: floa
         if atlas.n_failed_expansions:
             msg += f"; {atlas.n_failed_expansions} chart expansions were given up, so this holds at this resolution only"
         return _empty(man, "no_path", msg, atlas, t0, params)
-    if len(chain) == 1:
+    if len(pts) < 2:  # start and goal in the same chart
         pts = [x_s, x_g]
-    elif smooth:
-        pts = _smoothed(atlas, pts, step)
     q, bvals, length = assemble(man, pts, q_s)
     msg = f"found: {len(chain)} charts on the path, {len(atlas)} in the atlas"
     moved = _moved(man, q_start, x_s, "start") + _moved(man, q_goal, x_g, "goal")
@@ -276,21 +289,6 @@ def build_atlas(mech, q_start: Sequence[float], *, b_max: float | None = None, r
     return atlas
 
 
-def _smoothed(atlas: Atlas, pts: list[np.ndarray], step: float) -> list[np.ndarray]:
-    """The shortcut path, kept only if every point checks out (on M, inside D, spacing)."""
-    man = atlas.manifold
-    opt = atlas.options
-    out = shortcut(man, pts, step, tol=min(opt.newton_tol, 1e-12), max_iter=max(opt.newton_max_iter, 30),
-                   eps=opt.epsilon, coarse_step=max(step, min(4 * step, opt.r)))
-    for a, b in zip(out[:-1], out[1:]):
-        if man.distance(a, b) > step * (1 + 1e-9):
-            return pts
-    for x in out:
-        if not man.in_domain(x) or float(np.abs(man.F(x)).max()) > 1e-9:
-            return pts
-    return out
-
-
 def plan_on_atlas(atlas: Atlas, q_start, q_goal, *, path_step: float | None = None,
                   snap_tol: float = 1e-2, smooth: bool = True, heuristic_weight: float = 1.0) -> PlanResult:
     """Answer a query on an existing atlas without changing it (no rebuild)."""
@@ -323,15 +321,13 @@ def plan_on_atlas(atlas: Atlas, q_start, q_goal, *, path_step: float | None = No
         return [first] + _center_legs(atlas, chain) + [last]
 
     chain, pts, _ = _search_and_follow(atlas, cs, cg, step, expand=False, legs_for=legs_for,
-                                       weight=qopts.heuristic_weight)
+                                       weight=qopts.heuristic_weight, smooth=bool(smooth))
     if chain is None:
         if atlas.complete:
             return _empty(man, "no_path", "no path in this exhaustive atlas", atlas, t0, params)
         return _empty(man, "budget_exhausted", "no path in this partial atlas; no conclusion", atlas, t0, params)
     if len(pts) < 2:  # start and goal at the same chart center
         pts = [x_s, x_g]
-    elif smooth:
-        pts = _smoothed(atlas, pts, step)
     q, bvals, length = assemble(man, pts, x_s[: man.nq])
     return PlanResult(status="found", path=q, b=bvals, length=length, n_charts=len(atlas),
                       seconds=time.perf_counter() - t0, message=f"found on the atlas: {len(chain)} charts on the path",

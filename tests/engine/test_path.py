@@ -92,3 +92,38 @@ def test_a_predicted_start_projects_to_the_same_point(q2, q3, ang, t):
     np.testing.assert_allclose(pred, plain, rtol=0, atol=1e-10)
     np.testing.assert_allclose(B.T @ (pred - origin), 0.0, atol=1e-12)  # the same tangent coordinates
     assert calls["n"] <= n_plain
+
+
+def test_shortcut_pieces_keeps_unfollowed_legs_as_given_and_fills_its_walks():
+    from sfplanner.path import shortcut_pieces
+
+    man = Manifold(_sphere(), b_max=None, avoid_singularities=False)
+    t = np.linspace(0, np.pi / 2, 13)
+    z = 0.6 * np.sin(2 * t)
+    nodes = list(np.stack([np.cos(t) * np.sqrt(1 - z ** 2), np.sin(t) * np.sqrt(1 - z ** 2), z], axis=1))
+    given = np.stack(nodes)
+    legs = [("leg", k) for k in range(len(nodes) - 1)]  # stand-ins for chart transitions, never followed here
+    step = 0.05
+    X, P = shortcut_pieces(man, nodes, legs, step, tol=1e-12, max_iter=30, eps=0.25, coarse_step=0.2, min_span=2)
+    assert len(P) == len(X) - 1 and len(X) < len(nodes)
+    assert np.array_equal(X[0], nodes[0]) and np.array_equal(X[-1], nodes[-1])
+    assert len(nodes) == 13 and np.array_equal(np.stack(nodes), given) and len(legs) == 12  # inputs unchanged
+    chord = lambda a, b: float(np.linalg.norm(b - a))  # noqa: E731
+    before = sum(chord(a, b) for a, b in zip(nodes[:-1], nodes[1:]))
+    after = 0.0
+    for a, piece, b in zip(X[:-1], P, X[1:]):
+        if isinstance(piece, tuple):
+            assert piece in legs  # a leg it kept is handed back untouched
+            after += chord(a, b)
+            continue
+        pts = np.array([a] + piece + [b])
+        assert np.abs(np.linalg.norm(pts, axis=1) - 1).max() < 1e-10
+        assert np.linalg.norm(np.diff(pts, axis=0), axis=1).max() <= step
+        after += float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
+    assert after < 0.9 * before
+    with pytest.raises(ValueError, match="need 12 pieces"):
+        shortcut_pieces(man, nodes, legs[:-1], step, tol=1e-12, max_iter=30, eps=0.25)
+    # nodes already on a great circle: nothing to gain, every leg is handed back to be followed
+    eq = [np.array([np.cos(a), np.sin(a), 0.0]) for a in np.linspace(0, np.pi / 2, 9)]
+    X, P = shortcut_pieces(man, eq, legs[:8], step, tol=1e-12, max_iter=30, eps=0.25, coarse_step=0.2, min_span=2)
+    assert P == legs[:8] and all(x is y for x, y in zip(X, eq))
