@@ -155,7 +155,7 @@ def _follow(atlas: Atlas, legs, step: float, smooth: bool) -> list[np.ndarray]:
         opt = atlas.options
         nodes, pieces = shortcut_pieces(man, nodes, pieces, step, tol=min(opt.newton_tol, 1e-12),
                                         max_iter=max(opt.newton_max_iter, 30), eps=opt.epsilon,
-                                        coarse_step=max(step, min(4 * step, opt.r)), min_span=2, sweeps=2)
+                                        coarse_step=max(step, min(4 * step, opt.r)), min_span=2)
     pts = [nodes[0]]
     for piece, b in zip(pieces, nodes[1:]):
         if isinstance(piece, tuple):

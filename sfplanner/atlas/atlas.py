@@ -9,6 +9,7 @@ center lies within 2r: each polytope is cut by the other's ball.
 from __future__ import annotations
 
 import json
+import math
 import os
 import tempfile
 import time
@@ -141,9 +142,7 @@ class Atlas:
             u_k, u_j, n_k, n_j, cut_k, cut_j, same = _relative_coords(self._C, self._B, idx, x, basis,
                                                                       man.period, 4.0 * r * r)
             # the new chart's polytope: all its cuts in one compiled call, in candidate order
-            sel = np.flatnonzero(cut_j)
-            own_changed = np.zeros(len(cand), dtype=bool)
-            own_changed[sel] = chart.polytope.cut_by_equal_balls(u_j[sel], n_j[sel], idx[sel])
+            own_changed = chart.polytope.cut_by_equal_balls(u_j, n_j, idx, use=cut_j)
             n_k = n_k.tolist()
             cut_k, linked_j, same = cut_k.tolist(), own_changed.tolist(), same.tolist()
             for t, k in enumerate(cand):
@@ -190,7 +189,7 @@ class Atlas:
                 return added
             self._check_budget()
             s = chart.polytope.vertices[k]
-            direction = s / np.linalg.norm(s)
+            direction = s / math.sqrt(float(s @ s))
             alpha = r
             while True:
                 new = self._try_neighbor(i, alpha * direction)

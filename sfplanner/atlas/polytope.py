@@ -153,20 +153,22 @@ class Polytope:
             return False
         return self._apply(center, 0.5 * cc, math.sqrt(cc), owner)
 
-    def cut_by_equal_balls(self, centers: np.ndarray, cc: np.ndarray, owners) -> np.ndarray:
-        """:meth:`cut_by_equal_ball` for each row of ``centers`` (K, d) in turn, in one
-        compiled call; returns which cuts changed the polytope (K,) bool."""
+    def cut_by_equal_balls(self, centers: np.ndarray, cc: np.ndarray, owners,
+                           use: np.ndarray | None = None) -> np.ndarray:
+        """:meth:`cut_by_equal_ball` for each row of ``centers`` (K, d) in turn (only the rows
+        where ``use`` (K,) bool is true, when given), in one compiled call; returns which cuts
+        changed the polytope (K,) bool."""
         K = centers.shape[0]
         if K == 0:
             return np.zeros(0, dtype=bool)
-        centers = np.array(centers, dtype=float)  # a copy: the new faces' normals are its rows
         cc = np.ascontiguousarray(cc, dtype=float)
-        changed, V, M, n2, max_n2 = _cut_many_kernel(self.vertices, self.masks, centers, cc, REL_TOL * self.r,
-                                                     len(self.offsets), self.d - 1)
+        use = np.ones(K, dtype=np.bool_) if use is None else np.ascontiguousarray(use, dtype=np.bool_)
+        changed, V, M, n2, max_n2 = _cut_many_kernel(self.vertices, self.masks, np.ascontiguousarray(centers, dtype=float),
+                                                     cc, use, REL_TOL * self.r, len(self.offsets), self.d - 1)
         sel = np.flatnonzero(changed)
         if sel.size:
             self.vertices, self.masks, self._n2, self.max_n2 = V, M, n2, max_n2
-            self.normals.extend(centers[sel])
+            self.normals.extend(np.array(centers, dtype=float)[sel])  # copies: the new faces' normals
             self.offsets.extend((0.5 * cc[sel]).tolist())
             self.owners.extend(np.asarray(owners)[sel].tolist())
         return changed
@@ -303,10 +305,10 @@ def _cut_face(V, M, normal, offset, face, tol, need):
 
 
 @njit
-def _cut_many_kernel(V, M, N, cc, rel_tol, first_face, need):
-    """Cut by the equal balls centered at the rows of N (squared norms cc), in order: the
-    bisector planes ``N[t] . u <= cc[t] / 2`` (see :func:`_cut_kernel`, tolerance
-    ``rel_tol max(1, |N[t]|)``); a plane beyond every vertex is skipped.  Returns
+def _cut_many_kernel(V, M, N, cc, use, rel_tol, first_face, need):
+    """Cut by the equal balls centered at the rows t of N with ``use[t]`` (squared norms cc),
+    in order: the bisector planes ``N[t] . u <= cc[t] / 2`` (see :func:`_cut_kernel`,
+    tolerance ``rel_tol max(1, |N[t]|)``); a plane beyond every vertex is skipped.  Returns
     (changed (K,), V', M', n2', max n2')."""
     K = N.shape[0]
     n = V.shape[0]
@@ -315,7 +317,7 @@ def _cut_many_kernel(V, M, N, cc, rel_tol, first_face, need):
     max_n2 = n2.max() if n > 0 else 0.0
     face = first_face
     for t in range(K):
-        if cc[t] > 4.0 * max_n2 * (1 + 1e-6):  # the plane lies beyond every vertex
+        if not use[t] or cc[t] > 4.0 * max_n2 * (1 + 1e-6):  # unused, or beyond every vertex
             continue
         nrm = np.sqrt(cc[t])
         tol = rel_tol * (nrm if nrm > 1.0 else 1.0)
