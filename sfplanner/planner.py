@@ -142,7 +142,7 @@ def _follow(atlas: Atlas, legs, step: float, smooth: bool) -> list[np.ndarray]:
     """Dense points along legs (chart, u0, u1, x0, x1, edge), from the first x0 to the last x1.
 
     With ``smooth``, the chain of leg ends is first shortened by straight walks on M
-    (:func:`~sfplanner.path.shortcut_pieces`, spans down to 4 nodes); only the legs it keeps are
+    (:func:`~sfplanner.path.shortcut_pieces`, spans down to 2 nodes); only the legs it keeps are
     followed.  Raises EdgeFailure when a kept leg cannot be followed inside D.
     """
     man = atlas.manifold
