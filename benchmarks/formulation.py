@@ -6,9 +6,10 @@ The authors' sinusoid input (CuikSuite's SingFree example, read for its facts) w
 singularity equation with b scaled to [-1, 1]: ``12 det(Phi_y) b' = 1``, ``|b'| <= 1``.  That is
 the same clearance as ``|b| <= 12`` but a different metric on x = [q, b]: b moves 12x less for
 the same change of det, so charts of radius r reach farther across the clearance.  sfplanner
-plans that formulation unchanged once Phi is multiplied by 12 (which multiplies det(Phi_y) by
-12): this script runs the paper's query both ways, same r and epsilon, in one run, and checks
-that both paths keep |det(Phi_y)| >= 1/12 of the *unscaled* Phi along a dense resampling.
+plans that formulation with ``b_scale=12`` (x = [q, b / 12]), and identically once Phi is
+multiplied by 12 (which multiplies det(Phi_y) by 12, n_y = 1): this script runs the paper's query
+the three ways, same r and epsilon, in one run, and checks
+that every path keeps |det(Phi_y)| >= 1/12 of the *unscaled* Phi along a dense resampling.
 Writes ``benchmarks/results/formulation.json``; ``python -m benchmarks.report`` adds the table.
 """
 from __future__ import annotations
@@ -52,17 +53,19 @@ def main(argv=None) -> int:
     b_max = float(Q["b_max"])
     warm_up({"sinusoid"})
     rows = []
-    for label, k, bm in (("paper: det b - 1 = 0, abs(b) <= 12", 1.0, b_max),
-                         ("authors' file: 12 det b' - 1 = 0, abs(b') <= 1", b_max, 1.0)):
-        mech = scaled_sinusoid(k)
+    for label, k, bm, bs in (("paper: det b - 1 = 0, abs(b) <= 12", 1.0, b_max, 1.0),
+                             ("authors' file, as b_scale = 12: x = [q, b / 12], abs(b) <= 12", 1.0, b_max, b_max),
+                             ("authors' file, as Phi x 12: 12 det b' - 1 = 0, abs(b') <= 1", b_max, 1.0, 1.0)):
+        # the paper's sinusoid (fused evaluate) where Phi is not scaled; the scaled one is three functions
+        mech = sinusoid(SIGMA, OMEGA) if k == 1.0 else scaled_sinusoid(k)
         times, res = [], None
         for _ in range(args.repeats):
             t0 = time.perf_counter()
             res = sf.plan(mech, Q["q_start"], Q["q_goal"], b_max=bm, r=Q["r"], epsilon=Q["epsilon"],
-                          snap_tol=k * 1e-2)
+                          snap_tol=k * 1e-2, b_scale=bs)
             times.append(time.perf_counter() - t0)
-        row = {"formulation": label, "phi_scale": k, "b_max": bm, "status": res.status, "charts": res.n_charts,
-               "seconds_median": statistics.median(times)}
+        row = {"formulation": label, "phi_scale": k, "b_max": bm, "b_scale": bs, "status": res.status,
+               "charts": res.n_charts, "seconds_median": statistics.median(times)}
         if res.found:
             q_path = np.asarray(res.path)
             row["q_length"] = float(np.sum(np.linalg.norm(np.diff(q_path, axis=0), axis=1)))

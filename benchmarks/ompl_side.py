@@ -100,8 +100,8 @@ def run_one(query_name: str, config: str, goal_variant: str, seed: int, budget: 
         raise SystemExit(f"unknown OMPL configuration {config!r}; known: {CONFIGS}")
     ss = og.SimpleSetup(si)
     ib = nx - 1
-    b_max = man.b_max
-    ss.setStateValidityChecker(lambda s: abs(s[ib]) <= b_max)
+    b_bound = float(man.upper[-1])  # b_max / b_scale: the bound on x's last coordinate
+    ss.setStateValidityChecker(lambda s: abs(s[ib]) <= b_bound)
     start, goal = css.allocState(), css.allocState()
     start.copy([float(v) for v in x_s])
     goal.copy([float(v) for v in x_g])

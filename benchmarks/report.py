@@ -339,8 +339,9 @@ def formulation_section(fd: dict) -> list[str]:
          f"{fd['repeats']} runs per row, median wall s; r = 0.25, epsilon = 0.25 in both rows.", "",
          "The authors' sinusoid input (CuikSuite's SingFree example) writes the singularity equation as "
          "12 det(Phi_y) b' = 1 with abs(b') <= 1: the clearance of abs(b) <= 12, but b enters the metric of x 12x "
-         "smaller. sfplanner plans that formulation unchanged when Phi is multiplied by 12 (YAML "
-         "`phi_scale`, or scaling an ImplicitMechanism's functions), since that multiplies det(Phi_y) by 12. "
+         "smaller. sfplanner plans that formulation with `b_scale=12` (x = [q, b / 12]; CLI `--b-scale`, YAML "
+         "`defaults.b_scale`), and the same atlas comes out when Phi is multiplied by 12 instead (that "
+         "multiplies det(Phi_y) by 12; the third row, with Phi, J and H as three separate functions). "
          "The clearance column re-evaluates abs(det(Phi_y)) of the unscaled Phi on a 4x linear resampling of "
          "the returned path (the bound is 1/12 = 0.0833).", "",
          "| formulation | status | charts | median s | length in q | min abs(det Phi_y), unscaled |",

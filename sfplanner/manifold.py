@@ -1,8 +1,11 @@
 """The manifold the planner explores, and its domain D (paper Sec. III-A).
 
-With singularity avoidance, ``x = [q, b]`` and (eqs. 5, 6)::
+With singularity avoidance, ``x = [q, b / b_scale]`` and (eqs. 5, 6)::
 
     F(x) = [ Phi(q) ; q_f - value_f (fixed coordinates) ; det(Phi_y(q)) * b - 1 ]
+
+``b_scale`` (default 1, the paper's x = [q, b]) only sets how much b weighs in the metric of
+x: the atlas's r, its chart count and path lengths; M and D are the same sets in q.
 
 whose Jacobian is exact: the last row is ``[b * d det/dq, det]`` with
 ``d det(A)/dq_k = det(A) tr(A^-1 dA/dq_k)`` and ``dA/dq_k = H[:, y, k]``.  Without
@@ -51,12 +54,17 @@ class Manifold:
     """
 
     def __init__(self, mech, *, b_max: float | None, avoid_singularities: bool = True,
-                 fixed: Mapping[int | str, float] | None = None) -> None:
+                 fixed: Mapping[int | str, float] | None = None, b_scale: float = 1.0) -> None:
         self.mech = mech
         self.nq = int(mech.nq)
         self.ne = int(mech.ne)
         self.avoid = bool(avoid_singularities)
         self.b_max = None if b_max is None else float(b_max)
+        b_scale = float(b_scale)
+        if not (math.isfinite(b_scale) and b_scale > 0):
+            raise QueryError(f"option b_scale must be a finite number > 0, got {b_scale!r}")
+        #: x's last coordinate is b / b_scale (see the module docstring).
+        self.b_scale = b_scale
         self.y = np.asarray(mech.unactuated, dtype=int)
         fixed = dict(fixed or {})
         idx, val = [], []
@@ -99,8 +107,8 @@ class Manifold:
         lo = np.asarray(mech.lower, dtype=float)
         hi = np.asarray(mech.upper, dtype=float)
         if self.avoid:
-            lo = np.append(lo, -self.b_max)
-            hi = np.append(hi, self.b_max)
+            lo = np.append(lo, -self.b_max / b_scale)
+            hi = np.append(hi, self.b_max / b_scale)
         # periodic coordinates whose bounds span a full turn are unbounded
         span_all = self.is_periodic & ((hi - lo) >= TWO_PI - 1e-9)
         self.lower = np.where(span_all, -np.inf, lo)
@@ -141,7 +149,7 @@ class Manifold:
                     return f"{names[k]} = {x[k]:.6g} is outside [{self.lower[k]:.6g}, {self.upper[k]:.6g}] (mod 2 pi)"
             elif not self.is_periodic[k] and not (self.lower[k] <= x[k] <= self.upper[k]):
                 if names[k] == "b":
-                    return f"|b| = |1/det(Phi_y)| = {abs(x[k]):.6g} exceeds b_max = {self.b_max:.6g}"
+                    return f"|b| = |1/det(Phi_y)| = {abs(x[k]) * self.b_scale:.6g} exceeds b_max = {self.b_max:.6g}"
                 return f"{names[k]} = {x[k]:.6g} is outside [{self.lower[k]:.6g}, {self.upper[k]:.6g}]"
         return "outside the domain"
 
@@ -178,7 +186,7 @@ class Manifold:
             J = np.asarray(ev[1], dtype=float)
             if J.shape != (ne, self.nq):
                 raise self._eval_error(BAD_SHAPE, x)
-            out[-1] = np.linalg.det(J[:, self.y]) * x[-1] - 1.0
+            out[-1] = self.b_scale * np.linalg.det(J[:, self.y]) * x[-1] - 1.0
         if self.nfix:
             out[ne:ne + self.nfix] = q[self.fixed_idx] - self.fixed_val
         if not math.isfinite(float(out.sum())):
@@ -190,7 +198,8 @@ class Manifold:
         ev = self._mech_eval(x[: self.nq], self._order)
         F = np.empty(self.nf)
         Fx = np.empty((self.nf, self.nx))
-        st = _assemble(*self._arrays(ev, x), x, self.y, self.fixed_idx, self.fixed_val, self.avoid, F, Fx)
+        st = _assemble(*self._arrays(ev, x), x, self.y, self.fixed_idx, self.fixed_val, self.avoid,
+                       self.b_scale, F, Fx)
         if st == SINGULAR_DET:
             self._adjugate_row(ev, x, Fx)
         elif st != OK:
@@ -217,7 +226,7 @@ class Manifold:
         J = np.asarray(ev[1], dtype=float)
         H = np.asarray(ev[2], dtype=float)
         A = J[:, self.y]
-        Fx[-1, : self.nq] = x[-1] * (adjugate(A).T.reshape(-1) @ H[:, self.y, :].reshape(-1, self.nq))
+        Fx[-1, : self.nq] = (self.b_scale * x[-1]) * (adjugate(A).T.reshape(-1) @ H[:, self.y, :].reshape(-1, self.nq))
 
     def _eval_error(self, status: int, x: np.ndarray) -> Exception:
         """The error for a kernel status: which of the mechanism's functions misbehaved, and where."""
@@ -254,13 +263,17 @@ class Manifold:
         return Q
 
     def lift(self, q: np.ndarray) -> np.ndarray:
-        """x = [q, b(q)] (eq. 7), or q when not avoiding singularities."""
+        """x = [q, b(q) / b_scale] (eq. 7), or q when not avoiding singularities."""
         q = np.asarray(q, dtype=float)
         if not self.avoid:
             return q.copy()
         det = self.det_y(q)
         b = np.inf if det == 0 else 1.0 / det
-        return np.append(q, b)
+        return np.append(q, b / self.b_scale)
+
+    def b_of(self, x: np.ndarray) -> np.ndarray:
+        """b = 1/det(Phi_y) of points x (..., nx): their last coordinate times b_scale."""
+        return np.asarray(x, dtype=float)[..., -1] * self.b_scale
 
 
 @njit
@@ -356,11 +369,12 @@ OK, CONVERGED, FAILED, SINGULAR_DET, NONFINITE, BAD_SHAPE = 0, 1, 2, 3, 4, 5
 
 
 @njit
-def _assemble(phi, J, H, x, y, fixed_idx, fixed_val, avoid, F, Fx):
+def _assemble(phi, J, H, x, y, fixed_idx, fixed_val, avoid, b_scale, F, Fx):
     """Fill F (nf,) and its exact Jacobian Fx (nf, nx) from Phi, Phi_q and (avoid) Phi_qq.
 
-    ``F = [phi; q_f - value; det(A) b - 1]`` with ``A = J[:, y]`` (eq. 6); the last row
-    of F_x is ``[b tr(A^-1 dA/dq_k) det(A) ..., det(A)]``.  Without ``avoid``,
+    ``F = [phi; q_f - value; s det(A) beta - 1]`` with ``A = J[:, y]``, ``beta = x[-1] = b / s``
+    and ``s = b_scale`` (eq. 6); the last row of F_x is ``[beta tr(A^-1 dA/dq_k) s det(A) ...,
+    s det(A)]``.  Without ``avoid``,
     ``F = [phi; q_f - value]``.  Returns OK, BAD_SHAPE (the mechanism's arrays do not
     have the shapes nq and ne imply), NONFINITE (NaN or inf in what was read), or
     SINGULAR_DET (|det A| <= 1e-10, where the caller takes the adjugate from the SVD).
@@ -396,14 +410,15 @@ def _assemble(phi, J, H, x, y, fixed_idx, fixed_val, avoid, F, Fx):
             A[i, j] = J[i, y[j]]
     piv = np.empty(ne, dtype=np.int64)
     sign = lu_factor(A, piv)
-    det = lu_det(A, sign)
+    raw = lu_det(A, sign)
+    det = b_scale * raw
     b = x[nq]
     last = nf - 1
     F[last] = det * b - 1.0
     Fx[last, nq] = det
     if not np.isfinite(acc + det * b):
         return NONFINITE
-    if abs(det) <= 1e-10:
+    if abs(raw) <= 1e-10:
         return SINGULAR_DET
     # d det / dq_k = det tr(A^-1 dA/dq_k), dA[a, c]/dq_k = H[a, y[c], k]; column c of A^-1
     inv = np.empty((ne, ne))
@@ -428,7 +443,7 @@ def _assemble(phi, J, H, x, y, fixed_idx, fixed_val, avoid, F, Fx):
 
 
 @njit
-def _newton_step(phi, J, H, x, x0, basis, y, fixed_idx, fixed_val, avoid, tol, max_dist2, F, Fx):
+def _newton_step(phi, J, H, x, x0, basis, y, fixed_idx, fixed_val, avoid, b_scale, tol, max_dist2, F, Fx):
     """One iteration of the eq. 9 projection: assemble F, F_x at x; stop when max |F| <= tol,
     else solve ``[F_x; Psi^T] dx = [F; 0]`` and update x in place.
 
@@ -437,7 +452,7 @@ def _newton_step(phi, J, H, x, x0, basis, y, fixed_idx, fixed_val, avoid, tol, m
     :func:`_assemble`.  The tangent rows Psi^T (x - x0) = 0 are linear: they hold at x0 and
     after every step (to rounding), so their right-hand side stays 0.
     """
-    st = _assemble(phi, J, H, x, y, fixed_idx, fixed_val, avoid, F, Fx)
+    st = _assemble(phi, J, H, x, y, fixed_idx, fixed_val, avoid, b_scale, F, Fx)
     if st != OK:
         return st
     nf, nx = Fx.shape

@@ -45,6 +45,11 @@ class AtlasOptions:
         right-hand side.
     newton_max_iter:
         Iteration cap of the Newton projection.
+    b_scale:
+        The atlas works in ``x = [q, b / b_scale]``: 1 is the paper's ``x = [q, b]``; ``b_max``
+        makes the last coordinate lie in [-1, 1] whatever the units of det(Phi_y) (the authors'
+        own sinusoid input does this).  M and D are the same sets in q; only the metric changes:
+        what r means along b, hence the chart count, and the path lengths reported.
     """
 
     b_max: float | None = None
@@ -57,6 +62,7 @@ class AtlasOptions:
     min_alpha: float = 1e-3
     newton_tol: float = 1e-10
     newton_max_iter: int = 20
+    b_scale: float = 1.0
 
     def __post_init__(self) -> None:
         def positive(name: str, value, allow_none: bool = False) -> None:
@@ -83,6 +89,7 @@ class AtlasOptions:
         if not 0 < self.min_alpha < 1:
             raise QueryError(f"option min_alpha must be in (0, 1), got {self.min_alpha!r}")
         positive("newton_tol", self.newton_tol)
+        positive("b_scale", self.b_scale)
         if not isinstance(self.newton_max_iter, int) or self.newton_max_iter < 1:
             raise QueryError(f"option newton_max_iter must be an integer >= 1, got {self.newton_max_iter!r}")
 

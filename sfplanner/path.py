@@ -37,7 +37,7 @@ class PlanResult:
     b:
         (N,) values of b = 1/det(Phi_y) along the path (NaN when not avoiding).
     length:
-        Euclidean length of the path in x-space (x = [q, b] when avoiding).
+        Euclidean length of the path in x-space (x = [q, b / b_scale] when avoiding; b_scale = 1 by default).
     n_charts, seconds, message:
         Charts in the atlas, wall time of the query, and a sentence on the outcome.
     names:
@@ -333,7 +333,7 @@ def assemble(man: Manifold, points: list[np.ndarray], q_start: np.ndarray) -> tu
     X[1:] = X[0] + np.cumsum(steps, axis=0)
     length = float(np.sum(np.linalg.norm(steps, axis=1)))
     q = X[:, : man.nq]
-    b = X[:, -1] if man.avoid else np.full(len(X), np.nan)
+    b = man.b_of(X) if man.avoid else np.full(len(X), np.nan)
     return q, b, length
 
 

@@ -101,12 +101,12 @@ def _newton_onto_c(mech, q: np.ndarray, free: list[int]) -> np.ndarray | None:
 
 
 def _lift_checked(man: Manifold, q: np.ndarray, which: str) -> np.ndarray:
-    """x = [q, b(q)], checked: not singular, inside D."""
+    """x = [q, b(q) / b_scale], checked: not singular, inside D."""
     mech = man.mech
     x = man.lift(q)
     if man.avoid:
         J = mech.jacobian(q)
-        det = 1.0 / x[-1] if np.isfinite(x[-1]) else 0.0
+        det = 1.0 / float(man.b_of(x)) if np.isfinite(x[-1]) else 0.0
         scale = max(1.0, float(np.max(np.abs(J)))) ** len(man.y)
         if not np.isfinite(x[-1]) or abs(det) <= SINGULAR_DET * scale:
             raise QueryError(f"{which} is a forward singularity: det(Phi_y) = {det:.3g}")
@@ -114,19 +114,24 @@ def _lift_checked(man: Manifold, q: np.ndarray, which: str) -> np.ndarray:
     if why is not None:
         hint = ""
         if man.avoid and why.startswith("|b|"):
-            hint = f"; choose b_max > {abs(x[-1]):.4g} or a configuration farther from the singularities"
+            hint = f"; choose b_max > {abs(float(man.b_of(x))):.4g} or a configuration farther from the singularities"
         raise QueryError(f"{which} is outside the domain: {why}{hint}")
     return x
 
 
-def _options(b_max, r, epsilon, avoid_singularities, max_charts, time_limit) -> AtlasOptions:
-    return AtlasOptions(b_max=b_max, r=r, epsilon=epsilon,
-                        avoid_singularities=avoid_singularities, max_charts=max_charts, time_limit=time_limit)
+def _options(b_max, r, epsilon, avoid_singularities, max_charts, time_limit, b_scale=1.0) -> AtlasOptions:
+    return AtlasOptions(b_max=b_max, r=r, epsilon=epsilon, avoid_singularities=avoid_singularities,
+                        max_charts=max_charts, time_limit=time_limit, b_scale=b_scale)
+
+
+def _manifold(mech, opts: AtlasOptions, fixed) -> Manifold:
+    return Manifold(mech, b_max=opts.b_max, avoid_singularities=opts.avoid_singularities, fixed=fixed,
+                    b_scale=opts.b_scale)
 
 
 def _params(opts: AtlasOptions, man: Manifold, step: float) -> dict:
     """The options of a query, for reports (weight and smoothing are added by the caller)."""
-    return {"b_max": opts.b_max, "r": opts.r, "epsilon": opts.epsilon,
+    return {"b_max": opts.b_max, "b_scale": opts.b_scale, "r": opts.r, "epsilon": opts.epsilon,
             "avoid_singularities": opts.avoid_singularities, "max_charts": opts.max_charts,
             "time_limit": opts.time_limit, "path_step": step,
             "fixed": {man.mech.names[k]: float(v) for k, v in zip(man.fixed_idx, man.fixed_val)}}
@@ -197,23 +202,24 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], *, b_max: floa
          fixed: Mapping[int | str, float] | None = None, max_charts: int = 200_000,
          time_limit: float | None = None, path_step: float | None = None,
          snap_tol: float = 1e-2, smooth: bool = True, heuristic_weight: float = 1.0,
-         progress: Callable[[dict], None] | None = None) -> PlanResult:
+         b_scale: float = 1.0, progress: Callable[[dict], None] | None = None) -> PlanResult:
     """Plan a singularity-free path from q_start to q_goal (paper Algorithm 1).
 
     Parameters are those of :class:`~sfplanner.options.AtlasOptions` and
     :class:`~sfplanner.options.QueryOptions`; ``fixed`` maps coordinate names or
     indices to values held constant (extra equations ``q_k - value = 0``, not part of
     Phi_y).  ``heuristic_weight`` > 1 runs weighted A* (see
-    :class:`~sfplanner.options.QueryOptions`).  ``smooth`` shortens the path through chart centers by straight walks on M
+    :class:`~sfplanner.options.QueryOptions`).  ``b_scale`` weighs b in the metric of x = [q, b / b_scale]
+    (see :class:`~sfplanner.options.AtlasOptions`).  ``smooth`` shortens the path through chart centers by straight walks on M
     (:func:`~sfplanner.path.shortcut_pieces`; every point stays on M inside D).  ``progress``, if given, is called about every 0.25 s with a dict
     ``{"charts", "frontier", "seconds"}``.  Returns a :class:`PlanResult`; "no_path"
     only when the start's component was exhausted, "budget_exhausted" when
     ``max_charts``/``time_limit`` ran out.
     """
     t0 = time.perf_counter()
-    opts = _options(b_max, r, epsilon, avoid_singularities, max_charts, time_limit)
+    opts = _options(b_max, r, epsilon, avoid_singularities, max_charts, time_limit, b_scale)
     qopts = QueryOptions(path_step=path_step, snap_tol=snap_tol, heuristic_weight=heuristic_weight)
-    man = Manifold(mech, b_max=opts.b_max, avoid_singularities=opts.avoid_singularities, fixed=fixed)
+    man = _manifold(mech, opts, fixed)
     step = qopts.path_step if qopts.path_step is not None else opts.r / 4
     params = _params(opts, man, step)
     params.update(heuristic_weight=qopts.heuristic_weight, smooth=bool(smooth))
@@ -260,7 +266,7 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], *, b_max: floa
 def build_atlas(mech, q_start: Sequence[float], *, b_max: float | None = None, r: float = 0.25,
                 epsilon: float = 0.25, avoid_singularities: bool = True,
                 fixed: Mapping[int | str, float] | None = None, max_charts: int = 200_000,
-                time_limit: float | None = None, snap_tol: float = 1e-2,
+                time_limit: float | None = None, snap_tol: float = 1e-2, b_scale: float = 1.0,
                 progress: Callable[[dict], None] | None = None) -> Atlas:
     """The exhaustive atlas of the component of M that contains q_start.
 
@@ -268,8 +274,8 @@ def build_atlas(mech, q_start: Sequence[float], *, b_max: float | None = None, r
     False, with ``atlas.status == "budget_exhausted"``, when the budget ran out first.
     """
     t0 = time.perf_counter()
-    opts = _options(b_max, r, epsilon, avoid_singularities, max_charts, time_limit)
-    man = Manifold(mech, b_max=opts.b_max, avoid_singularities=opts.avoid_singularities, fixed=fixed)
+    opts = _options(b_max, r, epsilon, avoid_singularities, max_charts, time_limit, b_scale)
+    man = _manifold(mech, opts, fixed)
     x_s = project_query(man, q_start, "start", QueryOptions(snap_tol=snap_tol).snap_tol)
     atlas = Atlas(man, opts)
     atlas.progress = progress

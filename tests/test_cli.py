@@ -57,6 +57,18 @@ def test_plan_exit_codes_and_messages(tmp_path, capsys):
     assert exc.value.code == 64
 
 
+def test_b_scale_option(tmp_path, capsys):
+    args = ["plan", "sinusoid", "--start", "0,4.33,-0.38", "--goal", "0,-4.33,-0.38", "--b-max", "12", "-q"]
+    assert main(args + ["--json", str(tmp_path / "a.json")]) == 0
+    assert main(args + ["--b-scale", "12", "--json", str(tmp_path / "b.json")]) == 0
+    a, b = (json.loads((tmp_path / f).read_text()) for f in ("a.json", "b.json"))
+    assert a["parameters"]["b_scale"] == 1.0 and b["parameters"]["b_scale"] == 12.0
+    assert b["charts"] < a["charts"]
+    assert max(b["b"]) <= 12.0 and min(b["b"]) > 1.0  # b itself, not b / b_scale
+    assert main(args + ["--b-scale", "0"]) == 65
+    assert "b_scale" in capsys.readouterr().err
+
+
 def test_atlas_then_plan_on_it(tmp_path, capsys):
     f = tmp_path / "sin.atlas"
     # the atlas of a Python-function mechanism needs the mechanism at load time: the CLI's

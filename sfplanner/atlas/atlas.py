@@ -365,7 +365,8 @@ class Atlas:
             raise QueryError(f"{path}: the mechanism's equations differ from the ones the atlas was built on")
         opts = AtlasOptions(**meta["options"])
         fixed = {int(k): v for k, v in meta["fixed"].items()}
-        man = Manifold(mechanism, b_max=opts.b_max, avoid_singularities=opts.avoid_singularities, fixed=fixed)
+        man = Manifold(mechanism, b_max=opts.b_max, avoid_singularities=opts.avoid_singularities, fixed=fixed,
+                       b_scale=opts.b_scale)
         atlas = cls(man, opts)
         atlas.complete = bool(meta["complete"])
         atlas.n_failed_expansions = int(meta["n_failed_expansions"])

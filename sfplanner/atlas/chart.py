@@ -58,10 +58,10 @@ def newton_project(manifold: Manifold, x0: np.ndarray, basis: np.ndarray, *, tol
     F = np.empty(m.nf)
     Fx = np.empty((m.nf, m.nx))
     max_dist2 = max_dist * max_dist
-    nq, order, y, fidx, fval, avoid = m.nq, m._order, m.y, m.fixed_idx, m.fixed_val, m.avoid
+    nq, order, y, fidx, fval, avoid, bs = m.nq, m._order, m.y, m.fixed_idx, m.fixed_val, m.avoid, m.b_scale
     for _ in range(max_iter + 1):
         phi, J, H = m._arrays(m._mech_eval(x[:nq], order), x)
-        st = _newton_step(phi, J, H, x, x0, basis, y, fidx, fval, avoid, tol, max_dist2, F, Fx)
+        st = _newton_step(phi, J, H, x, x0, basis, y, fidx, fval, avoid, bs, tol, max_dist2, F, Fx)
         if st == OK:
             continue
         if st == CONVERGED:

@@ -34,7 +34,7 @@ SHORTHANDS: dict[str, tuple[str, ...]] = {
 }
 TOP_LEVEL_KEYS = ("urdf", "mjcf", "actuated", "loops", "bounds", "defaults", "locked", "home", "phi_scale")
 LOOP_KEYS = ("name", "frames", "constrain")
-DEFAULT_KEYS = ("b_max", "r", "epsilon", "max_charts", "time_limit", "path_step")
+DEFAULT_KEYS = ("b_max", "b_scale", "r", "epsilon", "max_charts", "time_limit", "path_step")
 
 
 def error(source: str | Path, fieldname: str, message: str, fix: str) -> MechanismError:

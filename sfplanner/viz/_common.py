@@ -71,16 +71,33 @@ def coord_indices(names: Sequence[str], coords: Sequence[str], what: str = "atla
     return out
 
 
+def b_scale_of(atlas: Any) -> float:
+    """The atlas's b_scale (its x-space holds b / b_scale; 1 for the paper's x = [q, b])."""
+    return float(getattr(getattr(atlas, "manifold", None), "b_scale", 1.0))
+
+
+def in_b_units(atlas: Any, X: np.ndarray) -> np.ndarray:
+    """Points of the atlas's x-space (..., nx) with their b column in units of b (a copy)."""
+    X = np.array(X, dtype=float)
+    names = tuple(atlas.coordinate_names)
+    s = b_scale_of(atlas)
+    if "b" in names and s != 1.0:
+        X[..., names.index("b")] *= s
+    return X
+
+
 def atlas_b(atlas: Any) -> np.ndarray | None:
-    """The b column of the atlas centers, or None when the atlas does not avoid singularities."""
+    """The b column of the atlas centers (in units of b), or None when the atlas does not avoid
+    singularities."""
     names = tuple(atlas.coordinate_names)
     if "b" not in names:
         return None
-    return np.asarray(atlas.centers, dtype=float)[:, names.index("b")]
+    return np.asarray(atlas.centers, dtype=float)[:, names.index("b")] * b_scale_of(atlas)
 
 
 def chart_vertices_ambient(atlas: Any, i: int, centers: np.ndarray | None = None) -> np.ndarray:
-    """Vertices of chart i's polytope mapped to the x-space: centers[i] + basis(i) @ v. Shape (V, nx).
+    """Vertices of chart i's polytope mapped to the x-space: centers[i] + basis(i) @ v, with b in
+    units of b (:func:`in_b_units`). Shape (V, nx).
 
     Pass ``centers`` (``np.asarray(atlas.centers)``, read once) when looping over charts: an
     atlas may build that array anew at every access."""
@@ -90,7 +107,7 @@ def chart_vertices_ambient(atlas: Any, i: int, centers: np.ndarray | None = None
     if V.size == 0:
         return np.zeros((0, centers.shape[1]))
     B = np.asarray(atlas.basis(i), dtype=float)
-    return centers[i][None, :] + V @ B.T
+    return in_b_units(atlas, centers[i][None, :] + V @ B.T)
 
 
 def robust_range(values: np.ndarray, lo_pct: float = 2.0, hi_pct: float = 98.0) -> tuple[float, float]:

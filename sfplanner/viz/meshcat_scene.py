@@ -32,7 +32,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from ..errors import QueryError
-from ._common import atlas_b, colormap, coord_indices, result_columns, result_path, robust_range
+from ._common import atlas_b, colormap, coord_indices, in_b_units, result_columns, result_path, robust_range
 
 ROOT = "sfplanner"
 
@@ -477,7 +477,7 @@ def build_scene(
         b = None
         if draw_atlas:
             idx = coord_indices(atlas.coordinate_names, view_coords)
-            cols_atlas = np.asarray(atlas.centers, dtype=float)[:, idx]
+            cols_atlas = in_b_units(atlas, atlas.centers)[:, idx]
             b = atlas_b(atlas)
         both = np.concatenate([cols_path, cols_atlas]) if len(cols_atlas) or len(cols_path) else np.zeros((1, 3))
         norm = _normalizer(both, size, view_coords, info)

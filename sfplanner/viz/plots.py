@@ -20,7 +20,8 @@ from typing import Any, Sequence
 import numpy as np
 
 from ..errors import QueryError
-from ._common import atlas_b, chart_vertices_ambient, coord_indices, result_columns, robust_range, split_result_atlas
+from ._common import (atlas_b, chart_vertices_ambient, coord_indices, in_b_units, result_columns, robust_range,
+                      split_result_atlas)
 
 #: Colors of the paper's figures.
 PATH_COLOR = "#00a000"
@@ -346,7 +347,7 @@ def plot_atlas(
     if color_by == "b" and colorbar:
         ax.figure.colorbar(coll, ax=ax, label="b = 1 / det(Phi_y)", shrink=0.85)
     if show_centers:
-        C = centers[keep][:, idx]
+        C = in_b_units(atlas, centers[keep])[:, idx]
         ax.plot(C[:, 0], C[:, 1], ".", ms=2, color="k", zorder=3)
 
     # singular points

@@ -141,3 +141,28 @@ def test_in_domain_against_a_direct_reading_of_the_bounds(lo, width, angle, q0, 
     angle_ok = width >= 2 * np.pi - 1e-9 or rel <= width
     assert man.in_domain(x) == (abs(q0) <= 2 and angle_ok and abs(b) <= 12.0)
     assert not man.in_domain(np.array([q0, np.nan, b]))
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.floats(-1, 1), st.floats(-6, 6), st.floats(-6, 6), st.floats(-1, 1), st.sampled_from([0.5, 3.0, 12.0]))
+def test_b_scale_jacobian_lift_and_bounds(q1, q2, q3, beta, s):
+    """x = [q, b / s]: F's det row is s det beta - 1, exact Jacobian, lift and |beta| <= b_max / s."""
+    mech = make_sinusoid()
+    man = Manifold(mech, b_max=12, b_scale=s)
+    x = np.array([q1, q2, q3, beta])
+    F, Fx = man.F_and_jacobian(x)
+    det = np.linalg.det(mech.jacobian(x[:3])[:, [2]])
+    assert F[-1] == pytest.approx(s * det * beta - 1.0, abs=1e-12)
+    np.testing.assert_allclose(F, man.F(x), atol=1e-14)
+    np.testing.assert_allclose(Fx, _fd_jacobian(man, x), atol=1e-6 * s * (1 + abs(beta)))
+    assert man.upper[-1] == pytest.approx(12 / s) and man.lower[-1] == pytest.approx(-12 / s)
+    q = np.array([0.2, 3.0, -1.0])
+    xl = man.lift(q)
+    assert abs(man.F(xl)[-1]) < 1e-12 and float(man.b_of(xl)) == pytest.approx(1 / np.linalg.det(mech.jacobian(q)[:, [2]]))
+
+
+def test_b_scale_must_be_positive():
+    with pytest.raises(sf.QueryError, match="b_scale"):
+        Manifold(make_sinusoid(), b_max=12, b_scale=0.0)
+    with pytest.raises(sf.QueryError, match="b_scale"):
+        sf.AtlasOptions(b_max=12, b_scale=float("nan"))

@@ -278,3 +278,34 @@ def test_atlas_moved_with_its_mechanism_files_still_loads(tmp_path):
     (Path(moved) / "fourbar.yaml").unlink()
     with pytest.raises(sf.QueryError, match="mechanism file is not found.*mechanism="):
         sf.Atlas.load(Path(moved) / "fourbar.atlas")
+
+
+def test_b_scale_is_the_authors_formulation_and_reports_b_itself(sinusoid, sinusoid_result, tmp_path):
+    """b_scale = b_max plans x = [q, b / b_max]: the same atlas as multiplying Phi (hence det, n_y = 1)
+    by b_max with |b'| <= 1, checked here against that independent formulation; fewer charts than
+    the paper's metric; PlanResult.b is b = 1/det(Phi_y) of the original Phi."""
+    res = sf.plan(sinusoid, Q_S, Q_G, b_max=B_MAX, r=0.25, epsilon=0.25, b_scale=B_MAX)
+    assert res.status == "found" and res.parameters["b_scale"] == B_MAX
+    assert res.n_charts < 0.7 * sinusoid_result.n_charts
+    k = B_MAX
+    scaled = sf.ImplicitMechanism(lambda q: k * sinusoid.phi(q), [0, 1], sinusoid.lower, sinusoid.upper,
+                                  jacobian=lambda q: k * sinusoid.jacobian(q),
+                                  hessian=lambda q: k * sinusoid.hessian(q), names=list(sinusoid.names))
+    ref = sf.plan(scaled, res.path[0], res.path[-1], b_max=1.0, r=0.25, epsilon=0.25)
+    assert ref.n_charts == res.n_charts
+    assert ref.length == pytest.approx(res.length, rel=1e-9)
+    det = det_y_sinusoid(res.path)
+    np.testing.assert_allclose(res.b, 1.0 / det, rtol=1e-9)
+    assert np.all(det > 0) and np.all(1 / det <= B_MAX)
+    assert sf.verify_path(sinusoid, res.path, b_max=B_MAX)["ok"]
+    # an atlas keeps its b_scale through save / load, and answers alike
+    atlas = sf.build_atlas(sinusoid, Q_S, b_max=B_MAX, r=0.5, epsilon=0.25, b_scale=B_MAX)
+    assert atlas.complete and atlas.manifold.b_scale == B_MAX
+    atlas.save(tmp_path / "s.atlas")
+    loaded = sf.Atlas.load(tmp_path / "s.atlas", mechanism=sinusoid)
+    assert loaded.manifold.b_scale == B_MAX and loaded.options.b_scale == B_MAX
+    goal = _project_q3([0.3, -3.6, -2.0])
+    a, b = atlas.plan(Q_S, goal), loaded.plan(Q_S, goal)
+    assert a.status == "found", a.message
+    np.testing.assert_array_equal(a.path, b.path)
+    np.testing.assert_allclose(b.b, 1.0 / det_y_sinusoid(b.path), rtol=1e-9)
