@@ -156,3 +156,25 @@ def test_plot_snapshots_of_the_shipped_five_bar(fivebar_plan, tmp_path):
     _png_ok(fig, tmp_path / "snap.png")
     with pytest.raises(sf.QueryError, match="Pinocchio"):
         plot_snapshots(standin_sinusoid(), standin_sinusoid_result())
+
+
+def test_plots_read_b_in_units_of_b_whatever_the_atlas_b_scale():
+    from sfplanner.paper import sinusoid
+    from sfplanner.viz._common import atlas_b, chart_vertices_ambient
+
+    mech = sinusoid()
+    q_s = [0.5 * np.cos(0.25 * (4.33 ** 2 + 0.38 ** 2)), 4.33, -0.38]
+    a1 = sf.build_atlas(mech, q_s, b_max=12, r=0.5, max_charts=40)
+    a12 = sf.build_atlas(mech, q_s, b_max=12, r=0.5, max_charts=40, b_scale=12)
+    for atlas in (a1, a12):
+        C = np.asarray(atlas.centers)
+        det = np.array([mech.jacobian(c[:3])[0, 2] for c in C])
+        np.testing.assert_allclose(atlas_b(atlas), 1.0 / det, rtol=1e-9)
+        V = chart_vertices_ambient(atlas, 0)
+        assert np.abs(V[:, 3] - atlas_b(atlas)[0]).max() < 0.5 * atlas.manifold.b_scale + 1e-9
+    np.testing.assert_allclose(np.asarray(a12.centers)[:, 3] * 12, atlas_b(a12), rtol=1e-12)
+    fig, ax = plt.subplots()
+    plot_atlas(a12, ax=ax, coords=("q2", "b"), show_centers=True)
+    lo, hi = ax.get_ylim()
+    assert hi > 2.0  # b itself (about 3-12 here), not b / 12
+    plt.close(fig)
