@@ -45,6 +45,36 @@ def _min_abs_det(path: np.ndarray) -> float:
     return float(min(abs(base.jacobian(q)[0, 2]) for q in dense))
 
 
+def _every_query(repeats: int) -> list[dict]:
+    """Every benchmark query at b_scale = 1 (the paper's metric) and b_scale = b_max."""
+    from .check import check_path
+    from .problems import all_queries
+
+    out = []
+    for q in all_queries():
+        mech = q.make_mechanism()
+        for bs in (1.0, q.b_max):
+            man = sf.Manifold(mech, b_max=q.b_max, fixed=q.fixed or None, b_scale=bs)
+            times, res = [], None
+            for _ in range(repeats):
+                t0 = time.perf_counter()
+                res = sf.plan(mech, q.q_start, q.q_goal, b_scale=bs, **q.plan_kwargs())
+                times.append(time.perf_counter() - t0)
+            row = {"query": q.name, "b_scale": bs, "status": res.status, "charts": res.n_charts,
+                   "seconds_median": statistics.median(times)}
+            if res.found:
+                row["q_length"] = float(np.sum(np.linalg.norm(man.diff(res.path[1:], res.path[:-1]), axis=1)))
+                x_s, x_g = q.endpoints(man)
+                X = np.column_stack([res.path, res.b / bs])  # the manifold's own x = [q, b / b_scale]
+                chk = check_path(man, X, x_s, x_g, res.parameters["path_step"], fixed=q.fixed or None)
+                row["check"] = bool(chk["ok"])
+                row["max_abs_b"] = float(np.abs(res.b).max())
+            out.append(row)
+            print(f"{q.name} b_scale {bs:g}: {row['status']} {row['charts']} charts {row['seconds_median']:.3f} s"
+                  + (f" q-length {row['q_length']:.3f} check {row['check']}" if res.found else ""), flush=True)
+    return out
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m benchmarks.formulation", description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3)
@@ -74,9 +104,10 @@ def main(argv=None) -> int:
         print(f"{label}: {row['status']} {row['charts']} charts {row['seconds_median']:.3f} s"
               + (f" q-length {row['q_length']:.3f} min|det| {row['min_abs_det_unscaled']:.4f}" if res.found else ""),
               flush=True)
+    queries = _every_query(args.repeats)
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / "formulation.json").write_text(json.dumps({"machine": machine(), "repeats": args.repeats,
-                                                          "rows": rows}, indent=1))
+                                                          "rows": rows, "queries": queries}, indent=1))
     return 0
 
 

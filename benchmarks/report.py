@@ -355,6 +355,19 @@ def formulation_section(fd: dict) -> list[str]:
           "differences read in the authors' code (facts, not measured here): their A* has no goal chart and "
           "stops when a popped chart covers the goal; a candidate center outside D is not created and its "
           "parent is closed; their eq. 12 tolerance is a separate parameter (default 0.4).", ""]
+    rows = fd.get("queries") or []
+    if rows:
+        L += ["### b_scale = b_max on every query", "",
+              "The same queries (A*, w = 1, same r and epsilon) planned in x = [q, b] and in x = [q, b / b_max]. "
+              "Same clearance; the check is the independent one of the main table, on each run's own manifold. "
+              "Length in q: the path's length over the configuration coordinates only (comparable across the two).", "",
+              "| query | b_scale | status | charts | median s | length in q | check | max abs(b) |",
+              "|---|---|---|---|---|---|---|---|"]
+        for r in rows:
+            found = r.get("q_length") is not None
+            L.append(f"| {r['query']} | {r['b_scale']:g} | {r['status']} | {r['charts']} | {_f(r['seconds_median'])} | "
+                     + (f"{r['q_length']:.3f} | {r['check']} | {r['max_abs_b']:.3f} |" if found else "- | - | - |"))
+        L.append("")
     return L
 
 
