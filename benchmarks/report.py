@@ -336,7 +336,7 @@ def formulation_section(fd: dict) -> list[str]:
     m = fd["machine"]
     L = ["## The scale of b: why the authors' C opens about half the charts on the sinusoid", "",
          f"`python -m benchmarks.formulation`, {m['date_utc']}, commit `{m.get('git_commit')}`; "
-         f"{fd['repeats']} runs per row, median wall s; r = 0.25, epsilon = 0.25 in both rows.", "",
+         f"{fd['repeats']} runs per row, median wall s; r = 0.25, epsilon = 0.25 in every row.", "",
          "The authors' sinusoid input (CuikSuite's SingFree example) writes the singularity equation as "
          "12 det(Phi_y) b' = 1 with abs(b') <= 1: the clearance of abs(b) <= 12, but b enters the metric of x 12x "
          "smaller. sfplanner plans that formulation with `b_scale=12` (x = [q, b / 12]; CLI `--b-scale`, YAML "
