@@ -248,6 +248,9 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], *, b_max: floa
             msg = f"no path: the start's C-space component was exhausted ({len(atlas)} charts) at r = {opts.r:g}"
         if atlas.n_failed_expansions:
             msg += f"; {atlas.n_failed_expansions} chart expansions were given up, so this holds at this resolution only"
+        if n_blocked:
+            msg += (f"; {n_blocked // 2} transitions between in-domain charts left the domain and were blocked, "
+                    "so this holds for the chart graph at this resolution only: a smaller r may find a path")
         return _empty(man, "no_path", msg, atlas, t0, params)
     if len(pts) < 2:  # start and goal in the same chart
         pts = [x_s, x_g]

@@ -309,3 +309,32 @@ def test_b_scale_is_the_authors_formulation_and_reports_b_itself(sinusoid, sinus
     assert a.status == "found", a.message
     np.testing.assert_array_equal(a.path, b.path)
     np.testing.assert_allclose(b.b, 1.0 / det_y_sinusoid(b.path), rtol=1e-9)
+
+
+def _capped_sphere(z_max: float) -> sf.ImplicitMechanism:
+    """The unit sphere with the cap z > z_max outside D."""
+    return sf.ImplicitMechanism(lambda q: np.array([q @ q - 1.0]), [0, 1], [-2, -2, -2], [2, 2, z_max],
+                                jacobian=lambda q: 2 * q[None, :], hessian=lambda q: 2 * np.eye(3)[None])
+
+
+@pytest.mark.parametrize("smooth", [False, True])
+def test_transitions_that_leave_the_domain_are_blocked_and_searched_around(smooth):
+    """Chart centers just below the cap, whose tangent segments (projected onto M) bulge over it:
+    A* is asked again without those transitions; every returned point is inside D."""
+    m = _capped_sphere(0.8)
+    z0 = 0.78
+    s, g = np.array([np.sqrt(1 - z0 ** 2), 0, z0]), np.array([-np.sqrt(1 - z0 ** 2), 0, z0])
+    res = sf.plan(m, s, g, r=0.5, avoid_singularities=False, smooth=smooth)
+    assert res.status == "found", res.message
+    assert "transitions leaving the domain were avoided" in res.message
+    P = res.path
+    assert P[:, 2].max() <= 0.8 and np.abs(np.linalg.norm(P, axis=1) - 1).max() < 1e-9
+    assert np.linalg.norm(np.diff(P, axis=0), axis=1).max() <= 0.5 / 4 + 1e-12
+    # coarser: every chain of transitions leaves D; the no_path answer says that it is the chart graph's
+    coarse = sf.plan(m, s, g, r=0.7, avoid_singularities=False, smooth=smooth)
+    if not smooth:
+        assert coarse.status == "no_path" and "were blocked" in coarse.message and "smaller r" in coarse.message
+    else:  # the shortcut's walks stay inside D where the transitions did not: a path, checked the same way
+        assert coarse.status == "found", coarse.message
+        assert coarse.path[:, 2].max() <= 0.8 and np.abs(np.linalg.norm(coarse.path, axis=1) - 1).max() < 1e-9
+        assert np.linalg.norm(np.diff(coarse.path, axis=0), axis=1).max() <= 0.7 / 4 + 1e-12
