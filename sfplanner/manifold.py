@@ -4,13 +4,13 @@ With singularity avoidance, ``x = [q, b / b_scale]`` and (eqs. 5, 6)::
 
     F(x) = [ Phi(q) ; q_f - value_f (fixed coordinates) ; det(Phi_y(q)) * b - 1 ]
 
-``b_scale`` (default 1, the paper's x = [q, b]) only sets how much b weighs in the metric of
-x: the atlas's r, its chart count and path lengths; M and D are the same sets in q.
-
-whose Jacobian is exact: the last row is ``[b * d det/dq, det]`` with
-``d det(A)/dq_k = det(A) tr(A^-1 dA/dq_k)`` and ``dA/dq_k = H[:, y, k]``.  Without
-avoidance, ``x = q`` and ``F = [Phi ; fixed]``.  The domain D is the box of the
-coordinate bounds times ``|b| <= b_max``; periodic coordinates are checked modulo 2 pi.
+whose Jacobian is exact: with ``beta = b / b_scale`` the last coordinate, the last row is
+``[b * d det/dq, b_scale * det]`` with ``d det(A)/dq_k = det(A) tr(A^-1 dA/dq_k)`` and
+``dA/dq_k = H[:, y, k]``.  Without avoidance, ``x = q`` and ``F = [Phi ; fixed]``.  The
+domain D is the box of the coordinate bounds times ``|b| <= b_max``; periodic coordinates
+are checked modulo 2 pi.  ``b_scale`` (default 1, the paper's x = [q, b]) only sets how much
+b weighs in the metric of x: what r means along b, the chart count and path lengths; M and
+D are the same sets in q.
 
 This module only sees the mechanism's equations (phi, jacobian, hessian); it knows
 nothing of URDF.

@@ -315,10 +315,12 @@ def shortcut(man: Manifold, points: list[np.ndarray], step: float, *, tol: float
              min_span: int = 16) -> list[np.ndarray]:
     """Shorten a dense path on M (consecutive points at most ``step`` apart) by straight walks
     between its points: :func:`shortcut_pieces` with every point a node.  Returns the dense path."""
+    if len(points) < 3:
+        return list(points)
     nodes, pieces = shortcut_pieces(man, list(points), [[] for _ in range(len(points) - 1)], step, tol=tol,
                                     max_iter=max_iter, eps=eps, coarse_step=coarse_step, sweeps=sweeps,
                                     min_span=min_span)
-    out = [nodes[0]] if nodes else []
+    out = [nodes[0]]
     for piece, b in zip(pieces, nodes[1:]):
         out.extend(piece)
         out.append(b)
