@@ -1,17 +1,30 @@
 """The paper's examples as runnable demos (``sfplanner demo NAME``).
 
-The 3-RRR demos load ``urdf/3rrr.yaml`` from the repository (beside the package).
+The 3-RRR demos load ``urdf/3rrr.yaml``: the repository's (beside the package: a clone or an
+editable install), else the copy a wheel installs under ``<prefix>/share/sfplanner/urdf``.
 """
 from __future__ import annotations
 
 import math
+import sys
 from pathlib import Path
 from typing import Callable
 
 from . import paper
 from .errors import SfPlannerError
 
-URDF_DIR = Path(__file__).resolve().parents[1] / "urdf"
+#: Where the shipped mechanisms are looked for, in order.
+URDF_DIRS = (Path(__file__).resolve().parents[1] / "urdf", Path(sys.prefix) / "share" / "sfplanner" / "urdf")
+URDF_DIR = URDF_DIRS[0]
+
+
+def shipped(filename: str) -> Path:
+    """A shipped mechanism file (e.g. ``"3rrr.yaml"``): the first of :data:`URDF_DIRS` that has it."""
+    for folder in URDF_DIRS:
+        if (folder / filename).is_file():
+            return folder / filename
+    raise SfPlannerError(f"{filename} is not in the repository's urdf/ folder nor installed in "
+                         f"{URDF_DIRS[1]}; run from a clone, or install sfplanner from its wheel or sources")
 
 DEMOS: dict[str, dict] = {
     "sinusoid": {
@@ -38,10 +51,7 @@ def mechanism(name: str):
         return paper.sinusoid()
     from .mechanism.pinocchio_model import load_mechanism
 
-    spec = URDF_DIR / "3rrr.yaml"
-    if not spec.is_file():
-        raise SfPlannerError(f"demo {name!r} needs {spec} (the repository's urdf/ folder); run it from a clone")
-    return load_mechanism(spec)
+    return load_mechanism(shipped("3rrr.yaml"))
 
 
 def run(name: str, progress: Callable[[dict], None] | None = None):

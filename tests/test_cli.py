@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import sfplanner as sf
 from sfplanner.cli import main
 
 from tests.implicit_models import det_y_sinusoid, sinusoid_phi
@@ -113,3 +114,29 @@ def test_plot_option_writes_a_png(tmp_path):
     assert main(["plan", "sinusoid", "--start", "0,4.33,-0.38", "--goal=0,-4.33,-0.38", "--b-max", "12",
                  "--plot", str(png), "--plot-coords", "q2,q3", "-q"]) == 0
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
+
+
+def test_demos_find_the_shipped_mechanisms_in_a_clone_or_where_a_wheel_puts_them(tmp_path, monkeypatch):
+    import re
+
+    from sfplanner import demos
+
+    repo = Path(demos.__file__).resolve().parents[1]
+    assert demos.shipped("3rrr.yaml") == repo / "urdf" / "3rrr.yaml"  # a clone: its own urdf/
+    # no repository beside the package: the wheel's copy under <prefix>/share/sfplanner/urdf
+    prefix = tmp_path / "share" / "sfplanner" / "urdf"
+    prefix.mkdir(parents=True)
+    (prefix / "3rrr.yaml").write_text("stand-in")
+    monkeypatch.setattr(demos, "URDF_DIRS", (tmp_path / "no-repo" / "urdf", prefix))
+    assert demos.shipped("3rrr.yaml") == prefix / "3rrr.yaml"
+    with pytest.raises(sf.SfPlannerError, match="delta.yaml is not in the repository's urdf/ folder"):
+        demos.shipped("delta.yaml")
+    # the wheel ships what the demos and examples load: every data file exists and is self-contained
+    text = (repo / "pyproject.toml").read_text()
+    section = text[text.index("[tool.setuptools.data-files]"):]
+    files = re.findall(r'"(urdf/[^"]+)"', section.split("\n[", 1)[0])
+    assert "urdf/3rrr.yaml" in files and "urdf/3rrr.urdf" in files
+    for f in files:
+        assert (repo / f).is_file(), f
+        if f.endswith(".yaml"):
+            assert "../" not in (repo / f).read_text(), f"{f} points outside urdf/"
