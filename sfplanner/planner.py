@@ -211,7 +211,7 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], *, b_max: floa
     Phi_y).  ``heuristic_weight`` > 1 runs weighted A* (see
     :class:`~sfplanner.options.QueryOptions`).  ``b_scale`` weighs b in the metric of x = [q, b / b_scale]
     (see :class:`~sfplanner.options.AtlasOptions`).  ``smooth`` shortens the path through chart centers by straight walks on M
-    (:func:`~sfplanner.path.shortcut_pieces`; every point stays on M inside D).  ``progress``, if given, is called about every 0.25 s with a dict
+    (:func:`~sfplanner.path.shortcut_pieces`; every point stays on M inside D).  ``progress``, if given, is called with the first chart and then about every 0.25 s with a dict
     ``{"charts", "frontier", "seconds"}``.  Returns a :class:`PlanResult`; "no_path"
     only when the start's component was exhausted, "budget_exhausted" when
     ``max_charts``/``time_limit`` ran out.

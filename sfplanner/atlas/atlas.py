@@ -50,10 +50,11 @@ class Atlas:
         self.n_failed_expansions = 0
         self.deadline: float | None = None
         #: Optional callable taking a dict {"charts", "frontier", "seconds"}; called
-        #: about every 0.25 s while the atlas grows (for progress displays).
+        #: when the atlas's first chart is added, then about every 0.25 s while it grows (for
+        #: progress displays).
         self.progress = None
         self._t_start = time.perf_counter()
-        self._t_progress = self._t_start
+        self._t_progress = -math.inf  # the first chart reports at once
         self.n_expanded = 0
         self.n_in_domain = 0
         # contiguous copies of the centers and bases, for vectorised neighbour work

@@ -62,8 +62,9 @@ def test_different_components_give_no_path_after_exhausting_the_atlas(sinusoid):
     seen = []
     res = sf.plan(sinusoid, Q_S, goal, b_max=B_MAX, r=0.25, epsilon=0.25, progress=seen.append)
     assert res.status == "no_path", res.message
-    # the progress hook reported a growing atlas while it was built
-    assert seen and set(seen[0]) == {"charts", "frontier", "seconds"}
+    # the progress hook reported a growing atlas while it was built: at once (the first chart), then
+    # every 0.25 s or so (how often depends on the machine's speed, so only the first is certain)
+    assert seen and set(seen[0]) == {"charts", "frontier", "seconds"} and seen[0]["charts"] == 1
     assert all(a["charts"] <= b["charts"] for a, b in zip(seen[:-1], seen[1:]))
     assert seen[-1]["charts"] <= res.n_charts
     assert res.path.shape == (0, 3)
