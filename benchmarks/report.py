@@ -208,7 +208,7 @@ rerun the command, or `python -m benchmarks.report{qflag}` to rebuild this page 
 
 ```bash
 python -m pip install -e '.[bench]'         # OMPL 2.x wheel (pip package `ompl`)
-python -m benchmarks.run                     # full run: 10 seeds, 10 s budget per OMPL run (~35 min here)
+python -m benchmarks.run                     # full run: 10 seeds, 10 s budget per OMPL run (~25-35 min here)
 python -m benchmarks.run --quick             # smoke run: 2 seeds, 2 s budgets, small atlases (~5 min)
 python -m benchmarks.run --only sinusoid rrr_fixed --no-scaling   # a subset
 python -m benchmarks.weighted                # sfplanner's A* against weighted A* (heuristic_weight)
