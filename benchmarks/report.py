@@ -381,7 +381,10 @@ def write(doc: Path, out: Path, tag: str = "") -> None:
     L = [HEADER.format(files=files, qflag=" --quick" if tag else "", mode=meta["mode"], date=m["date_utc"],
                        cpu=m["cpu"], cores=m["cores"], load=", ".join(f"{v:.1f}" for v in m.get("load_average_at_start", [])),
                        python=m["python"], numpy=m["numpy"], ompl=m.get("ompl"), commit=m.get("git_commit"),
-                       dirty=" (with uncommitted changes)" if m.get("git_dirty") else "",
+                       dirty=(" (with uncommitted changes)" if m.get("git_dirty") else "") + (
+                           f"; the working tree was at `{meta['git_at_end']['commit']}`"
+                           f"{' with uncommitted changes' if meta['git_at_end']['dirty'] else ''} when the run ended "
+                           "(the OMPL subprocesses import it when they start)" if meta.get("git_at_end") else ""),
                        total=meta.get("total_seconds", float("nan")))]
     if q:
         L += queries_section(q)

@@ -237,6 +237,10 @@ def main(argv=None) -> int:
             written.append(path)
 
     meta["total_seconds"] = time.perf_counter() - t_all
+    # OMPL runs are subprocesses that import the working tree when they start: say so if it moved
+    end = machine()
+    if (end.get("git_commit"), end.get("git_dirty")) != (meta["machine"].get("git_commit"), meta["machine"].get("git_dirty")):
+        meta["git_at_end"] = {"commit": end.get("git_commit"), "dirty": end.get("git_dirty")}
     for path in written:  # record the run's total time in each of its files
         d = json.loads(path.read_text())
         d["meta"]["total_seconds"] = meta["total_seconds"]
