@@ -339,3 +339,24 @@ def test_transitions_that_leave_the_domain_are_blocked_and_searched_around(smoot
         assert coarse.status == "found", coarse.message
         assert coarse.path[:, 2].max() <= 0.8 and np.abs(np.linalg.norm(coarse.path, axis=1) - 1).max() < 1e-9
         assert np.linalg.norm(np.diff(coarse.path, axis=0), axis=1).max() <= 0.7 / 4 + 1e-12
+
+
+def test_plan_on_an_atlas_without_smoothing_follows_the_located_legs(sinusoid):
+    """atlas.plan(smooth=False) follows start -> its chart's center, the center chain, then the goal's
+    chart center -> goal, every leg densified from the projection predictor; checked independently."""
+    atlas = sf.build_atlas(sinusoid, Q_S, b_max=B_MAX, r=0.5, epsilon=0.25)
+    goal = _project_q3([0.3, -3.6, -2.0])
+    start = np.array([0.5 * np.cos(0.25 * (3.9 ** 2 + 0.9 ** 2)), 3.9, -0.9])  # on Phi = 0
+    assert det_y_sinusoid(start)[0] > 0
+    res = atlas.plan(start, goal, smooth=False)
+    assert res.status == "found", res.message
+    P = np.column_stack([res.path, res.b])
+    assert np.linalg.norm(np.diff(P, axis=0), axis=1).max() <= 0.5 / 4 + 1e-12
+    assert np.abs(sinusoid_phi(res.path.T)).max() < 1e-9
+    np.testing.assert_allclose(res.b, 1.0 / det_y_sinusoid(res.path), rtol=1e-9)
+    assert sf.verify_path(sinusoid, res.path, b_max=B_MAX)["ok"]
+    np.testing.assert_allclose(res.path[-1], goal, atol=1e-9)
+    # the start and goal are not chart centers, so the first and last legs start / end off-center
+    centers = np.asarray(atlas.centers)
+    assert np.min(np.linalg.norm(centers[:, :3] - res.path[0], axis=1)) > 1e-6
+    assert np.min(np.linalg.norm(centers[:, :3] - res.path[-1], axis=1)) > 1e-6
