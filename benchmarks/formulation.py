@@ -46,32 +46,25 @@ def _min_abs_det(path: np.ndarray) -> float:
 
 
 def _every_query(repeats: int) -> list[dict]:
-    """Every benchmark query at b_scale = 1 (the paper's metric) and b_scale = b_max."""
-    from .check import check_path
+    """Every benchmark query at b_scale = 1 (the paper's metric) and b_scale = b_max, through
+    :func:`benchmarks.sf_side.run` (the same timing and independent check as the main table)."""
+    from . import sf_side
     from .problems import all_queries
 
     out = []
     for q in all_queries():
-        mech = q.make_mechanism()
         for bs in (1.0, q.b_max):
-            man = sf.Manifold(mech, b_max=q.b_max, fixed=q.fixed or None, b_scale=bs)
-            times, res = [], None
-            for _ in range(repeats):
-                t0 = time.perf_counter()
-                res = sf.plan(mech, q.q_start, q.q_goal, b_scale=bs, **q.plan_kwargs())
-                times.append(time.perf_counter() - t0)
-            row = {"query": q.name, "b_scale": bs, "status": res.status, "charts": res.n_charts,
-                   "seconds_median": statistics.median(times)}
-            if res.found:
-                row["q_length"] = float(np.sum(np.linalg.norm(man.diff(res.path[1:], res.path[:-1]), axis=1)))
-                x_s, x_g = q.endpoints(man)
-                X = np.column_stack([res.path, res.b / bs])  # the manifold's own x = [q, b / b_scale]
-                chk = check_path(man, X, x_s, x_g, res.parameters["path_step"], fixed=q.fixed or None)
-                row["check"] = bool(chk["ok"])
-                row["max_abs_b"] = float(np.abs(res.b).max())
+            runs = sf_side.run(q, repeats, b_scale=bs)
+            last = runs[-1]
+            row = {"query": q.name, "b_scale": bs, "status": last["status"], "charts": last["charts"],
+                   "seconds_median": statistics.median(r["seconds"] for r in runs)}
+            if "check" in last:
+                row["q_length"] = last["q_length"]
+                row["check"] = bool(last["check"]["ok"])
+                row["max_abs_b"] = float(last["check"]["max_abs_b"])
             out.append(row)
             print(f"{q.name} b_scale {bs:g}: {row['status']} {row['charts']} charts {row['seconds_median']:.3f} s"
-                  + (f" q-length {row['q_length']:.3f} check {row['check']}" if res.found else ""), flush=True)
+                  + (f" q-length {row['q_length']:.3f} check {row['check']}" if "check" in last else ""), flush=True)
     return out
 
 

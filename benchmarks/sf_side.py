@@ -24,8 +24,9 @@ def run_once(q: Query, **options) -> dict:
     if res.found:
         man = res.atlas.manifold
         x_s, x_g = q.endpoints(man)
-        X = np.column_stack([res.path, res.b])
+        X = np.column_stack([res.path, res.b / man.b_scale])  # the manifold's own x = [q, b / b_scale]
         out["length"] = float(res.length)
+        out["q_length"] = float(np.sum(np.linalg.norm(man.diff(res.path[1:], res.path[:-1])[:, : man.nq], axis=1)))
         out["length_recomputed"] = x_length(X)
         out["path_points"] = int(len(X))
         out["chart_path"] = int(len(res.chart_path))

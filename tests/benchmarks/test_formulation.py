@@ -18,3 +18,20 @@ def test_phi_times_12_with_b_max_1_keeps_the_paper_clearance():
     # and the equations of the unscaled sinusoid hold at every path point
     base = sf.paper.sinusoid()
     assert max(abs(base.phi(q)[0]) for q in res.path) <= 1e-9
+
+
+def test_the_benchmark_checks_a_b_scaled_plan_on_its_own_manifold():
+    """sf_side.run_once checks the path in the planner's x = [q, b / b_scale]: with b_scale = 12 the
+    check passes and reads b itself (not b / 12) against b_max."""
+    from benchmarks import sf_side
+    from benchmarks.problems import get
+
+    q = get(["sinusoid"])[0]
+    plain, scaled = sf_side.run_once(q), sf_side.run_once(q, b_scale=12.0)
+    for out in (plain, scaled):
+        assert out["status"] == "found" and out["check"]["ok"], out["check"].get("why")
+        assert 1.0 < out["check"]["max_abs_b"] <= 12.0  # b = 1/det, the unscaled clearance
+        assert out["check"]["max_abs_F"] <= 1e-9
+    assert scaled["charts"] < plain["charts"]
+    assert abs(scaled["length_recomputed"] - scaled["length"]) <= 1e-9 * scaled["length"]
+    assert 11.0 < scaled["q_length"] < scaled["length"] + 1e-9
