@@ -146,6 +146,7 @@ def run_one(query_name: str, config: str, goal_variant: str, seed: int, budget: 
             break
         count *= 2
     out["length"] = x_length(X)
+    out["q_length"] = x_length(X[:, : man.nq])  # the configuration coordinates only
     out["check"] = check_path(man, X, x_s, x_g, step, fixed=q.fixed or None)
     if not out["check"]["ok"]:
         out["status"] = "invalid"

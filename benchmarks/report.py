@@ -85,8 +85,8 @@ def queries_section(data: dict) -> list[str]:
                  f"sfplanner (deterministic): {meta['sfplanner_repeats']} runs per query.")
     L.append("")
     L.append("| query | planner | goal copy | verified / runs | median s | min s | max s | median s of verified runs | CPU s (median) | charts (median) "
-             "| length best | length median | independent check |")
-    L.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+             "| length best | length median | length in q, best | independent check |")
+    L.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for name, e in data["queries"].items():
         s = e["sfplanner"]["summary"]
         first = e["sfplanner"]["runs"][0]
@@ -94,13 +94,13 @@ def queries_section(data: dict) -> list[str]:
             f"{s['statuses']}".replace("'", "")
         L.append(f"| {name} | **sfplanner** A* | (periodic) | {st} | {_f(s['seconds_median'])} | {_f(s['seconds_min'])} | "
                  f"{_f(s['seconds_max'])} | {_f(s.get('found_seconds_median'))} | {_f(s.get('cpu_seconds_median'))} | {_f(s['charts_median'])} | {_f(s.get('length_best'))} | "
-                 f"{_f(s.get('length_median'))} | {_check_cell(e['sfplanner']['runs'])} |")
+                 f"{_f(s.get('length_median'))} | {_f(s.get('q_length_best'))} | {_check_cell(e['sfplanner']['runs'])} |")
         for o in e.get("ompl", []):
             s = o["summary"]
             g = o["goal"] + (f" {o['goal_turns']}" if o.get("goal_turns") else "")
             L.append(f"| {name} | OMPL {o['config']} | {g} | {_status_cell(s)} | {_f(s['seconds_median'])} | "
                      f"{_f(s['seconds_min'])} | {_f(s['seconds_max'])} | {_f(s.get('found_seconds_median'))} | {_f(s.get('cpu_seconds_median'))} | {_f(s['charts_median'])} | "
-                     f"{_f(s.get('length_best'))} | {_f(s.get('length_median'))} | {_check_cell(o['runs'])} |")
+                     f"{_f(s.get('length_best'))} | {_f(s.get('length_median'))} | {_f(s.get('q_length_best'))} | {_check_cell(o['runs'])} |")
         del first
     L.append("")
     # targets
@@ -248,9 +248,12 @@ one run.
   a configuration that often fails has a median near the budget; *median s of verified runs* keeps the
   runs that returned a verified path only). *CPU s*: process CPU
   time of the same call (closer to the C figures' CPU time when the machine is shared). *charts*: charts in the
-  atlas (OMPL: `getChartCount()`). *length*: Euclidean length in x = [q, b] along a dense resampling
+  atlas (OMPL: `getChartCount()`). *length*: Euclidean length in x = [q, b / b_max] (both planners work in sfplanner's default
+  formulation, the authors' normalisation of b; the paper's x = [q, b] is compared in the formulation
+  section below) along a dense resampling
   (sfplanner's path, points at most r/4 apart; OMPL's path after `simplifySolution`, interpolated on the
-  manifold by OMPL until points are at most r/4 apart). *independent check*: at every dense point
+  manifold by OMPL until points are at most r/4 apart); *length in q*: the same over the configuration
+  coordinates only, independent of how b is scaled. *independent check*: at every dense point
   `sf.verify_path` (the mechanism's own phi and jacobian: |Phi|, sign of det(Phi_y) constant, |b| =
   1/|det| <= b_max), |F| of the manifold <= 1e-7, det(Phi_y) at every chord midpoint of the same sign,
   inside D, gaps <= 1.5 r/4, endpoints at the start and the goal (modulo 2 pi).

@@ -65,6 +65,7 @@ def summarize(runs: list[dict]) -> dict:
     secs = [r["seconds"] for r in runs]
     ok = [r for r in runs if r["status"] == "found"]
     lengths = [r["length"] for r in ok if "length" in r]
+    q_lengths = [r["q_length"] for r in ok if "q_length" in r]
     charts = [r["charts"] for r in runs if r.get("charts") is not None]
     out = {"runs": len(runs), "found_verified": len(ok),
            "statuses": {s: sum(1 for r in runs if r["status"] == s) for s in sorted({r["status"] for r in runs})},
@@ -80,6 +81,8 @@ def summarize(runs: list[dict]) -> dict:
     if lengths:
         out["length_best"] = min(lengths)
         out["length_median"] = statistics.median(lengths)
+    if q_lengths:
+        out["q_length_best"] = min(q_lengths)
     return out
 
 

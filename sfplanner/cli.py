@@ -192,7 +192,7 @@ def _common_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--b-max", type=float, help="clearance |b| <= b_max (default: the YAML's defaults.b_max)")
     p.add_argument("--b-scale", type=float,
                    help="the atlas works in x = [q, b / b_scale]; b_max gives the last coordinate the range "
-                        "[-1, 1] (default: the YAML's defaults.b_scale, else 1: the paper's x = [q, b])")
+                        "[-1, 1]; 1 is the paper's x = [q, b] (default: the YAML's defaults.b_scale, else b_max)")
     p.add_argument("--r", type=float, help="chart radius (default: the YAML's defaults.r, else 0.25)")
     p.add_argument("--eps", type=float, help="epsilon of eqs. (11)-(12) (default: YAML, else 0.25)")
     p.add_argument("--no-avoid", action="store_true", help="plan on the C-space, crossing singularities")
@@ -213,7 +213,7 @@ def _atlas_kwargs(args, mech) -> dict:
                 epsilon=args.eps if args.eps is not None else defaults.get("epsilon", 0.25),
                 avoid_singularities=not args.no_avoid, fixed=fixed or None,
                 max_charts=args.max_charts, time_limit=args.time_limit,
-                b_scale=args.b_scale if args.b_scale is not None else defaults.get("b_scale", 1.0))
+                b_scale=args.b_scale if args.b_scale is not None else defaults.get("b_scale"))
 
 
 def _write_outputs(args, mech, res) -> None:

@@ -8,9 +8,9 @@ whose Jacobian is exact: with ``beta = b / b_scale`` the last coordinate, the la
 ``[b * d det/dq, b_scale * det]`` with ``d det(A)/dq_k = det(A) tr(A^-1 dA/dq_k)`` and
 ``dA/dq_k = H[:, y, k]``.  Without avoidance, ``x = q`` and ``F = [Phi ; fixed]``.  The
 domain D is the box of the coordinate bounds times ``|b| <= b_max``; periodic coordinates
-are checked modulo 2 pi.  ``b_scale`` (default 1, the paper's x = [q, b]) only sets how much
-b weighs in the metric of x: what r means along b, the chart count and path lengths; M and
-D are the same sets in q.
+are checked modulo 2 pi.  ``b_scale`` (default b_max, so that the last coordinate lies in
+[-1, 1]; 1 is the paper's x = [q, b]) only sets how much b weighs in the metric of x: what
+r means along b, the chart count and path lengths; M and D are the same sets in q.
 
 This module only sees the mechanism's equations (phi, jacobian, hessian); it knows
 nothing of URDF.
@@ -54,12 +54,14 @@ class Manifold:
     """
 
     def __init__(self, mech, *, b_max: float | None, avoid_singularities: bool = True,
-                 fixed: Mapping[int | str, float] | None = None, b_scale: float = 1.0) -> None:
+                 fixed: Mapping[int | str, float] | None = None, b_scale: float | None = None) -> None:
         self.mech = mech
         self.nq = int(mech.nq)
         self.ne = int(mech.ne)
         self.avoid = bool(avoid_singularities)
         self.b_max = None if b_max is None else float(b_max)
+        if b_scale is None:  # the default: b_max, the last coordinate in [-1, 1]
+            b_scale = self.b_max if (self.avoid and self.b_max is not None) else 1.0
         b_scale = float(b_scale)
         if not (math.isfinite(b_scale) and b_scale > 0):
             raise QueryError(f"option b_scale must be a finite number > 0, got {b_scale!r}")

@@ -46,10 +46,13 @@ class AtlasOptions:
     newton_max_iter:
         Iteration cap of the Newton projection.
     b_scale:
-        The atlas works in ``x = [q, b / b_scale]``: 1 is the paper's ``x = [q, b]``; ``b_max``
-        makes the last coordinate lie in [-1, 1] whatever the units of det(Phi_y) (the authors'
-        own sinusoid input does this).  M and D are the same sets in q; only the metric changes:
-        what r means along b, hence the chart count, and the path lengths reported.
+        The atlas works in ``x = [q, b / b_scale]``.  None (the default) means ``b_max``: the
+        last coordinate lies in [-1, 1] whatever the units of det(Phi_y), as in the authors'
+        own implementation; 1 is the paper's ``x = [q, b]``.  M and D are the same sets in q;
+        only the metric changes: what r means along b, hence the chart count, and the path
+        lengths reported.  Measured on the paper's queries (docs/benchmarks.md), ``b_max``
+        opens 1.7-6x fewer charts than 1 and gives paths as short or shorter in q.  Resolved
+        on construction: the attribute always holds a number (1 without avoidance).
     """
 
     b_max: float | None = None
@@ -62,7 +65,7 @@ class AtlasOptions:
     min_alpha: float = 1e-3
     newton_tol: float = 1e-10
     newton_max_iter: int = 20
-    b_scale: float = 1.0
+    b_scale: float | None = None
 
     def __post_init__(self) -> None:
         def positive(name: str, value, allow_none: bool = False) -> None:
@@ -89,6 +92,8 @@ class AtlasOptions:
         if not 0 < self.min_alpha < 1:
             raise QueryError(f"option min_alpha must be in (0, 1), got {self.min_alpha!r}")
         positive("newton_tol", self.newton_tol)
+        if self.b_scale is None:  # the default: b_max (x's last coordinate in [-1, 1])
+            object.__setattr__(self, "b_scale", float(self.b_max) if self.avoid_singularities else 1.0)
         positive("b_scale", self.b_scale)
         if not isinstance(self.newton_max_iter, int) or self.newton_max_iter < 1:
             raise QueryError(f"option newton_max_iter must be an integer >= 1, got {self.newton_max_iter!r}")

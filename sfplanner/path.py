@@ -37,7 +37,7 @@ class PlanResult:
     b:
         (N,) values of b = 1/det(Phi_y) along the path (NaN when not avoiding).
     length:
-        Euclidean length of the path in x-space (x = [q, b / b_scale] when avoiding; b_scale = 1 by default).
+        Euclidean length of the path in x-space (:attr:`x`: x = [q, b / b_scale] when avoiding).
     n_charts, seconds, message:
         Charts in the atlas, wall time of the query, and a sentence on the outcome.
     names:
@@ -65,6 +65,15 @@ class PlanResult:
     @property
     def found(self) -> bool:
         return self.status == "found"
+
+    @property
+    def x(self) -> np.ndarray:
+        """(N, nx) the path in the planner's x-space: ``[q, b / b_scale]`` when avoiding
+        singularities (``b_scale`` from :attr:`parameters`, by default b_max), else q.
+        Consecutive rows are at most ``path_step`` apart; :attr:`length` is measured on it."""
+        if not self.parameters.get("avoid_singularities", True) or not self.b.size:
+            return self.path.copy()
+        return np.column_stack([self.path, self.b / float(self.parameters.get("b_scale", 1.0))])
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-ready summary (lists, floats; NaN b as None)."""

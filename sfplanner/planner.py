@@ -119,7 +119,7 @@ def _lift_checked(man: Manifold, q: np.ndarray, which: str) -> np.ndarray:
     return x
 
 
-def _options(b_max, r, epsilon, avoid_singularities, max_charts, time_limit, b_scale=1.0) -> AtlasOptions:
+def _options(b_max, r, epsilon, avoid_singularities, max_charts, time_limit, b_scale=None) -> AtlasOptions:
     return AtlasOptions(b_max=b_max, r=r, epsilon=epsilon, avoid_singularities=avoid_singularities,
                         max_charts=max_charts, time_limit=time_limit, b_scale=b_scale)
 
@@ -202,7 +202,7 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], *, b_max: floa
          fixed: Mapping[int | str, float] | None = None, max_charts: int = 200_000,
          time_limit: float | None = None, path_step: float | None = None,
          snap_tol: float = 1e-2, smooth: bool = True, heuristic_weight: float = 1.0,
-         b_scale: float = 1.0, progress: Callable[[dict], None] | None = None) -> PlanResult:
+         b_scale: float | None = None, progress: Callable[[dict], None] | None = None) -> PlanResult:
     """Plan a singularity-free path from q_start to q_goal (paper Algorithm 1).
 
     Parameters are those of :class:`~sfplanner.options.AtlasOptions` and
@@ -210,7 +210,8 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], *, b_max: floa
     indices to values held constant (extra equations ``q_k - value = 0``, not part of
     Phi_y).  ``heuristic_weight`` > 1 runs weighted A* (see
     :class:`~sfplanner.options.QueryOptions`).  ``b_scale`` weighs b in the metric of x = [q, b / b_scale]
-    (see :class:`~sfplanner.options.AtlasOptions`).  ``smooth`` shortens the path through chart centers by straight walks on M
+    (default None: b_max, the authors' normalisation; 1 is the paper's x = [q, b]; see
+    :class:`~sfplanner.options.AtlasOptions`).  ``smooth`` shortens the path through chart centers by straight walks on M
     (:func:`~sfplanner.path.shortcut_pieces`; every point stays on M inside D).  ``progress``, if given, is called with the first chart and then about every 0.25 s with a dict
     ``{"charts", "frontier", "seconds"}``.  Returns a :class:`PlanResult`; "no_path"
     only when the start's component was exhausted, "budget_exhausted" when
@@ -269,7 +270,7 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], *, b_max: floa
 def build_atlas(mech, q_start: Sequence[float], *, b_max: float | None = None, r: float = 0.25,
                 epsilon: float = 0.25, avoid_singularities: bool = True,
                 fixed: Mapping[int | str, float] | None = None, max_charts: int = 200_000,
-                time_limit: float | None = None, snap_tol: float = 1e-2, b_scale: float = 1.0,
+                time_limit: float | None = None, snap_tol: float = 1e-2, b_scale: float | None = None,
                 progress: Callable[[dict], None] | None = None) -> Atlas:
     """The exhaustive atlas of the component of M that contains q_start.
 

@@ -61,9 +61,9 @@ def test_plan_exit_codes_and_messages(tmp_path, capsys):
 def test_b_scale_option(tmp_path, capsys):
     args = ["plan", "sinusoid", "--start", "0,4.33,-0.38", "--goal", "0,-4.33,-0.38", "--b-max", "12", "-q"]
     assert main(args + ["--json", str(tmp_path / "a.json")]) == 0
-    assert main(args + ["--b-scale", "12", "--json", str(tmp_path / "b.json")]) == 0
-    a, b = (json.loads((tmp_path / f).read_text()) for f in ("a.json", "b.json"))
-    assert a["parameters"]["b_scale"] == 1.0 and b["parameters"]["b_scale"] == 12.0
+    assert main(args + ["--b-scale", "1", "--json", str(tmp_path / "b.json")]) == 0
+    b, a = (json.loads((tmp_path / f).read_text()) for f in ("a.json", "b.json"))
+    assert a["parameters"]["b_scale"] == 1.0 and b["parameters"]["b_scale"] == 12.0  # default: b_max
     assert b["charts"] < a["charts"]
     assert max(b["b"]) <= 12.0 and min(b["b"]) > 1.0  # b itself, not b / b_scale
     assert main(args + ["--b-scale", "0"]) == 65

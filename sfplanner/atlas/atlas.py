@@ -364,7 +364,8 @@ class Atlas:
         probe_phi = np.asarray(mechanism.phi(data["probe_q"]), dtype=float)
         if probe_phi.shape != data["probe_phi"].shape or not np.allclose(probe_phi, data["probe_phi"], atol=1e-9, rtol=1e-9):
             raise QueryError(f"{path}: the mechanism's equations differ from the ones the atlas was built on")
-        opts = AtlasOptions(**meta["options"])
+        # files written before b_scale existed were built in the paper's x = [q, b]
+        opts = AtlasOptions(**{"b_scale": 1.0, **meta["options"]})
         fixed = {int(k): v for k, v in meta["fixed"].items()}
         man = Manifold(mechanism, b_max=opts.b_max, avoid_singularities=opts.avoid_singularities, fixed=fixed,
                        b_scale=opts.b_scale)

@@ -21,13 +21,13 @@ def test_phi_times_12_with_b_max_1_keeps_the_paper_clearance():
 
 
 def test_the_benchmark_checks_a_b_scaled_plan_on_its_own_manifold():
-    """sf_side.run_once checks the path in the planner's x = [q, b / b_scale]: with b_scale = 12 the
-    check passes and reads b itself (not b / 12) against b_max."""
+    """sf_side.run_once checks the path in the planner's x = [q, b / b_scale]: with b_scale = 12 (the default,
+    b_max) the check passes and reads b itself (not b / 12) against b_max."""
     from benchmarks import sf_side
     from benchmarks.problems import get
 
     q = get(["sinusoid"])[0]
-    plain, scaled = sf_side.run_once(q), sf_side.run_once(q, b_scale=12.0)
+    plain, scaled = sf_side.run_once(q, b_scale=1.0), sf_side.run_once(q)  # the paper's x, the default (b_max)
     for out in (plain, scaled):
         assert out["status"] == "found" and out["check"]["ok"], out["check"].get("why")
         assert 1.0 < out["check"]["max_abs_b"] <= 12.0  # b = 1/det, the unscaled clearance

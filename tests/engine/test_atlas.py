@@ -85,7 +85,7 @@ def test_charts_out_of_the_domain_are_closed_and_never_expanded(sinusoid_result)
     out = ~atlas.in_domain
     assert out.any(), "the sinusoid query touches |b| = b_max"
     C = atlas.centers[out]
-    violates = (np.abs(C[:, -1]) > 12) | (np.abs(C[:, 0]) > 1) | (np.abs(C[:, 1:3]) > 20).any(axis=1)
+    violates = (np.abs(atlas.manifold.b_of(C)) > 12) | (np.abs(C[:, 0]) > 1) | (np.abs(C[:, 1:3]) > 20).any(axis=1)
     assert violates.all()
     for i in np.nonzero(out)[0]:
         # an out-of-domain chart is a leaf: its only children would come from expanding it

@@ -116,7 +116,7 @@ def test_the_paper_sinusoid_fused_evaluate_matches_its_functions():
 def test_user_functions_returning_a_column_and_lists_are_accepted():
     m = sf.ImplicitMechanism(lambda q: np.array([[q[0] - q[1]]]), [1], [-1, -1], [1, 1],
                              jacobian=lambda q: [[1.0, -1.0]], hessian=lambda q: np.zeros((1, 2, 2)))
-    man = sf.Manifold(m, b_max=2)
+    man = sf.Manifold(m, b_max=2, b_scale=1.0)  # x = [q, b]
     x = np.array([0.1, 0.1, 1.0])
     np.testing.assert_allclose(man.F(x), [0.0, 0.0])
     np.testing.assert_allclose(man.F_and_jacobian(x)[1], [[1.0, -1.0, 0.0], [0.0, 0.0, 1.0]])

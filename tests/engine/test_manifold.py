@@ -41,7 +41,7 @@ def test_three_rrr_style_fixed_rows_and_dimensions():
 
 def test_last_row_is_det_times_b_minus_one():
     mech = make_sinusoid()
-    man = Manifold(mech, b_max=12)
+    man = Manifold(mech, b_max=12, b_scale=1.0)  # the paper's x = [q, b]
     q = np.array([0.2, 3.0, -1.0])
     det = np.linalg.det(mech.jacobian(q)[:, [2]])
     assert man.F(np.append(q, 2.0))[-1] == pytest.approx(det * 2.0 - 1.0)
@@ -135,7 +135,7 @@ def test_in_domain_against_a_direct_reading_of_the_bounds(lo, width, angle, q0, 
     """D = plain bounds on q0, an angle bounded to [lo, lo + width] modulo 2 pi, |b| <= b_max."""
     m = sf.ImplicitMechanism(lambda q: np.array([q[0] - np.sin(q[1])]), [1], [-2, lo], [2, lo + width],
                              periodic=[1])
-    man = Manifold(m, b_max=12.0)
+    man = Manifold(m, b_max=12.0, b_scale=1.0)  # x = [q, b]
     x = np.array([q0, angle, b])
     rel = (angle - lo) % (2 * np.pi)
     angle_ok = width >= 2 * np.pi - 1e-9 or rel <= width
@@ -166,3 +166,14 @@ def test_b_scale_must_be_positive():
         Manifold(make_sinusoid(), b_max=12, b_scale=0.0)
     with pytest.raises(sf.QueryError, match="b_scale"):
         sf.AtlasOptions(b_max=12, b_scale=float("nan"))
+
+
+def test_b_scale_defaults_to_b_max():
+    """The default normalises x's last coordinate to [-1, 1] (the authors' implementation)."""
+    assert Manifold(make_sinusoid(), b_max=12).b_scale == 12.0
+    assert Manifold(make_sinusoid(), b_max=None, avoid_singularities=False).b_scale == 1.0
+    assert sf.AtlasOptions(b_max=3.5).b_scale == 3.5
+    assert sf.AtlasOptions(b_max=3.5, b_scale=1.0).b_scale == 1.0
+    assert sf.AtlasOptions(avoid_singularities=False).b_scale == 1.0
+    man = Manifold(make_sinusoid(), b_max=12)
+    assert man.upper[-1] == 1.0 and man.lower[-1] == -1.0

@@ -33,7 +33,7 @@ def test_paper_sinusoid_query_is_found_and_singularity_free(sinusoid_result):
     np.testing.assert_allclose(res.b * det, 1.0, atol=1e-8)
     assert np.all(np.abs(1 / det) <= B_MAX * (1 + 1e-9))
     # consecutive points at most path_step = r / 4 apart (x-space)
-    X = np.column_stack([path, res.b])
+    X = res.x  # the planner's x = [q, b / b_scale]
     assert np.linalg.norm(np.diff(X, axis=0), axis=1).max() <= 0.25 / 4 + 1e-12
     # independent resampling: midpoints projected onto C keep the sign of det
     mids = np.array([_project_q3(0.5 * (a + b)) for a, b in zip(path[:-1], path[1:])])
@@ -202,7 +202,7 @@ def test_shortcutting_shortens_and_keeps_the_path_valid(sinusoid, sinusoid_resul
     assert sinusoid_result.length < 0.95 * raw.length
     np.testing.assert_array_equal(raw.path[0], sinusoid_result.path[0])
     np.testing.assert_allclose(raw.path[-1], sinusoid_result.path[-1], atol=1e-12)
-    X = np.column_stack([raw.path, raw.b])
+    X = raw.x
     assert np.linalg.norm(np.diff(X, axis=0), axis=1).max() <= 0.25 / 4 + 1e-12
     for res in (raw, sinusoid_result):
         det = det_y_sinusoid(res.path)
@@ -287,7 +287,12 @@ def test_b_scale_is_the_authors_formulation_and_reports_b_itself(sinusoid, sinus
     the paper's metric; PlanResult.b is b = 1/det(Phi_y) of the original Phi."""
     res = sf.plan(sinusoid, Q_S, Q_G, b_max=B_MAX, r=0.25, epsilon=0.25, b_scale=B_MAX)
     assert res.status == "found" and res.parameters["b_scale"] == B_MAX
-    assert res.n_charts < 0.7 * sinusoid_result.n_charts
+    assert sinusoid_result.parameters["b_scale"] == B_MAX  # the default is b_max
+    assert res.n_charts == sinusoid_result.n_charts
+    paper = sf.plan(sinusoid, Q_S, Q_G, b_max=B_MAX, r=0.25, epsilon=0.25, b_scale=1.0)
+    assert paper.status == "found" and paper.parameters["b_scale"] == 1.0
+    assert res.n_charts < 0.7 * paper.n_charts
+    np.testing.assert_allclose(paper.x[:, -1], paper.b)  # the paper's x = [q, b]
     k = B_MAX
     scaled = sf.ImplicitMechanism(lambda q: k * sinusoid.phi(q), [0, 1], sinusoid.lower, sinusoid.upper,
                                   jacobian=lambda q: k * sinusoid.jacobian(q),
@@ -350,7 +355,7 @@ def test_plan_on_an_atlas_without_smoothing_follows_the_located_legs(sinusoid):
     assert det_y_sinusoid(start)[0] > 0
     res = atlas.plan(start, goal, smooth=False)
     assert res.status == "found", res.message
-    P = np.column_stack([res.path, res.b])
+    P = res.x
     assert np.linalg.norm(np.diff(P, axis=0), axis=1).max() <= 0.5 / 4 + 1e-12
     assert np.abs(sinusoid_phi(res.path.T)).max() < 1e-9
     np.testing.assert_allclose(res.b, 1.0 / det_y_sinusoid(res.path), rtol=1e-9)
@@ -360,3 +365,23 @@ def test_plan_on_an_atlas_without_smoothing_follows_the_located_legs(sinusoid):
     centers = np.asarray(atlas.centers)
     assert np.min(np.linalg.norm(centers[:, :3] - res.path[0], axis=1)) > 1e-6
     assert np.min(np.linalg.norm(centers[:, :3] - res.path[-1], axis=1)) > 1e-6
+
+
+def test_an_atlas_file_from_before_b_scale_loads_in_the_papers_metric(sinusoid, tmp_path):
+    """Atlas files written before the b_scale option record no b_scale: they were built in
+    x = [q, b], and load so (not with the later default, b_max)."""
+    import json
+
+    atlas = sf.build_atlas(sinusoid, Q_S, b_max=B_MAX, r=0.5, epsilon=0.25, b_scale=1.0)
+    f = tmp_path / "old.atlas"
+    atlas.save(f)
+    with np.load(f) as npz:
+        data = {k: npz[k] for k in npz.files}
+    meta = json.loads(str(data["meta"]))
+    del meta["options"]["b_scale"]
+    data["meta"] = np.array(json.dumps(meta))
+    np.savez_compressed(f, **data)
+    loaded = sf.Atlas.load(f, mechanism=sinusoid)
+    assert loaded.options.b_scale == 1.0 and loaded.manifold.b_scale == 1.0
+    goal = _project_q3([0.3, -3.6, -2.0])
+    np.testing.assert_array_equal(loaded.plan(Q_S, goal).path, atlas.plan(Q_S, goal).path)
