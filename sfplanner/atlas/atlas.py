@@ -21,7 +21,7 @@ from ..errors import QueryError, SfPlannerError
 from ..manifold import Manifold
 from ..options import AtlasOptions
 from .chart import Chart, newton_project
-from .polytope import Polytope
+from .polytope import REL_TOL, Polytope, _cut_many_kernel
 from .._dense import lu_det, lu_factor
 from .._jit import njit
 from .spatial_index import PointIndex
@@ -139,17 +139,21 @@ class Atlas:
         self.index.add(x)
         self.n_in_domain += chart.in_domain
         if cand:
-            idx = np.asarray(cand)
-            u_k, u_j, n_k, n_j, cut_k, cut_j, same = _relative_coords(self._C, self._B, idx, x, basis,
-                                                                      man.period, 4.0 * r * r)
-            # the new chart's polytope: all its cuts in one compiled call, in candidate order
-            own_changed = chart.polytope.cut_by_equal_balls(u_j, n_j, idx, use=cut_j)
-            n_k = n_k.tolist()
-            cut_k, linked_j, same = cut_k.tolist(), own_changed.tolist(), same.tolist()
+            idx = np.asarray(cand, dtype=np.int64)
+            poly = chart.polytope
+            poly.reserve(len(cand))
+            # how the two see each other, and the new chart's polytope cut by every candidate's
+            # ball, in candidate order: one compiled call
+            u_k, n_k, flags, V, M, n2, mx, nf = _coordinate(
+                self._C, self._B, idx, chart.center, basis, man.period, 4.0 * r * r,
+                poly.vertices, poly.masks, REL_TOL * r, man.d - 1, poly._N, poly._o, poly._own, poly.n_faces)
+            poly.adopt(V, M, n2, mx, nf)
+            n_k, flags = n_k.tolist(), flags.tolist()
             for t, k in enumerate(cand):
                 other = self.charts[k]
-                linked = k == parent or same[t] or linked_j[t]
-                if cut_k[t] and other.polytope.cut_by_equal_ball(u_k[t], n_k[t], j):
+                f = flags[t]
+                linked = f >= 2 or k == parent
+                if f & 1 and other.polytope.cut_by_equal_ball(u_k[t], n_k[t], j):
                     linked = True
                 if linked:
                     chart.neighbors.append(k)
@@ -422,6 +426,26 @@ def _det_cross(Bi, Bj):
             G[a, b] = acc
     piv = np.empty(d, dtype=np.int64)
     return lu_det(G, lu_factor(G, piv))
+
+
+@njit
+def _coordinate(C, B, idx, x, basis, period, near2, V, M, rel_tol, need, FN, Fo, Fown, nf):
+    """The neighbour coordination of a new chart at x (see :func:`_relative_coords`): its
+    polytope (V, M, faces FN/Fo/Fown from nf on, K spare rows) cut by the balls of the
+    candidates idx (K,) that lie strictly within 2r in its tangent space, in order.
+
+    Returns u_k (K, d) and |u_k|^2 (the new center in each candidate's tangent space),
+    flags (K,) int (bit 0: the candidate's polytope is to be cut; bit 1: the two are
+    neighbours already: same center, or the cut changed the new polytope), and the new
+    polytope's V', M', squared norms, their max, and face count.
+    """
+    u_k, u_j, n_k, n_j, cut_k, cut_j, same = _relative_coords(C, B, idx, x, basis, period, near2)
+    changed, V, M, n2, mx, nf = _cut_many_kernel(V, M, u_j, n_j, cut_j, rel_tol, need, FN, Fo, Fown, nf, idx)
+    K = idx.shape[0]
+    flags = np.empty(K, dtype=np.int64)
+    for t in range(K):
+        flags[t] = (1 if cut_k[t] else 0) + (2 if (same[t] or changed[t]) else 0)
+    return u_k, n_k, flags, V, M, n2, mx, nf
 
 
 @njit

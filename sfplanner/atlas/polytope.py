@@ -27,7 +27,9 @@ REL_TOL = 1e-9
 BOX_MARGIN = 1.01
 
 _ONE = np.uint64(1)
-#: The initial box for each (d, r), copied by new polytopes (normals are never mutated).
+#: Spare face rows a new polytope starts with (grown by doubling when the cuts need more).
+SPARE_FACES = 8
+#: The initial box for each (d, r), copied by new polytopes.
 _TEMPLATES: dict = {}
 
 
@@ -37,10 +39,11 @@ class Polytope:
     Faces ``k`` are half-spaces ``normals[k] . u <= offsets[k]``; faces ``0..2d-1``
     are the box faces, later faces are cuts and remember the chart that made them
     (``owners``).  ``masks`` is a (V, W) uint64 array: bit k of a row says the vertex
-    lies on face k.
+    lies on face k.  The faces live in arrays with spare rows, filled by the compiled
+    cut kernels; ``normals`` (F, d), ``offsets`` (F,) and ``owners`` (F,) are views.
     """
 
-    __slots__ = ("d", "r", "vertices", "masks", "normals", "offsets", "owners", "_n2", "max_n2")
+    __slots__ = ("d", "r", "vertices", "masks", "_N", "_o", "_own", "n_faces", "_n2", "max_n2")
 
     def __init__(self, d: int, r: float) -> None:
         if d < 1:
@@ -51,9 +54,8 @@ class Polytope:
             self.d, self.r = d, float(r)
             self.vertices = tpl.vertices.copy()
             self.masks = tpl.masks.copy()
-            self.normals = list(tpl.normals)
-            self.offsets = list(tpl.offsets)
-            self.owners = list(tpl.owners)
+            self._N, self._o, self._own = tpl._N.copy(), tpl._o.copy(), tpl._own.copy()
+            self.n_faces = tpl.n_faces
             self._n2 = tpl._n2.copy()
             self.max_n2 = tpl.max_n2
             return
@@ -68,21 +70,59 @@ class Polytope:
             for k, sgn in enumerate(row):
                 face = 2 * k if sgn > 0 else 2 * k + 1
                 self.masks[v, face // 64] |= _ONE << np.uint64(face % 64)
-        eye = np.eye(d)
-        self.normals: list[np.ndarray] = []
+        cap = 2 * d + SPARE_FACES
+        self._N = np.zeros((cap, d))
         for k in range(d):
-            self.normals.append(eye[k])
-            self.normals.append(-eye[k])
-        self.offsets: list[float] = [half] * (2 * d)
-        self.owners: list[int] = [-1] * (2 * d)
+            self._N[2 * k, k] = 1.0
+            self._N[2 * k + 1, k] = -1.0
+        self._o = np.zeros(cap)
+        self._o[: 2 * d] = half
+        self._own = np.full(cap, -1, dtype=np.int64)
+        self.n_faces = 2 * d
         self._n2 = np.einsum("ij,ij->i", self.vertices, self.vertices)
         self.max_n2 = float(self._n2.max())
         if len(_TEMPLATES) < 64:
             tpl = Polytope.__new__(Polytope)
-            tpl.d, tpl.r, tpl.max_n2 = self.d, self.r, self.max_n2
+            tpl.d, tpl.r, tpl.max_n2, tpl.n_faces = self.d, self.r, self.max_n2, self.n_faces
             tpl.vertices, tpl.masks, tpl._n2 = self.vertices.copy(), self.masks.copy(), self._n2.copy()
-            tpl.normals, tpl.offsets, tpl.owners = list(self.normals), list(self.offsets), list(self.owners)
+            tpl._N, tpl._o, tpl._own = self._N.copy(), self._o.copy(), self._own.copy()
             _TEMPLATES[key] = tpl
+
+    # -- the faces ---------------------------------------------------------------
+    @property
+    def normals(self) -> np.ndarray:
+        """(F, d) the faces' normals (a view)."""
+        return self._N[: self.n_faces]
+
+    @property
+    def offsets(self) -> np.ndarray:
+        """(F,) the faces' offsets (a view)."""
+        return self._o[: self.n_faces]
+
+    @property
+    def owners(self) -> np.ndarray:
+        """(F,) the chart that made each face (-1 for the box's), a view."""
+        return self._own[: self.n_faces]
+
+    def reserve(self, k: int) -> None:
+        """Room for k more faces in the face arrays (the kernels write into them)."""
+        need = self.n_faces + k
+        cap = self._o.shape[0]
+        if need <= cap:
+            return
+        cap = max(2 * cap, need)
+        n = self.n_faces
+        N = np.zeros((cap, self.d))
+        N[:n] = self._N[:n]
+        o = np.zeros(cap)
+        o[:n] = self._o[:n]
+        own = np.full(cap, -1, dtype=np.int64)
+        own[:n] = self._own[:n]
+        self._N, self._o, self._own = N, o, own
+
+    def adopt(self, V: np.ndarray, M: np.ndarray, n2: np.ndarray, max_n2: float, n_faces: int) -> None:
+        """Take the result of a cut kernel that wrote its faces into this polytope's arrays."""
+        self.vertices, self.masks, self._n2, self.max_n2, self.n_faces = V, M, n2, max_n2, n_faces
 
     # -- queries -----------------------------------------------------------------
     def n_vertices(self) -> int:
@@ -106,8 +146,7 @@ class Polytope:
     def contains(self, u: np.ndarray, tol: float | None = None) -> bool:
         """Whether the point u (d,) satisfies every face (within tol)."""
         tol = REL_TOL * self.r if tol is None else tol
-        N = np.asarray(self.normals)
-        return bool(np.all(N @ u <= np.asarray(self.offsets) + tol))
+        return bool(np.all(self.normals @ u <= self.offsets + tol))
 
     # -- the cut -----------------------------------------------------------------
     def cut(self, normal: np.ndarray, offset: float, owner: int = -1) -> bool:
@@ -120,14 +159,14 @@ class Polytope:
 
     def _apply(self, normal: np.ndarray, offset: float, norm: float, owner: int) -> bool:
         tol = REL_TOL * self.r * (norm if norm > 1.0 else 1.0)
-        changed, V, M, n2, max_n2 = _cut_face(self.vertices, self.masks, normal, offset,
-                                              len(self.offsets), tol, self.d - 1)
+        if self.n_faces == self._o.shape[0]:
+            self.reserve(1)
+        changed, V, M, n2, max_n2 = _cut_record(self.vertices, self.masks, normal, offset, tol, self.d - 1,
+                                                self._N, self._o, self._own, self.n_faces, owner)
         if not changed:
             return False
         self.vertices, self.masks, self._n2, self.max_n2 = V, M, n2, max_n2
-        self.normals.append(normal.copy())
-        self.offsets.append(offset)
-        self.owners.append(int(owner))
+        self.n_faces += 1
         return True
 
     def cut_by_ball(self, center: np.ndarray, owner: int = -1, radius: float | None = None) -> bool:
@@ -147,8 +186,9 @@ class Polytope:
         return self._apply(c, offset, cc ** 0.5, owner)
 
     def cut_by_equal_ball(self, center: np.ndarray, cc: float, owner: int) -> bool:
-        """:meth:`cut_by_ball` for a ball of radius r whose center has squared norm ``cc``
-        (the bisector plane ``u.c <= cc/2``), for callers that computed ``cc`` already."""
+        """:meth:`cut_by_ball` for a ball of radius r whose center (d,) float array has
+        squared norm ``cc`` (the bisector plane ``u.c <= cc/2``), for callers that computed
+        ``cc`` already."""
         if cc > 4.0 * self.max_n2 * (1 + 1e-6):  # the plane lies beyond every vertex
             return False
         return self._apply(center, 0.5 * cc, math.sqrt(cc), owner)
@@ -158,25 +198,21 @@ class Polytope:
         """:meth:`cut_by_equal_ball` for each row of ``centers`` (K, d) in turn (only the rows
         where ``use`` (K,) bool is true, when given), in one compiled call; returns which cuts
         changed the polytope (K,) bool."""
+        centers = np.ascontiguousarray(centers, dtype=float)
         K = centers.shape[0]
-        if K == 0:
-            return np.zeros(0, dtype=bool)
         cc = np.ascontiguousarray(cc, dtype=float)
         use = np.ones(K, dtype=np.bool_) if use is None else np.ascontiguousarray(use, dtype=np.bool_)
-        changed, V, M, n2, max_n2 = _cut_many_kernel(self.vertices, self.masks, np.ascontiguousarray(centers, dtype=float),
-                                                     cc, use, REL_TOL * self.r, len(self.offsets), self.d - 1)
-        sel = np.flatnonzero(changed)
-        if sel.size:
-            self.vertices, self.masks, self._n2, self.max_n2 = V, M, n2, max_n2
-            self.normals.extend(np.array(centers, dtype=float)[sel])  # copies: the new faces' normals
-            self.offsets.extend((0.5 * cc[sel]).tolist())
-            self.owners.extend(np.asarray(owners)[sel].tolist())
+        self.reserve(K)
+        changed, V, M, n2, max_n2, nf = _cut_many_kernel(
+            self.vertices, self.masks, centers, cc, use, REL_TOL * self.r, self.d - 1,
+            self._N, self._o, self._own, self.n_faces, np.asarray(owners, dtype=np.int64))
+        self.adopt(V, M, n2, max_n2, nf)
         return changed
 
     # -- (de)serialisation ---------------------------------------------------------
     def face_lists(self) -> list[list[int]]:
         """For each vertex, the indices of the faces it lies on."""
-        bits = np.unpackbits(self.masks.view(np.uint8), axis=1, bitorder="little")[:, : len(self.offsets)]
+        bits = np.unpackbits(self.masks.view(np.uint8), axis=1, bitorder="little")[:, : self.n_faces]
         return [np.flatnonzero(row).tolist() for row in bits]
 
     @classmethod
@@ -187,10 +223,17 @@ class Polytope:
         p.d = int(d)
         p.r = float(r)
         p.vertices = np.asarray(vertices, dtype=float).reshape(-1, p.d)
-        p.normals = [np.asarray(n, dtype=float) for n in np.asarray(normals, dtype=float).reshape(-1, p.d)]
-        p.offsets = [float(o) for o in offsets]
-        p.owners = [int(o) for o in owners]
-        words = max(1, (len(p.offsets) + 63) // 64)
+        N = np.asarray(normals, dtype=float).reshape(-1, p.d)
+        nf = N.shape[0]
+        p.n_faces = nf
+        cap = nf + SPARE_FACES
+        p._N = np.zeros((cap, p.d))
+        p._N[:nf] = N
+        p._o = np.zeros(cap)
+        p._o[:nf] = np.asarray(offsets, dtype=float)
+        p._own = np.full(cap, -1, dtype=np.int64)
+        p._own[:nf] = np.asarray(owners, dtype=np.int64)
+        words = max(1, (nf + 63) // 64)
         m = np.zeros((p.vertices.shape[0], words), dtype=np.uint64)
         given = np.asarray(masks, dtype=np.uint64).reshape(p.vertices.shape[0], -1)
         m[:, : min(words, given.shape[1])] = given[:, :words]
@@ -305,25 +348,38 @@ def _cut_face(V, M, normal, offset, face, tol, need):
 
 
 @njit
-def _cut_many_kernel(V, M, N, cc, use, rel_tol, first_face, need):
+def _cut_record(V, M, normal, offset, tol, need, FN, Fo, Fown, nf, owner):
+    """:func:`_cut_face` as face number nf, recorded in the face arrays (FN, Fo, Fown) when
+    the polytope changed (they must have a row nf); returns (changed, V', M', n2', max n2')."""
+    ch, V2, M2, n2, mx = _cut_face(V, M, normal, offset, nf, tol, need)
+    if ch:
+        for k in range(normal.shape[0]):
+            FN[nf, k] = normal[k]
+        Fo[nf] = offset
+        Fown[nf] = owner
+    return ch, V2, M2, n2, mx
+
+
+@njit
+def _cut_many_kernel(V, M, N, cc, use, rel_tol, need, FN, Fo, Fown, nf, owners):
     """Cut by the equal balls centered at the rows t of N with ``use[t]`` (squared norms cc),
     in order: the bisector planes ``N[t] . u <= cc[t] / 2`` (see :func:`_cut_kernel`,
-    tolerance ``rel_tol max(1, |N[t]|)``); a plane beyond every vertex is skipped.  Returns
-    (changed (K,), V', M', n2', max n2')."""
+    tolerance ``rel_tol max(1, |N[t]|)``), recorded from face nf on with owner ``owners[t]``
+    (the face arrays need K spare rows); a plane beyond every vertex is skipped.  Returns
+    (changed (K,), V', M', n2', max n2', number of faces)."""
     K = N.shape[0]
     n = V.shape[0]
     changed = np.zeros(K, dtype=np.bool_)
     n2 = _sq_norms(V)
     max_n2 = n2.max() if n > 0 else 0.0
-    face = first_face
     for t in range(K):
         if not use[t] or cc[t] > 4.0 * max_n2 * (1 + 1e-6):  # unused, or beyond every vertex
             continue
         nrm = np.sqrt(cc[t])
         tol = rel_tol * (nrm if nrm > 1.0 else 1.0)
-        ch, V2, M2, n2b, mx = _cut_face(V, M, N[t], 0.5 * cc[t], face, tol, need)
+        ch, V2, M2, n2b, mx = _cut_record(V, M, N[t], 0.5 * cc[t], tol, need, FN, Fo, Fown, nf, owners[t])
         if ch:
             V, M, n2, max_n2 = V2, M2, n2b, mx
             changed[t] = True
-            face += 1
-    return changed, V, M, n2, max_n2
+            nf += 1
+    return changed, V, M, n2, max_n2, nf
