@@ -13,11 +13,12 @@ import sfplanner as sf
 
 from .problems import get
 
-#: (query whose start and parameters are used, r values).  Chart counts go roughly as 1/r^2:
-#: the sinusoid's component has ~3.9e3 charts at r = 0.25, the 3-RRR's (+,+,+) component
-#: at fixed orientation ~1.0e4 at r = 0.2.
-FULL = {"sinusoid": [0.5, 0.16, 0.05], "rrr_fixed": [0.63, 0.2, 0.064]}
-QUICK = {"sinusoid": [0.8, 0.5], "rrr_fixed": [0.9, 0.63]}
+#: (query whose start and parameters are used, r values).  Chart counts go roughly as 1/r^2
+#: (in the default x = [q, b / b_max]): the sinusoid's component has ~950 charts at r = 0.2
+#: and ~8.9e3 at r = 0.063, the 3-RRR's (+,+,+) component at fixed orientation ~1.0e3 at
+#: r = 0.5 and ~9.0e3 at r = 0.16; the smallest r of FULL gives about 10^5.
+FULL = {"sinusoid": [0.2, 0.063, 0.019], "rrr_fixed": [0.5, 0.16, 0.045]}
+QUICK = {"sinusoid": [0.4, 0.2], "rrr_fixed": [0.8, 0.5]}
 SMOKE = {"sinusoid": [0.8]}
 
 
