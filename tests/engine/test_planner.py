@@ -33,7 +33,9 @@ def test_paper_sinusoid_query_is_found_and_singularity_free(sinusoid_result):
     np.testing.assert_allclose(res.b * det, 1.0, atol=1e-8)
     assert np.all(np.abs(1 / det) <= B_MAX * (1 + 1e-9))
     # consecutive points at most path_step = r / 4 apart (x-space)
-    X = res.x  # the planner's x = [q, b / b_scale]
+    X = res.x  # the planner's x = [q, b / b_scale], b_scale = b_max by default
+    assert res.parameters["b_scale"] == B_MAX
+    np.testing.assert_allclose(X[:, -1] * B_MAX, 1.0 / det, rtol=1e-8)
     assert np.linalg.norm(np.diff(X, axis=0), axis=1).max() <= 0.25 / 4 + 1e-12
     # independent resampling: midpoints projected onto C keep the sign of det
     mids = np.array([_project_q3(0.5 * (a + b)) for a, b in zip(path[:-1], path[1:])])
@@ -49,7 +51,9 @@ def test_without_avoidance_the_path_is_shorter_and_crosses_the_locus(sinusoid, s
     free = sf.plan(sinusoid, Q_S, Q_G, r=0.25, epsilon=0.25, avoid_singularities=False)
     assert free.status == "found"
     assert np.isnan(free.b).all()
+    np.testing.assert_array_equal(free.x, free.path)  # x = q without b
     qlen = lambda p: np.linalg.norm(np.diff(p, axis=0), axis=1).sum()
+    assert free.length == pytest.approx(qlen(free.path), rel=1e-9)
     assert qlen(free.path) < qlen(sinusoid_result.path)
     det = det_y_sinusoid(free.path)
     assert det.min() < 0 < det.max(), "the C-space path crosses the singularity locus"
