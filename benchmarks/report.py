@@ -229,10 +229,12 @@ one run.
 ## What is measured
 
 * **Same equations for both.** Every query is an `sf.Manifold`: F(x) = [Phi(q); fixed; det(Phi_y) b - 1]
-  on x = [q, b], with its exact Jacobian. The OMPL side subclasses `ompl.base.Constraint` whose
+  with its exact Jacobian, in sfplanner's default coordinates x = [q, b / b_max] (the authors'
+  normalisation of b; the formulation section below runs sfplanner in the paper's x = [q, b] too;
+  the issue's OMPL figures printed below were taken in x = [q, b]). The OMPL side subclasses `ompl.base.Constraint` whose
   `function`/`jacobian` call that same Manifold (Python callbacks), with constraint tolerance 1e-9,
   ambient bounds = the domain D (|b| <= b_max; periodic angles without bounds get the start +- 2 pi), a
-  state validity checker |b| <= b_max, and OMPL's default atlas parameters (delta 0.05, rho 0.25,
+  state validity checker |b| <= b_max (on x's last coordinate, |b / b_max| <= 1), and OMPL's default atlas parameters (delta 0.05, rho 0.25,
   epsilon 0.05, alpha pi/8, exploration 0.75). Configurations: `atlas_rrtconnect` (AtlasStateSpace +
   RRTConnect), `atlas_prm` (AtlasStateSpace + PRM), `tb_rrtconnect` (TangentBundleStateSpace +
   RRTConnect).
