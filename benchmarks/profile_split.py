@@ -79,7 +79,8 @@ def profile_query(q: Query, repeats: int = 3) -> dict:
     fj_from_newton = _edge(st, fj, newton)
     fj_mech = _edge(st, mech_eval, fj)
     mech_in_newton = fj_mech * (fj_from_newton / fj_total) if fj_total > 0 else 0.0
-    mech_in_newton += _edge(st, mech_eval, newton)  # the Newton kernel loop evaluates directly
+    mech_in_newton += _edge(st, mech_eval, newton)  # the Newton loop evaluates directly,
+    mech_in_newton += _edge(st, is_mech, newton)  # or calls the mechanism's evaluate_into
     rows = {
         "newton_projections": _ct(st, newton) - mech_in_newton,
         "tangent_bases": _set_time(st, lambda k: _is(k, "manifold.py", "tangent_basis")),

@@ -116,6 +116,10 @@ class Manifold:
         self.lower = np.where(span_all, -np.inf, lo)
         self.upper = np.where(span_all, np.inf, hi)
         self._eval = getattr(mech, "evaluate", None)
+        # the mechanism's (q, params, phi, J, H) -> None, if any: the Newton loop evaluates into these arrays
+        self._into = getattr(mech, "evaluate_into", None)
+        self._into_params = np.ascontiguousarray(getattr(mech, "evaluate_params", np.zeros(0)), dtype=float)
+        self._into_out = (np.zeros(self.ne), np.zeros((self.ne, self.nq)), np.zeros((self.ne, self.nq, self.nq)))
         self._order = 2 if self.avoid else 1  # derivatives of Phi that F_x needs
         self._fixed_rows = self.ne + np.arange(self.nfix)
         self._any_periodic = bool(self.is_periodic.any())

@@ -10,6 +10,7 @@ import math
 
 import numpy as np
 
+from ._jit import njit
 from .mechanism.implicit import ImplicitMechanism
 
 SIGMA = 0.5
@@ -29,8 +30,9 @@ def sinusoid(sigma: float = SIGMA, omega: float = OMEGA) -> ImplicitMechanism:
     """Phi(q) = q1 - sigma cos(omega (q2^2 + q3^2)) on [-1, 1] x [-20, 20]^2, v = [q1, q2].
 
     det(Phi_y) = dPhi/dq3 = 2 sigma omega q3 sin(omega (q2^2 + q3^2)) (Sec. IV-A).
-    Exact Jacobian and Hessian are given, and a fused ``evaluate`` that computes the three
-    from one sine and cosine (checked against them when the mechanism is made).
+    Exact Jacobian and Hessian are given, and a compiled ``evaluate_into`` that computes
+    the three from one sine and cosine into the engine's arrays (checked against them when
+    the mechanism is made).
     """
 
     def phi(q):
@@ -50,29 +52,27 @@ def sinusoid(sigma: float = SIGMA, omega: float = OMEGA) -> ImplicitMechanism:
         h22 = k * (s + 2.0 * omega * q[2] * q[2] * c)
         return np.array([[[0.0, 0.0, 0.0], [0.0, h11, h12], [0.0, h12, h22]]])
 
-    k = 2.0 * sigma * omega
-    zeros3 = np.zeros((1, 3, 3))
-
-    def evaluate(q, order=2):
-        # phi, J and H share one sin/cos (plain Python floats: a few numpy allocations per call)
-        q1, q2, q3 = float(q[0]), float(q[1]), float(q[2])
-        a = omega * (q2 * q2 + q3 * q3)
-        c = math.cos(a)
-        phi = np.array([q1 - sigma * c])
-        if order == 0:
-            return (phi,)
-        s = math.sin(a)
-        ks = k * s
-        J = np.array([[1.0, ks * q2, ks * q3]])
-        if order == 1:
-            return phi, J
-        kc = 2.0 * omega * k * c
-        H = zeros3.copy()
-        H[0, 1, 1] = ks + kc * q2 * q2
-        H[0, 1, 2] = H[0, 2, 1] = kc * q2 * q3
-        H[0, 2, 2] = ks + kc * q3 * q3
-        return phi, J, H
-
     return ImplicitMechanism(phi, ["q1", "q2"], [-1.0, -20.0, -20.0], [1.0, 20.0, 20.0],
                              jacobian=jacobian, hessian=hessian, names=["q1", "q2", "q3"],
-                             evaluate=evaluate)
+                             evaluate_into=_sinusoid_into, evaluate_params=[sigma, omega])
+
+
+@njit
+def _sinusoid_into(q, p, phi, J, H):
+    """Phi, Phi_q, Phi_qq of the sinusoid (p = [sigma, omega]) written into phi (1,), J (1, 3), H (1, 3, 3)."""
+    sigma, omega = p[0], p[1]
+    a = omega * (q[1] * q[1] + q[2] * q[2])
+    c = math.cos(a)
+    ks = 2.0 * sigma * omega * math.sin(a)
+    kc = 4.0 * sigma * omega * omega * c
+    phi[0] = q[0] - sigma * c
+    J[0, 0] = 1.0
+    J[0, 1] = ks * q[1]
+    J[0, 2] = ks * q[2]
+    for i in range(3):
+        H[0, 0, i] = 0.0
+        H[0, i, 0] = 0.0
+    H[0, 1, 1] = ks + kc * q[1] * q[1]
+    H[0, 1, 2] = kc * q[1] * q[2]
+    H[0, 2, 1] = H[0, 1, 2]
+    H[0, 2, 2] = ks + kc * q[2] * q[2]

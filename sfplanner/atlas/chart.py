@@ -44,7 +44,9 @@ def newton_project(manifold: Manifold, x0: np.ndarray, basis: np.ndarray, *, tol
     """Project a point onto M orthogonally to ``basis`` (eq. 9).
 
     Solves ``F(x) = 0, Psi^T (x - origin) = 0`` by Newton's method started at x0, one
-    compiled kernel call per iteration (:func:`sfplanner.manifold._newton_step`).
+    compiled kernel call per iteration (:func:`sfplanner.manifold._newton_step`); a mechanism
+    with ``evaluate_into`` is evaluated into arrays the manifold keeps (no allocation, no
+    conversion), others through their ``evaluate``.
     ``origin`` defaults to x0; a caller with a better first guess passes it as x0 and the
     point to project as ``origin`` (same result, fewer iterations); ``x0 - origin`` must be
     orthogonal to ``basis``, as the tangent rows are not re-imposed.  Returns the point and
@@ -59,8 +61,16 @@ def newton_project(manifold: Manifold, x0: np.ndarray, basis: np.ndarray, *, tol
     Fx = np.empty((m.nf, m.nx))
     max_dist2 = max_dist * max_dist
     nq, order, y, fidx, fval, avoid, bs = m.nq, m._order, m.y, m.fixed_idx, m.fixed_val, m.avoid, m.b_scale
+    into = m._into
+    if into is not None:
+        params = m._into_params
+        phi, J, H = m._into_out
+        q = x[:nq]  # a view: follows the in-place updates of x
     for _ in range(max_iter + 1):
-        phi, J, H = m._arrays(m._mech_eval(x[:nq], order), x)
+        if into is not None:
+            into(q, params, phi, J, H)
+        else:
+            phi, J, H = m._arrays(m._mech_eval(x[:nq], order), x)
         st = _newton_step(phi, J, H, x, x0, basis, y, fidx, fval, avoid, bs, tol, max_dist2, F, Fx)
         if st == OK:
             continue

@@ -61,6 +61,16 @@ class ImplicitMechanism:
         Optional fused callable ``(q, order) -> (phi, J, H)`` (at least ``order + 1``
         leading entries) computing the three in one call, for speed; it must agree with
         ``phi``/``jacobian``/``hessian`` (checked once, at the probe point).
+    evaluate_into:
+        Optional callable ``(q, params, phi, J, H) -> None`` that writes every entry of
+        Phi (ne,), Phi_q (ne, nq) and Phi_qq (ne, nq, nq) into the given float arrays;
+        ``params`` is ``evaluate_params``.  The engine's Newton loop (eq. 9) then evaluates
+        into arrays it keeps, with no allocation: written as a ``numba.njit`` function this
+        is the fastest way to give the equations.  When ``evaluate`` is not given it is
+        derived from this one (so every evaluation shares its arithmetic).  Checked once
+        against ``phi``/``jacobian``/``hessian`` at the probe point.
+    evaluate_params:
+        The constants passed to ``evaluate_into`` (a float array; default none).
     """
 
     def __init__(
@@ -74,6 +84,8 @@ class ImplicitMechanism:
         names: Sequence[str] | None = None,
         periodic: Iterable[int | str] | None = None,
         evaluate: Callable[[np.ndarray, int], tuple] | None = None,
+        evaluate_into: Callable | None = None,
+        evaluate_params: Sequence[float] = (),
     ) -> None:
         if not callable(phi):
             raise MechanismError("phi must be a callable q -> Phi(q)")
@@ -142,22 +154,76 @@ class ImplicitMechanism:
                     f"hessian returns shape {H.shape}, expected {(self.ne, self.nq, self.nq)}"
                 )
         self._fused = None
+        self.evaluate_into = None
+        self.evaluate_params = np.zeros(0)
+        probes = self._probes(q0, lo, hi)
+        if evaluate_into is not None:
+            self._check_evaluate_into(evaluate_into, evaluate_params, probes)
+            if evaluate is None:
+                evaluate = self._evaluate_from_into
         if evaluate is not None:
             if not callable(evaluate):
                 raise MechanismError("evaluate must be a callable (q, order) -> (phi, J, H) or None")
-            try:
-                got = tuple(np.asarray(a, dtype=float) for a in evaluate(q0, 2)[:3])
-            except Exception as exc:
-                raise MechanismError(f"evaluate failed when called with q of length {self.nq}: {exc!r}") from exc
-            want = (self.phi(q0), self.jacobian(q0), self.hessian(q0))
-            for name, a, b in zip(("phi", "jacobian", "hessian"), got, want):
-                if a.shape != b.shape or not np.allclose(a.reshape(b.shape), b, rtol=1e-9, atol=1e-9):
-                    raise MechanismError(f"evaluate disagrees with {name} at the probe point q = {q0.tolist()}")
+            for qp, want in probes:
+                try:
+                    got = tuple(np.asarray(a, dtype=float) for a in evaluate(qp.copy(), 2)[:3])
+                except Exception as exc:
+                    raise MechanismError(f"evaluate failed when called with q of length {self.nq}: {exc!r}") from exc
+                for name, a, b in zip(("phi", "jacobian", "hessian"), got, want):
+                    if a.shape != b.shape or not np.allclose(a.reshape(b.shape), b, rtol=1e-9, atol=1e-9):
+                        raise MechanismError(f"evaluate disagrees with {name} at the probe point q = {qp.tolist()}")
             self._fused = evaluate
         mask = np.ones(self.nq, dtype=bool)
         mask[self.actuated] = False
         #: Indices of the non-actuated coordinates y (the columns of Phi_y).
         self.unactuated = np.nonzero(mask)[0]
+
+    def _probes(self, q0: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> list:
+        """Points to check a fused evaluation at, with phi/jacobian/hessian there: q0, and a
+        point off every axis inside the bounds (skipped where the functions fail or are not
+        finite, e.g. outside their region of definition)."""
+        k = np.arange(self.nq)
+        frac = (-1.0) ** k * 0.11 * (1 + k % 3)  # in [-0.33, 0.33]: inside the bounds
+        q1 = np.where(np.isfinite(lo) & np.isfinite(hi), q0 + frac * (hi - lo),
+                      np.where(np.isfinite(lo), q0 + np.abs(frac), np.where(np.isfinite(hi), q0 - np.abs(frac),
+                                                                              q0 + frac)))
+        out = []
+        for qp in (q0, q1):
+            try:
+                want = (self.phi(qp), self.jacobian(qp), self.hessian(qp))
+            except (MechanismError, NumericalError, ValueError, ArithmeticError):
+                continue
+            out.append((np.array(qp, dtype=float), want))
+        return out
+
+    def _check_evaluate_into(self, fn, params, probes: list) -> None:
+        if not callable(fn):
+            raise MechanismError("evaluate_into must be a callable (q, params, phi, J, H) -> None")
+        try:
+            p = np.ascontiguousarray(np.asarray(params, dtype=float).reshape(-1))
+        except (TypeError, ValueError) as exc:
+            raise MechanismError(f"evaluate_params must be a sequence of numbers: {exc}") from None
+        ne, nq = self.ne, self.nq
+        for qp, want in probes:
+            out = (np.full(ne, np.nan), np.full((ne, nq), np.nan), np.full((ne, nq, nq), np.nan))
+            try:
+                fn(qp.copy(), p, *out)
+            except Exception as exc:  # typing errors of numba, or the function's own
+                raise MechanismError(f"evaluate_into failed when called with q of length {nq}, params {p.tolist()}, "
+                                     f"phi {out[0].shape}, J {out[1].shape}, H {out[2].shape}: {exc}") from None
+            for name, a, b in zip(("phi", "jacobian", "hessian"), out, want):
+                if not np.allclose(a, b, rtol=1e-9, atol=1e-9):  # an entry left unwritten stays NaN
+                    raise MechanismError(f"evaluate_into disagrees with {name} at the probe point q = {qp.tolist()}"
+                                         " (it must write every entry)")
+        self.evaluate_into = fn
+        self.evaluate_params = p
+
+    def _evaluate_from_into(self, q: np.ndarray, order: int = 2) -> tuple[np.ndarray, ...]:
+        """``evaluate`` through ``evaluate_into``, into fresh arrays."""
+        ne, nq = self.ne, self.nq
+        out = (np.empty(ne), np.empty((ne, nq)), np.empty((ne, nq, nq)))
+        self.evaluate_into(np.ascontiguousarray(q, dtype=float), self.evaluate_params, *out)
+        return out[: order + 1]
 
     # -- helpers -----------------------------------------------------------------
     def indices(self, items: Iterable[int | str], what: str) -> np.ndarray:

@@ -105,6 +105,20 @@ def _all13(q, ax, ay, bx, by, l1, l2):
     return _phi13(q, ax, ay, bx, by, l1, l2), _jac13(q, bx, by, l1, l2), _hess13(q, bx, by, l1, l2)
 
 
+@njit
+def _into13(q, p, phi, J, H):
+    """Eq. 13 and its derivatives written into phi (6,), J (6, 9), H (6, 9, 9); p packs
+    (ax, ay, bx, by, l1, l2), three entries each (see :data:`PAPER_PARAMS`)."""
+    ax, ay, bx, by, l1, l2 = p[0:3], p[3:6], p[6:9], p[9:12], p[12:15], p[15:18]
+    phi[:] = _phi13(q, ax, ay, bx, by, l1, l2)
+    J[:, :] = _jac13(q, bx, by, l1, l2)
+    H[:, :, :] = _hess13(q, bx, by, l1, l2)
+
+
+#: The constants of eq. 13 as ``_into13`` reads them.
+PAPER_PARAMS = np.concatenate([_AX, _AY, _BX, _BY, L1, L2])
+
+
 def paper_evaluate(q: np.ndarray, order: int = 2) -> tuple[np.ndarray, ...]:
     """(Phi, Phi_q, Phi_qq) of eq. 13 in one compiled call (the first ``order + 1`` of them)."""
     out = _all13(_q9(q), _AX, _AY, _BX, _BY, L1, L2)
@@ -132,7 +146,7 @@ def paper_mechanism() -> ImplicitMechanism:
     hi = [XY_BOUNDS[1], XY_BOUNDS[1], THETA_BOUNDS[1]] + [math.inf] * 6
     return ImplicitMechanism(paper_phi, ["phi11", "phi21", "phi31"], lo, hi, jacobian=paper_jacobian,
                              hessian=paper_hessian, names=PAPER_NAMES, periodic=list(range(2, 9)),
-                             evaluate=paper_evaluate)
+                             evaluate=paper_evaluate, evaluate_into=_into13, evaluate_params=PAPER_PARAMS)
 
 
 # ---------------------------------------------------------------------------------------------

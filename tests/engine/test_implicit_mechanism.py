@@ -122,3 +122,78 @@ def test_user_functions_returning_a_column_and_lists_are_accepted():
     np.testing.assert_allclose(man.F_and_jacobian(x)[1], [[1.0, -1.0, 0.0], [0.0, 0.0, 1.0]])
     res = sf.plan(m, [0.0, 0.0], [0.9, 0.9], b_max=2, r=0.1)
     assert res.status == "found" and sf.verify_path(m, res.path, b_max=2)["ok"]
+
+
+def _sin_into_python(q, p, phi, J, H):
+    """The sinusoid's evaluate_into as plain Python (p = [sigma, omega])."""
+    s, w = p
+    a = w * (q[1] ** 2 + q[2] ** 2)
+    phi[0] = q[0] - s * np.cos(a)
+    J[0] = [1.0, 2 * s * w * np.sin(a) * q[1], 2 * s * w * np.sin(a) * q[2]]
+    H[0] = 0.0
+    k, kc = 2 * s * w * np.sin(a), 4 * s * w * w * np.cos(a)
+    H[0, 1:, 1:] = [[k + kc * q[1] ** 2, kc * q[1] * q[2]], [kc * q[1] * q[2], k + kc * q[2] ** 2]]
+
+
+def test_evaluate_into_plans_like_the_separate_functions():
+    """A mechanism given with evaluate_into (compiled, or plain Python) gives the atlas and path of
+    the same equations given as phi/jacobian/hessian only."""
+    from sfplanner.paper import SINUSOID_QUERY as Q, sinusoid
+
+    compiled = sinusoid()
+    assert compiled.evaluate_into is not None
+    separate = sf.ImplicitMechanism(compiled._phi, [0, 1], compiled.lower, compiled.upper, jacobian=compiled._jac,
+                                    hessian=compiled._hess, names=list(compiled.names))
+    python_into = sf.ImplicitMechanism(compiled._phi, [0, 1], compiled.lower, compiled.upper, jacobian=compiled._jac,
+                                       hessian=compiled._hess, names=list(compiled.names),
+                                       evaluate_into=_sin_into_python, evaluate_params=[0.5, 0.25])
+    runs = [sf.plan(m, Q["q_start"], Q["q_goal"], b_max=Q["b_max"], r=0.5) for m in (compiled, separate, python_into)]
+    assert all(r.status == "found" for r in runs)
+    assert len({r.n_charts for r in runs}) == 1
+    for r in runs[1:]:
+        np.testing.assert_allclose(r.path, runs[0].path, atol=1e-9)
+    # the derived evaluate shares evaluate_into's arithmetic and returns fresh arrays
+    q = np.array([0.1, 2.0, -1.0])
+    phi, J, H = compiled.evaluate(q, 2)
+    np.testing.assert_allclose(H, compiled.hessian(q), rtol=1e-13, atol=1e-15)
+    assert compiled.evaluate(q, 2)[2] is not H
+
+
+def test_evaluate_into_is_checked_when_the_mechanism_is_made():
+    from sfplanner.paper import sinusoid
+
+    base = sinusoid()
+    kw = dict(jacobian=base._jac, hessian=base._hess, names=list(base.names))
+    make = lambda **extra: sf.ImplicitMechanism(base._phi, [0, 1], base.lower, base.upper, **kw, **extra)  # noqa: E731
+    # omega wrong: the same values at the box's center (q2 = q3 = 0), not off it
+    with pytest.raises(sf.MechanismError, match=r"evaluate_into disagrees with phi at the probe point q = \[0.22"):
+        make(evaluate_into=_sin_into_python, evaluate_params=[0.5, 0.3])
+    with pytest.raises(sf.MechanismError, match="evaluate disagrees with jacobian"):
+        make(evaluate=lambda q, order: (base.phi(q), base.jacobian(q) * (1 + q[1] ** 2), base.hessian(q)))
+
+    def no_hessian(q, p, phi, J, H):  # leaves H as it finds it
+        phi[:] = base.phi(q)
+        J[:] = base.jacobian(q)
+
+    with pytest.raises(sf.MechanismError, match="disagrees with hessian.*every entry"):
+        make(evaluate_into=no_hessian)
+    with pytest.raises(sf.MechanismError, match="evaluate_into failed"):
+        make(evaluate_into=lambda q, p, phi, J: None)
+    with pytest.raises(sf.MechanismError, match="evaluate_into must be a callable"):
+        make(evaluate_into=3)
+    with pytest.raises(sf.MechanismError, match="evaluate_params"):
+        make(evaluate_into=_sin_into_python, evaluate_params=["a"])
+
+
+def test_the_paper_3rrr_evaluate_into_matches_its_functions():
+    from sfplanner.mechanism import threerrr
+
+    m = threerrr.paper_mechanism()
+    rng = np.random.default_rng(5)
+    out = (np.full(6, np.nan), np.full((6, 9), np.nan), np.full((6, 9, 9), np.nan))
+    for _ in range(10):
+        q = rng.uniform(-3, 3, 9)
+        m.evaluate_into(q, m.evaluate_params, *out)
+        np.testing.assert_array_equal(out[0], threerrr.paper_phi(q))
+        np.testing.assert_array_equal(out[1], threerrr.paper_jacobian(q))
+        np.testing.assert_array_equal(out[2], threerrr.paper_hessian(q))
