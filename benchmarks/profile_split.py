@@ -2,7 +2,8 @@
 
 Rows (disjoint): Newton projections (``newton_project``, minus the mechanism evaluations
 made inside it, estimated from the call graph), tangent bases (``Manifold.tangent_basis``),
-polytope cuts (``Polytope.cut``/``cut_by_ball``), neighbour search (``PointIndex``
+polytope cuts (the coordination kernel ``atlas._coordinate``, ``PolytopeStore.new``,
+``Polytope.cut``/``cut_by_ball``), neighbour search (``PointIndex``
 ``query_radius``/``add``/flush), A* bookkeeping (``astar`` minus the chart expansions it
 triggers), mechanism evaluations (every call from outside the mechanism's code into
 phi/jacobian/hessian/evaluate), chart bookkeeping (the own time of atlas.py's functions:
@@ -84,7 +85,9 @@ def profile_query(q: Query, repeats: int = 3) -> dict:
     rows = {
         "newton_projections": _ct(st, newton) - mech_in_newton,
         "tangent_bases": _set_time(st, lambda k: _is(k, "manifold.py", "tangent_basis")),
-        "polytope_cuts": _set_time(st, lambda k: k[0].endswith("polytope.py") and k[2] in ("cut", "cut_by_ball", "_apply")),
+        # the coordination kernel (every cut of a new chart and its neighbours, and their relative coordinates)
+        "polytope_cuts": _set_time(st, lambda k: (k[0].endswith("polytope.py") and k[2] in ("cut", "cut_by_ball", "new"))
+                                   or _is(k, "atlas.py", "_coordinate")),
         "neighbour_search": _set_time(st, lambda k: k[0].endswith("spatial_index.py")
                                       and k[2] in ("query_radius", "add", "_flush", "nearest", "wrap")),
         "astar_bookkeeping": _ct(st, lambda k: _is(k, "search.py", "astar"))

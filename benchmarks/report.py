@@ -172,9 +172,11 @@ def profile_section(prof: dict) -> list[str]:
     L.append("Each cell: microseconds per chart (the profile's share applied to the unprofiled wall time) and the "
              "share. Newton projections exclude the mechanism evaluations made inside them (those the Newton loop "
              "makes itself, plus its share of `F_and_jacobian`'s from the call graph); mechanism evaluations count every entry "
-             "from sfplanner into the mechanism's phi/jacobian/hessian/evaluate/evaluate_into; A* bookkeeping is `astar` minus "
-             "the chart expansions it triggers; chart bookkeeping is the own time of atlas.py's functions (the "
-             "neighbour coordination in `add_chart`, `_try_neighbor`, `expand`); `other` is the rest "
+             "from sfplanner into the mechanism's phi/jacobian/hessian/evaluate/evaluate_into; polytope cuts are the "
+             "coordination kernel (`_coordinate`: every cut of a new chart's polytope and of its neighbours') and "
+             "new polytopes; A* bookkeeping is `astar` minus "
+             "the chart expansions it triggers; chart bookkeeping is the own time of atlas.py's Python functions "
+             "(`add_chart`, `_try_neighbor`, `expand`); `other` is the rest "
              "(F/F_x assembly and linear algebra outside Newton, path densification outside Newton, query "
              "projection, NumPy overheads).")
     L.append("")

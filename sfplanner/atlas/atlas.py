@@ -21,7 +21,7 @@ from ..errors import QueryError, SfPlannerError
 from ..manifold import Manifold
 from ..options import AtlasOptions
 from .chart import Chart, newton_project
-from .polytope import REL_TOL, Polytope, _cut_many_kernel
+from .polytope import CHANGED, REL_TOL, UNCHANGED, Polytope, PolytopeStore, _equal_ball_cut
 from .._dense import lu_det, lu_factor
 from .._jit import njit
 from .spatial_index import PointIndex
@@ -46,6 +46,8 @@ class Atlas:
         self.options = options
         self.charts: list[Chart] = []
         self.index = PointIndex(manifold.nx, manifold.period)
+        #: Every chart's polytope, chart i's is block i (see :class:`PolytopeStore`).
+        self.polytopes = PolytopeStore(manifold.d, options.r)
         self.complete = False  # set when an exhaustive build closed every chart
         self.n_failed_expansions = 0
         self.deadline: float | None = None
@@ -125,9 +127,10 @@ class Atlas:
         """
         man = self.manifold
         r = self.options.r
-        chart = Chart(center=np.array(x, dtype=float), basis=basis, polytope=Polytope(man.d, r),
-                      in_domain=man.in_domain(x), parent=parent)
         j = len(self.charts)
+        store = self.polytopes
+        chart = Chart(center=np.array(x, dtype=float), basis=basis, polytope=Polytope._view(store, store.new()),
+                      in_domain=man.in_domain(x), parent=parent)
         cand = self.index.query_radius(x, 2.0 * r)
         if parent >= 0 and parent not in cand:
             cand.append(parent)
@@ -140,24 +143,20 @@ class Atlas:
         self.n_in_domain += chart.in_domain
         if cand:
             idx = np.asarray(cand, dtype=np.int64)
-            poly = chart.polytope
-            poly.reserve(len(cand))
-            # how the two see each other, and the new chart's polytope cut by every candidate's
-            # ball, in candidate order: one compiled call
-            u_k, n_k, flags, V, M, n2, mx, nf = _coordinate(
-                self._C, self._B, idx, chart.center, basis, man.period, 4.0 * r * r,
-                poly.vertices, poly.masks, REL_TOL * r, man.d - 1, poly._N, poly._o, poly._own, poly.n_faces)
-            poly.adopt(V, M, n2, mx, nf)
-            n_k, flags = n_k.tolist(), flags.tolist()
-            for t, k in enumerate(cand):
-                other = self.charts[k]
-                f = flags[t]
-                linked = f >= 2 or k == parent
-                if f & 1 and other.polytope.cut_by_equal_ball(u_k[t], n_k[t], j):
-                    linked = True
-                if linked:
-                    chart.neighbors.append(k)
-                    other.neighbors.append(j)
+            linked = np.zeros(idx.shape[0], dtype=np.bool_)
+            state = np.zeros(2, dtype=np.int64)
+            # every cut of the new polytope and of the candidates' (in candidate order): one call,
+            # resumed when the store had to grow
+            while True:
+                code = _coordinate(*store.arrays(), self._C, self._B, idx, chart.center, basis, man.period,
+                                   4.0 * r * r, j, parent, REL_TOL * r, man.d - 1, state, linked)
+                if code == UNCHANGED:
+                    break
+                store.grow(code)
+            charts = self.charts
+            for k in idx[linked].tolist():
+                chart.neighbors.append(k)
+                charts[k].neighbors.append(j)
         if self.progress is not None and (j & 63) == 0:
             now = time.perf_counter()
             if now - self._t_progress >= 0.25:
@@ -385,7 +384,8 @@ class Atlas:
             nv = int(data["n_vertices"][i])
             nfc = int(data["n_faces"][i])
             poly = Polytope.from_data(d, r, data["vertices"][vi:vi + nv], masks[vi:vi + nv],
-                                      normals[fo:fo + nfc], offsets[fo:fo + nfc], owners[fo:fo + nfc])
+                                      normals[fo:fo + nfc], offsets[fo:fo + nfc], owners[fo:fo + nfc],
+                                      store=atlas.polytopes)
             fo += nfc
             vi += nv
             nn = int(data["n_neighbors"][i])
@@ -429,23 +429,44 @@ def _det_cross(Bi, Bj):
 
 
 @njit
-def _coordinate(C, B, idx, x, basis, period, near2, V, M, rel_tol, need, FN, Fo, Fown, nf):
-    """The neighbour coordination of a new chart at x (see :func:`_relative_coords`): its
-    polytope (V, M, faces FN/Fo/Fown from nf on, K spare rows) cut by the balls of the
-    candidates idx (K,) that lie strictly within 2r in its tangent space, in order.
-
-    Returns u_k (K, d) and |u_k|^2 (the new center in each candidate's tangent space),
-    flags (K,) int (bit 0: the candidate's polytope is to be cut; bit 1: the two are
-    neighbours already: same center, or the cut changed the new polytope), and the new
-    polytope's V', M', squared norms, their max, and face count.
+def _coordinate(V, M, N2, vs, vn, vc, maxn2, FN, Fo, Fown, fs, fn, fc, tops, C, B, idx, x, basis, period, near2,
+                j, parent, rel_tol, need, state, linked):
+    """The neighbour coordination of a new chart j at x (basis (nx, d)) with the candidates
+    idx (K,), on the polytope store (its arrays first): j's polytope is cut by the ball of
+    every candidate whose center lies strictly within 2r in j's tangent space, in order,
+    then each such candidate's polytope by j's ball (:func:`_relative_coords` gives the
+    tangent coordinates both ways).  ``linked[t]`` is set when a cut changed either
+    polytope, the centers coincide, or idx[t] is the parent.  ``state`` = (phase, t) says
+    where to start; a cut that needs more room stops there and returns the store's status
+    (grow it and call again); UNCHANGED when done.
     """
     u_k, u_j, n_k, n_j, cut_k, cut_j, same = _relative_coords(C, B, idx, x, basis, period, near2)
-    changed, V, M, n2, mx, nf = _cut_many_kernel(V, M, u_j, n_j, cut_j, rel_tol, need, FN, Fo, Fown, nf, idx)
     K = idx.shape[0]
-    flags = np.empty(K, dtype=np.int64)
+    if state[0] == 0:
+        for t in range(state[1], K):
+            if cut_j[t]:
+                code = _equal_ball_cut(V, M, N2, vs, vn, vc, maxn2, FN, Fo, Fown, fs, fn, fc, tops, j, u_j[t],
+                                       n_j[t], idx[t], rel_tol, need)
+                if code > CHANGED:
+                    state[1] = t
+                    return code
+                if code == CHANGED:
+                    linked[t] = True
+        state[0] = 1
+        state[1] = 0
+    for t in range(state[1], K):
+        if cut_k[t]:
+            code = _equal_ball_cut(V, M, N2, vs, vn, vc, maxn2, FN, Fo, Fown, fs, fn, fc, tops, idx[t], u_k[t],
+                                   n_k[t], j, rel_tol, need)
+            if code > CHANGED:
+                state[1] = t
+                return code
+            if code == CHANGED:
+                linked[t] = True
     for t in range(K):
-        flags[t] = (1 if cut_k[t] else 0) + (2 if (same[t] or changed[t]) else 0)
-    return u_k, n_k, flags, V, M, n2, mx, nf
+        if same[t] or idx[t] == parent:
+            linked[t] = True
+    return UNCHANGED
 
 
 @njit

@@ -9,6 +9,12 @@ plane crosses.  Two vertices span an edge when they share at least ``d - 1`` fac
 polytope is simple in general position; a vertex lying on the cutting plane is kept
 and gains the new face).  The update is a compiled kernel (numba, when installed).
 
+All the polytopes of an atlas live in one :class:`PolytopeStore` (one array of vertices,
+one of face bit sets, one of faces, each polytope a block of rows), so that the
+coordination of a new chart with all its neighbours, every cut of every polytope
+involved, is one compiled call (:func:`sfplanner.atlas.atlas._coordinate`).  :class:`Polytope`
+is a view of one block (a standalone ``Polytope(d, r)`` has a store of its own).
+
 A chart is *open* while some vertex lies outside the ball (``|v| > r``).
 """
 from __future__ import annotations
@@ -25,116 +31,241 @@ REL_TOL = 1e-9
 #: Half-side of the initial box, times r: slightly more than the ball's radius, so
 #: that in d = 1 the interval's ends lie outside the ball (and the chart is open).
 BOX_MARGIN = 1.01
-
-_ONE = np.uint64(1)
-#: Spare face rows a new polytope starts with (grown by doubling when the cuts need more).
+#: Spare face rows a new polytope starts with (its block moves, doubled, when full).
 SPARE_FACES = 8
-#: The initial box for each (d, r), copied by new polytopes.
-_TEMPLATES: dict = {}
+
+#: Status codes of the store kernels: above CHANGED, the room a cut needs (nothing was changed).
+UNCHANGED, CHANGED, NEED_V, NEED_F, NEED_W = 0, 1, 2, 3, 4
+
+
+class PolytopeStore:
+    """The polytopes of one atlas (dimension d, radius r) in shared arrays.
+
+    Rows ``vs[p] .. vs[p] + vn[p] - 1`` of ``V`` (vertices, (capV, d)), ``M`` (face bit
+    sets, (capV, W) uint64: bit k says the vertex lies on the polytope's face k) and
+    ``N2`` (squared norms) are polytope p's; its faces are rows ``fs[p] .. fs[p] +
+    fn[p] - 1`` of ``FN`` (normals), ``Fo`` (offsets) and ``Fown`` (the chart that made
+    the face, -1 for the box's).  A block that outgrows its capacity moves to the end of
+    the arrays with twice the room; the arrays double when full.
+    """
+
+    def __init__(self, d: int, r: float, capacity: int = 64) -> None:
+        if d < 1:
+            raise ValueError("polytope dimension must be >= 1")
+        self.d, self.r = int(d), float(r)
+        half = BOX_MARGIN * self.r
+        signs = np.array(list(itertools.product((1.0, -1.0), repeat=self.d)))
+        self._box_V = signs * half  # (2^d, d)
+        words = (2 * self.d + 63) // 64
+        box_M = np.zeros((len(signs), words), dtype=np.uint64)
+        for v, row in enumerate(signs):
+            for k, sgn in enumerate(row):
+                face = 2 * k if sgn > 0 else 2 * k + 1
+                box_M[v, face // 64] |= np.uint64(1) << np.uint64(face % 64)
+        self._box_M = box_M
+        self._box_N = np.zeros((2 * self.d, self.d))
+        for k in range(self.d):
+            self._box_N[2 * k, k] = 1.0
+            self._box_N[2 * k + 1, k] = -1.0
+        nbox = len(signs)
+        cap = max(1, int(capacity))
+        self.V = np.zeros((cap * 2 * nbox, self.d))
+        self.M = np.zeros((cap * 2 * nbox, words), dtype=np.uint64)
+        self.N2 = np.zeros(cap * 2 * nbox)
+        self.FN = np.zeros((cap * (2 * self.d + SPARE_FACES), self.d))
+        self.Fo = np.zeros(cap * (2 * self.d + SPARE_FACES))
+        self.Fown = np.full(cap * (2 * self.d + SPARE_FACES), -1, dtype=np.int64)
+        self.vs, self.vn, self.vc = (np.zeros(cap, dtype=np.int64) for _ in range(3))
+        self.fs, self.fn, self.fc = (np.zeros(cap, dtype=np.int64) for _ in range(3))
+        self.maxn2 = np.zeros(cap)
+        self.tops = np.zeros(2, dtype=np.int64)  # first free row of V and of FN
+        self.count = 0
+
+    # -- growth ------------------------------------------------------------------
+    def _reserve_rows(self, need_v: int = 0, need_f: int = 0) -> None:
+        """Room for need_v more vertex rows and need_f more face rows after the tops."""
+        if self.tops[0] + need_v > self.V.shape[0]:
+            cap = max(2 * self.V.shape[0], int(self.tops[0] + need_v))
+            self.V = _grown(self.V, cap)
+            self.M = _grown(self.M, cap)
+            self.N2 = _grown(self.N2, cap)
+        if self.tops[1] + need_f > self.Fo.shape[0]:
+            cap = max(2 * self.Fo.shape[0], int(self.tops[1] + need_f))
+            self.FN = _grown(self.FN, cap)
+            self.Fo = _grown(self.Fo, cap)
+            self.Fown = _grown(self.Fown, cap, fill=-1)
+
+    def _more_words(self) -> None:
+        M = np.zeros((self.M.shape[0], self.M.shape[1] + 1), dtype=np.uint64)
+        M[:, : self.M.shape[1]] = self.M
+        self.M = M
+
+    def grow(self, code: int) -> None:
+        """Make the room a kernel asked for (its status code: NEED_V, NEED_F or NEED_W)."""
+        if code == NEED_V:
+            self._reserve_rows(need_v=self.V.shape[0])
+        elif code == NEED_F:
+            self._reserve_rows(need_f=self.Fo.shape[0])
+        elif code == NEED_W:
+            self._more_words()
+
+    def _new_slot(self) -> int:
+        p = self.count
+        if p == self.vs.shape[0]:
+            cap = 2 * p
+            for name in ("vs", "vn", "vc", "fs", "fn", "fc", "maxn2"):
+                setattr(self, name, _grown(getattr(self, name), cap))
+        self.count += 1
+        return p
+
+    def new(self) -> int:
+        """A new polytope, the initial box; returns its index."""
+        nv, nf = self._box_V.shape[0], 2 * self.d
+        self._reserve_rows(2 * nv, nf + SPARE_FACES)
+        p = self._new_slot()
+        _add_box(*self.arrays(), p, self._box_V, self._box_M, self._box_N, BOX_MARGIN * self.r, SPARE_FACES)
+        return p
+
+    def add(self, vertices, masks, normals, offsets, owners) -> int:
+        """A polytope from its arrays: vertices (n, d), face bit sets (n, w) uint64, and its
+        faces' normals (F, d), offsets (F,) and owners (F,); returns its index."""
+        vertices = np.asarray(vertices, dtype=float).reshape(-1, self.d)
+        normals = np.asarray(normals, dtype=float).reshape(-1, self.d)
+        n, nf = vertices.shape[0], normals.shape[0]
+        masks = np.asarray(masks, dtype=np.uint64).reshape(n, -1)
+        while self.M.shape[1] * 64 < max(nf, 1):
+            self._more_words()
+        vcap, fcap = max(2 * n, 2 ** self.d), nf + SPARE_FACES
+        self._reserve_rows(vcap, fcap)
+        p = self._new_slot()
+        a, b = int(self.tops[0]), int(self.tops[1])
+        self.V[a:a + n] = vertices
+        self.M[a:a + n] = 0
+        w = min(masks.shape[1], self.M.shape[1])
+        self.M[a:a + n, :w] = masks[:, :w]
+        n2 = np.einsum("ij,ij->i", vertices, vertices)
+        self.N2[a:a + n] = n2
+        self.FN[b:b + nf] = normals
+        self.Fo[b:b + nf] = np.asarray(offsets, dtype=float).reshape(-1)
+        self.Fown[b:b + nf] = np.asarray(owners, dtype=np.int64).reshape(-1)
+        self.vs[p], self.vn[p], self.vc[p] = a, n, vcap
+        self.fs[p], self.fn[p], self.fc[p] = b, nf, fcap
+        self.maxn2[p] = float(n2.max()) if n else 0.0
+        self.tops[0] += vcap
+        self.tops[1] += fcap
+        return p
+
+    def arrays(self) -> tuple:
+        """The store's arrays, in the order the kernels take them."""
+        return (self.V, self.M, self.N2, self.vs, self.vn, self.vc, self.maxn2,
+                self.FN, self.Fo, self.Fown, self.fs, self.fn, self.fc, self.tops)
+
+    # -- cuts ----------------------------------------------------------------------
+    def cut(self, p: int, normal: np.ndarray, offset: float, owner: int, tol: float) -> bool:
+        """Cut polytope p by ``normal . u <= offset`` (vertices within tol of the plane are on it)."""
+        while True:
+            code = _cut_store(*self.arrays(), p, normal, offset, owner, tol, self.d - 1)
+            if code <= CHANGED:
+                return code == CHANGED
+            self.grow(code)
+
+    # -- reading ---------------------------------------------------------------------
+    def vertices(self, p: int) -> np.ndarray:
+        a = self.vs[p]
+        return self.V[a:a + self.vn[p]]
+
+    def masks(self, p: int) -> np.ndarray:
+        a = self.vs[p]
+        return self.M[a:a + self.vn[p]]
+
+    def norms2(self, p: int) -> np.ndarray:
+        a = self.vs[p]
+        return self.N2[a:a + self.vn[p]]
+
+    def faces(self, p: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        b, n = self.fs[p], self.fn[p]
+        return self.FN[b:b + n], self.Fo[b:b + n], self.Fown[b:b + n]
+
+    def nbytes(self) -> int:
+        return sum(a.nbytes for a in self.arrays())
+
+
+def _grown(a: np.ndarray, rows: int, fill=0) -> np.ndarray:
+    out = np.full((rows,) + a.shape[1:], fill, dtype=a.dtype)
+    out[: a.shape[0]] = a
+    return out
 
 
 class Polytope:
-    """A convex polytope in R^d given by its vertices and their incident faces.
+    """A convex polytope in R^d given by its vertices and their incident faces: a view of
+    one block of a :class:`PolytopeStore` (``Polytope(d, r)`` makes a store of its own).
 
     Faces ``k`` are half-spaces ``normals[k] . u <= offsets[k]``; faces ``0..2d-1``
     are the box faces, later faces are cuts and remember the chart that made them
     (``owners``).  ``masks`` is a (V, W) uint64 array: bit k of a row says the vertex
-    lies on face k.  The faces live in arrays with spare rows, filled by the compiled
-    cut kernels; ``normals`` (F, d), ``offsets`` (F,) and ``owners`` (F,) are views.
+    lies on face k.  The array attributes are views of the store (read-only by contract).
     """
 
-    __slots__ = ("d", "r", "vertices", "masks", "_N", "_o", "_own", "n_faces", "_n2", "max_n2")
+    __slots__ = ("store", "index")
 
-    def __init__(self, d: int, r: float) -> None:
-        if d < 1:
-            raise ValueError("polytope dimension must be >= 1")
-        key = (d, float(r))
-        tpl = _TEMPLATES.get(key)
-        if tpl is not None:
-            self.d, self.r = d, float(r)
-            self.vertices = tpl.vertices.copy()
-            self.masks = tpl.masks.copy()
-            self._N, self._o, self._own = tpl._N.copy(), tpl._o.copy(), tpl._own.copy()
-            self.n_faces = tpl.n_faces
-            self._n2 = tpl._n2.copy()
-            self.max_n2 = tpl.max_n2
-            return
-        self.d = d
-        self.r = float(r)
-        half = BOX_MARGIN * self.r
-        signs = np.array(list(itertools.product((1.0, -1.0), repeat=d)))
-        self.vertices = signs * half  # (2^d, d)
-        words = (2 * d + 63) // 64
-        self.masks = np.zeros((len(signs), words), dtype=np.uint64)
-        for v, row in enumerate(signs):
-            for k, sgn in enumerate(row):
-                face = 2 * k if sgn > 0 else 2 * k + 1
-                self.masks[v, face // 64] |= _ONE << np.uint64(face % 64)
-        cap = 2 * d + SPARE_FACES
-        self._N = np.zeros((cap, d))
-        for k in range(d):
-            self._N[2 * k, k] = 1.0
-            self._N[2 * k + 1, k] = -1.0
-        self._o = np.zeros(cap)
-        self._o[: 2 * d] = half
-        self._own = np.full(cap, -1, dtype=np.int64)
-        self.n_faces = 2 * d
-        self._n2 = np.einsum("ij,ij->i", self.vertices, self.vertices)
-        self.max_n2 = float(self._n2.max())
-        if len(_TEMPLATES) < 64:
-            tpl = Polytope.__new__(Polytope)
-            tpl.d, tpl.r, tpl.max_n2, tpl.n_faces = self.d, self.r, self.max_n2, self.n_faces
-            tpl.vertices, tpl.masks, tpl._n2 = self.vertices.copy(), self.masks.copy(), self._n2.copy()
-            tpl._N, tpl._o, tpl._own = self._N.copy(), self._o.copy(), self._own.copy()
-            _TEMPLATES[key] = tpl
+    def __init__(self, d: int, r: float, store: PolytopeStore | None = None) -> None:
+        self.store = PolytopeStore(d, r, capacity=1) if store is None else store
+        self.index = self.store.new()
 
-    # -- the faces ---------------------------------------------------------------
+    @classmethod
+    def _view(cls, store: PolytopeStore, index: int) -> "Polytope":
+        p = cls.__new__(cls)
+        p.store, p.index = store, index
+        return p
+
+    @property
+    def d(self) -> int:
+        return self.store.d
+
+    @property
+    def r(self) -> float:
+        return self.store.r
+
+    @property
+    def vertices(self) -> np.ndarray:
+        """(V, d) the vertices."""
+        return self.store.vertices(self.index)
+
+    @property
+    def masks(self) -> np.ndarray:
+        """(V, W) uint64 face bit sets of the vertices."""
+        return self.store.masks(self.index)
+
     @property
     def normals(self) -> np.ndarray:
-        """(F, d) the faces' normals (a view)."""
-        return self._N[: self.n_faces]
+        """(F, d) the faces' normals."""
+        return self.store.faces(self.index)[0]
 
     @property
     def offsets(self) -> np.ndarray:
-        """(F,) the faces' offsets (a view)."""
-        return self._o[: self.n_faces]
+        """(F,) the faces' offsets."""
+        return self.store.faces(self.index)[1]
 
     @property
     def owners(self) -> np.ndarray:
-        """(F,) the chart that made each face (-1 for the box's), a view."""
-        return self._own[: self.n_faces]
+        """(F,) the chart that made each face (-1 for the box's)."""
+        return self.store.faces(self.index)[2]
 
-    def reserve(self, k: int) -> None:
-        """Room for k more faces in the face arrays (the kernels write into them)."""
-        need = self.n_faces + k
-        cap = self._o.shape[0]
-        if need <= cap:
-            return
-        cap = max(2 * cap, need)
-        n = self.n_faces
-        N = np.zeros((cap, self.d))
-        N[:n] = self._N[:n]
-        o = np.zeros(cap)
-        o[:n] = self._o[:n]
-        own = np.full(cap, -1, dtype=np.int64)
-        own[:n] = self._own[:n]
-        self._N, self._o, self._own = N, o, own
-
-    def adopt(self, V: np.ndarray, M: np.ndarray, n2: np.ndarray, max_n2: float, n_faces: int) -> None:
-        """Take the result of a cut kernel that wrote its faces into this polytope's arrays."""
-        self.vertices, self.masks, self._n2, self.max_n2, self.n_faces = V, M, n2, max_n2, n_faces
+    @property
+    def n_faces(self) -> int:
+        return int(self.store.fn[self.index])
 
     # -- queries -----------------------------------------------------------------
     def n_vertices(self) -> int:
-        return int(self.vertices.shape[0])
+        return int(self.store.vn[self.index])
 
     def max_norm2(self) -> float:
         """Largest squared vertex norm (0 when empty)."""
-        return self.max_n2
+        return float(self.store.maxn2[self.index])
 
     def outside_vertex(self) -> int:
         """Index of a vertex outside the ball of radius r (the farthest), or -1 if closed."""
-        n2 = self._n2
+        n2 = self.store.norms2(self.index)
         if n2.size == 0:
             return -1
         k = int(n2.argmax())
@@ -146,7 +277,8 @@ class Polytope:
     def contains(self, u: np.ndarray, tol: float | None = None) -> bool:
         """Whether the point u (d,) satisfies every face (within tol)."""
         tol = REL_TOL * self.r if tol is None else tol
-        return bool(np.all(self.normals @ u <= self.offsets + tol))
+        N, o, _ = self.store.faces(self.index)
+        return bool(np.all(N @ u <= o + tol))
 
     # -- the cut -----------------------------------------------------------------
     def cut(self, normal: np.ndarray, offset: float, owner: int = -1) -> bool:
@@ -155,19 +287,8 @@ class Polytope:
         Returns True when the polytope changed (some vertex was beyond the plane).
         """
         normal = np.ascontiguousarray(normal, dtype=float)
-        return self._apply(normal, float(offset), float(np.sqrt(normal @ normal)), owner)
-
-    def _apply(self, normal: np.ndarray, offset: float, norm: float, owner: int) -> bool:
-        tol = REL_TOL * self.r * (norm if norm > 1.0 else 1.0)
-        if self.n_faces == self._o.shape[0]:
-            self.reserve(1)
-        changed, V, M, n2, max_n2 = _cut_record(self.vertices, self.masks, normal, offset, tol, self.d - 1,
-                                                self._N, self._o, self._own, self.n_faces, owner)
-        if not changed:
-            return False
-        self.vertices, self.masks, self._n2, self.max_n2 = V, M, n2, max_n2
-        self.n_faces += 1
-        return True
+        norm = float(np.sqrt(normal @ normal))
+        return self.store.cut(self.index, normal, float(offset), int(owner), REL_TOL * self.r * max(norm, 1.0))
 
     def cut_by_ball(self, center: np.ndarray, owner: int = -1, radius: float | None = None) -> bool:
         """Cut by the neighbour ball B_j of the given center (its radius, default r).
@@ -181,81 +302,28 @@ class Polytope:
         offset = 0.5 * (cc + self.r * self.r - rj * rj)
         # quick rejection: the plane lies at distance offset/|c| from the origin, beyond
         # every vertex when (offset/|c|)^2 exceeds the largest squared vertex norm
-        if offset > 0 and offset * offset > self.max_n2 * cc * (1 + 1e-6):
+        if offset > 0 and offset * offset > self.max_norm2() * cc * (1 + 1e-6):
             return False
-        return self._apply(c, offset, cc ** 0.5, owner)
-
-    def cut_by_equal_ball(self, center: np.ndarray, cc: float, owner: int) -> bool:
-        """:meth:`cut_by_ball` for a ball of radius r whose center (d,) float array has
-        squared norm ``cc`` (the bisector plane ``u.c <= cc/2``), for callers that computed
-        ``cc`` already."""
-        if cc > 4.0 * self.max_n2 * (1 + 1e-6):  # the plane lies beyond every vertex
-            return False
-        return self._apply(center, 0.5 * cc, math.sqrt(cc), owner)
-
-    def cut_by_equal_balls(self, centers: np.ndarray, cc: np.ndarray, owners,
-                           use: np.ndarray | None = None) -> np.ndarray:
-        """:meth:`cut_by_equal_ball` for each row of ``centers`` (K, d) in turn (only the rows
-        where ``use`` (K,) bool is true, when given), in one compiled call; returns which cuts
-        changed the polytope (K,) bool."""
-        centers = np.ascontiguousarray(centers, dtype=float)
-        K = centers.shape[0]
-        cc = np.ascontiguousarray(cc, dtype=float)
-        use = np.ones(K, dtype=np.bool_) if use is None else np.ascontiguousarray(use, dtype=np.bool_)
-        self.reserve(K)
-        changed, V, M, n2, max_n2, nf = _cut_many_kernel(
-            self.vertices, self.masks, centers, cc, use, REL_TOL * self.r, self.d - 1,
-            self._N, self._o, self._own, self.n_faces, np.asarray(owners, dtype=np.int64))
-        self.adopt(V, M, n2, max_n2, nf)
-        return changed
+        return self.store.cut(self.index, c, offset, int(owner), REL_TOL * self.r * max(cc ** 0.5, 1.0))
 
     # -- (de)serialisation ---------------------------------------------------------
     def face_lists(self) -> list[list[int]]:
         """For each vertex, the indices of the faces it lies on."""
-        bits = np.unpackbits(self.masks.view(np.uint8), axis=1, bitorder="little")[:, : self.n_faces]
+        bits = np.unpackbits(np.ascontiguousarray(self.masks).view(np.uint8), axis=1,
+                             bitorder="little")[:, : self.n_faces]
         return [np.flatnonzero(row).tolist() for row in bits]
 
     @classmethod
-    def from_data(cls, d, r, vertices, masks, normals, offsets, owners) -> "Polytope":
+    def from_data(cls, d, r, vertices, masks, normals, offsets, owners,
+                  store: PolytopeStore | None = None) -> "Polytope":
         """A polytope from its arrays (as :meth:`Atlas.save` writes them): vertices (V, d),
-        face bit sets ``masks`` (V, W) uint64, and the faces' normals, offsets and owners."""
-        p = cls.__new__(cls)
-        p.d = int(d)
-        p.r = float(r)
-        p.vertices = np.asarray(vertices, dtype=float).reshape(-1, p.d)
-        N = np.asarray(normals, dtype=float).reshape(-1, p.d)
-        nf = N.shape[0]
-        p.n_faces = nf
-        cap = nf + SPARE_FACES
-        p._N = np.zeros((cap, p.d))
-        p._N[:nf] = N
-        p._o = np.zeros(cap)
-        p._o[:nf] = np.asarray(offsets, dtype=float)
-        p._own = np.full(cap, -1, dtype=np.int64)
-        p._own[:nf] = np.asarray(owners, dtype=np.int64)
-        words = max(1, (nf + 63) // 64)
-        m = np.zeros((p.vertices.shape[0], words), dtype=np.uint64)
-        given = np.asarray(masks, dtype=np.uint64).reshape(p.vertices.shape[0], -1)
-        m[:, : min(words, given.shape[1])] = given[:, :words]
-        p.masks = m
-        p._n2 = np.einsum("ij,ij->i", p.vertices, p.vertices)
-        p.max_n2 = float(p._n2.max()) if p._n2.size else 0.0
-        return p
+        face bit sets ``masks`` (V, W) uint64, and the faces' normals, offsets and owners;
+        added to ``store`` when given."""
+        store = PolytopeStore(d, r, capacity=1) if store is None else store
+        return cls._view(store, store.add(vertices, masks, normals, offsets, owners))
 
 
-@njit
-def _sq_norms(V):
-    """Squared norms of the rows of V."""
-    n, d = V.shape
-    out = np.empty(n)
-    for i in range(n):
-        acc = 0.0
-        for k in range(d):
-            acc += V[i, k] * V[i, k]
-        out[i] = acc
-    return out
-
-
+# -- kernels ---------------------------------------------------------------------------
 @njit
 def _popcount(x):
     x = x - ((x >> np.uint64(1)) & np.uint64(0x5555555555555555))
@@ -269,117 +337,158 @@ def _popcount(x):
 
 
 @njit
-def _cut_kernel(V, M, normal, offset, word, bit, tol, need):
-    """Cut (V, M) by ``normal . u <= offset``: (changed, V', M', squared norms of V').
+def _shared(M, i, o):
+    """Number of faces vertex rows i and o of M both lie on."""
+    c = 0
+    for w in range(M.shape[1]):
+        c += _popcount(M[i, w] & M[o, w])
+    return c
 
-    V (n, d) vertices, M (n, W) face bit sets.  Vertices beyond the plane (by more than
-    tol) go; those on it gain ``bit`` in ``word``; each (inside, outside) pair sharing
-    at least ``need`` faces is an edge and yields its intersection with the plane.
+
+@njit
+def _cut_store(V, M, N2, vs, vn, vc, maxn2, FN, Fo, Fown, fs, fn, fc, tops, p, normal, offset, owner, tol, need):
+    """Cut polytope p of the store by ``normal . u <= offset``.
+
+    Vertices beyond the plane (by more than tol) go; those on it gain the new face; each
+    (inside, outside) pair sharing at least ``need`` faces is an edge and yields its
+    intersection with the plane.  Returns UNCHANGED, CHANGED, or NEED_V / NEED_F /
+    NEED_W (more vertex rows, face rows or mask words are needed: nothing was changed).
     """
-    n, d = V.shape
+    a = vs[p]
+    n = vn[p]
+    d = V.shape[1]
     W = M.shape[1]
     s = np.empty(n)
     n_out = 0
     for i in range(n):
         acc = -offset
         for k in range(d):
-            acc += V[i, k] * normal[k]
+            acc += V[a + i, k] * normal[k]
         s[i] = acc
         if acc > tol:
             n_out += 1
     if n_out == 0:
-        return False, V, M, np.empty(0)
-    n_in = 0
+        return UNCHANGED
+    face = fn[p]
+    word = face // 64
+    if word >= W:
+        return NEED_W
+    bit = np.uint64(1) << np.uint64(face % 64)
+    m = 0
+    for i in range(n):
+        if s[i] <= tol:
+            m += 1
+    kept = m
+    # the edges crossing the plane: (inside, outside) pairs sharing at least ``need`` faces
+    E = np.empty((n * n_out, 2), dtype=np.int64)
+    ne = 0
     for i in range(n):
         if s[i] < -tol:
-            n_in += 1
-    # room for every kept vertex and every (inside, outside) pair; trimmed below
-    cap = n - n_out + n_in * n_out
-    V2 = np.empty((cap, d))
-    M2 = np.empty((cap, W), dtype=np.uint64)
+            for o in range(n):
+                if s[o] > tol and _shared(M, a + i, a + o) >= need:
+                    E[ne, 0] = i
+                    E[ne, 1] = o
+                    ne += 1
+    m = kept + ne
+    if face == fc[p] and tops[1] + 2 * fc[p] > FN.shape[0]:
+        return NEED_F
+    if m > vc[p] and tops[0] + 2 * m > V.shape[0]:
+        return NEED_V
+    # the new vertices, computed from the old ones before any is overwritten
+    SV = np.empty((m, d))
+    SM = np.empty((m, W), dtype=np.uint64)
     t = 0
     for i in range(n):
         if s[i] <= tol:
             for k in range(d):
-                V2[t, k] = V[i, k]
+                SV[t, k] = V[a + i, k]
             for w in range(W):
-                M2[t, w] = M[i, w]
+                SM[t, w] = M[a + i, w]
             if s[i] >= -tol:
-                M2[t, word] |= bit
+                SM[t, word] |= bit
             t += 1
-    for i in range(n):
-        if s[i] < -tol:
-            for o in range(n):
-                if s[o] > tol:
-                    c = 0
-                    for w in range(W):
-                        c += _popcount(M[i, w] & M[o, w])
-                    if c >= need:  # an edge crossing the plane: its intersection point
-                        a = s[i] / (s[i] - s[o])
-                        for k in range(d):
-                            V2[t, k] = V[i, k] + a * (V[o, k] - V[i, k])
-                        for w in range(W):
-                            M2[t, w] = M[i, w] & M[o, w]
-                        M2[t, word] |= bit
-                        t += 1
-    V2 = V2[:t].copy()
-    M2 = M2[:t].copy()
-    return True, V2, M2, _sq_norms(V2)
+    for e in range(ne):
+        i, o = E[e, 0], E[e, 1]
+        f = s[i] / (s[i] - s[o])
+        for k in range(d):
+            SV[t, k] = V[a + i, k] + f * (V[a + o, k] - V[a + i, k])
+        for w in range(W):
+            SM[t, w] = M[a + i, w] & M[a + o, w]
+        SM[t, word] |= bit
+        t += 1
+    # the face, its block moved (twice the room) when full
+    if face == fc[p]:
+        b0 = fs[p]
+        nb = tops[1]
+        for r in range(face):
+            for k in range(d):
+                FN[nb + r, k] = FN[b0 + r, k]
+            Fo[nb + r] = Fo[b0 + r]
+            Fown[nb + r] = Fown[b0 + r]
+        fs[p] = nb
+        fc[p] = 2 * fc[p]
+        tops[1] += fc[p]
+    b = fs[p] + face
+    for k in range(d):
+        FN[b, k] = normal[k]
+    Fo[b] = offset
+    Fown[b] = owner
+    fn[p] = face + 1
+    # the vertices, their block moved (twice the room) when they do not fit
+    if m > vc[p]:
+        vs[p] = tops[0]
+        vc[p] = 2 * m
+        tops[0] += vc[p]
+    vn[p] = m
+    maxn2[p] = _write_rows(V, M, N2, vs[p], SV, SM)
+    return CHANGED
 
 
 @njit
-def _cut_face(V, M, normal, offset, face, tol, need):
-    """:func:`_cut_kernel` for a new face number ``face`` (its bit set grown when needed);
-    returns (changed, V', M', squared norms, their max)."""
-    word = face // 64
-    if word >= M.shape[1]:
-        M3 = np.zeros((M.shape[0], word + 1), dtype=np.uint64)
-        M3[:, : M.shape[1]] = M
-        M = M3
-    bit = np.uint64(1) << np.uint64(face % 64)
-    ch, V2, M2, n2 = _cut_kernel(V, M, normal, offset, word, bit, tol, need)
-    if not ch:
-        return False, V, M, n2, 0.0
+def _write_rows(V, M, N2, a, SV, SM):
+    """Rows a.. of V, M, N2 set to the vertices SV, their bit sets SM (missing words 0) and
+    squared norms; returns the largest squared norm."""
     mx = 0.0
-    for i in range(n2.shape[0]):
-        if n2[i] > mx:
-            mx = n2[i]
-    return True, V2, M2, n2, mx
+    for t in range(SV.shape[0]):
+        acc = 0.0
+        for k in range(SV.shape[1]):
+            V[a + t, k] = SV[t, k]
+            acc += SV[t, k] * SV[t, k]
+        for w in range(M.shape[1]):
+            M[a + t, w] = SM[t, w] if w < SM.shape[1] else np.uint64(0)
+        N2[a + t] = acc
+        if acc > mx:
+            mx = acc
+    return mx
 
 
 @njit
-def _cut_record(V, M, normal, offset, tol, need, FN, Fo, Fown, nf, owner):
-    """:func:`_cut_face` as face number nf, recorded in the face arrays (FN, Fo, Fown) when
-    the polytope changed (they must have a row nf); returns (changed, V', M', n2', max n2')."""
-    ch, V2, M2, n2, mx = _cut_face(V, M, normal, offset, nf, tol, need)
-    if ch:
-        for k in range(normal.shape[0]):
-            FN[nf, k] = normal[k]
-        Fo[nf] = offset
-        Fown[nf] = owner
-    return ch, V2, M2, n2, mx
+def _add_box(V, M, N2, vs, vn, vc, maxn2, FN, Fo, Fown, fs, fn, fc, tops, p, BV, BM, BN, half, spare):
+    """Polytope p as the initial box (vertices BV, bit sets BM, normals BN, offsets half) at the
+    tops of the arrays (which have the room), with twice its vertices and ``spare`` more faces."""
+    nv, d = BV.shape
+    a = tops[0]
+    mx = _write_rows(V, M, N2, a, BV, BM)
+    nf = BN.shape[0]
+    b = tops[1]
+    for f in range(nf):
+        for k in range(d):
+            FN[b + f, k] = BN[f, k]
+        Fo[b + f] = half
+        Fown[b + f] = -1
+    vs[p], vn[p], vc[p] = a, nv, 2 * nv
+    fs[p], fn[p], fc[p] = b, nf, nf + spare
+    maxn2[p] = mx
+    tops[0] += 2 * nv
+    tops[1] += nf + spare
 
 
 @njit
-def _cut_many_kernel(V, M, N, cc, use, rel_tol, need, FN, Fo, Fown, nf, owners):
-    """Cut by the equal balls centered at the rows t of N with ``use[t]`` (squared norms cc),
-    in order: the bisector planes ``N[t] . u <= cc[t] / 2`` (see :func:`_cut_kernel`,
-    tolerance ``rel_tol max(1, |N[t]|)``), recorded from face nf on with owner ``owners[t]``
-    (the face arrays need K spare rows); a plane beyond every vertex is skipped.  Returns
-    (changed (K,), V', M', n2', max n2', number of faces)."""
-    K = N.shape[0]
-    n = V.shape[0]
-    changed = np.zeros(K, dtype=np.bool_)
-    n2 = _sq_norms(V)
-    max_n2 = n2.max() if n > 0 else 0.0
-    for t in range(K):
-        if not use[t] or cc[t] > 4.0 * max_n2 * (1 + 1e-6):  # unused, or beyond every vertex
-            continue
-        nrm = np.sqrt(cc[t])
-        tol = rel_tol * (nrm if nrm > 1.0 else 1.0)
-        ch, V2, M2, n2b, mx = _cut_record(V, M, N[t], 0.5 * cc[t], tol, need, FN, Fo, Fown, nf, owners[t])
-        if ch:
-            V, M, n2, max_n2 = V2, M2, n2b, mx
-            changed[t] = True
-            nf += 1
-    return changed, V, M, n2, max_n2, nf
+def _equal_ball_cut(V, M, N2, vs, vn, vc, maxn2, FN, Fo, Fown, fs, fn, fc, tops, p, c, cc, owner, rel_tol, need):
+    """Cut polytope p by the bisector plane ``c . u <= cc / 2`` of an equal ball centered at c
+    (squared norm cc); a plane beyond every vertex is skipped.  Status as :func:`_cut_store`."""
+    if cc > 4.0 * maxn2[p] * (1 + 1e-6):
+        return UNCHANGED
+    nrm = np.sqrt(cc)
+    tol = rel_tol * (nrm if nrm > 1.0 else 1.0)
+    return _cut_store(V, M, N2, vs, vn, vc, maxn2, FN, Fo, Fown, fs, fn, fc, tops, p, c, 0.5 * cc, owner, tol, need)

@@ -91,3 +91,56 @@ def test_charts_out_of_the_domain_are_closed_and_never_expanded(sinusoid_result)
         # an out-of-domain chart is a leaf: its only children would come from expanding it
         assert not any(c.parent == i for c in atlas.charts)
         assert not atlas.is_open[i]
+
+
+def _qhull_vertices(normals, offsets, d):
+    from scipy.spatial import HalfspaceIntersection
+
+    hs = np.hstack([normals, -offsets[:, None]])
+    return HalfspaceIntersection(hs, np.zeros(d)).intersections
+
+
+def _same_point_sets(a, b, tol=1e-7):
+    """Every point of a within tol of one of b and back (duplicates allowed)."""
+    near = lambda p, q: all(np.min(np.linalg.norm(q - v, axis=1)) < tol for v in p)  # noqa: E731
+    return near(a, b) and near(b, a)
+
+
+def test_atlas_polytopes_are_the_intersection_of_their_faces(sinusoid_result):
+    """Every chart's polytope, as the one-call coordination left it in the shared store, has
+    the vertices Qhull finds for its faces, each on at least d of them; each cut face is
+    the bisector plane of a neighbour's center (u . c = |c|^2 / 2, c in this tangent space)."""
+    atlas = sinusoid_result.atlas
+    man = atlas.manifold
+    for i in range(0, len(atlas), 7):
+        p = atlas.charts[i].polytope
+        V, N, o = p.vertices, p.normals, p.offsets
+        slack = V @ N.T - o
+        assert np.all(slack <= 1e-9) and np.all((np.abs(slack) <= 1e-7).sum(axis=1) >= man.d)
+        assert _same_point_sets(V, _qhull_vertices(N, o, man.d))
+        for k, c, off in zip(p.owners[2 * man.d:], N[2 * man.d:], o[2 * man.d:]):
+            assert k in atlas.charts[i].neighbors
+            np.testing.assert_allclose(c, atlas.charts[i].coords(man, atlas.centers[k]), atol=1e-12)
+            assert off == pytest.approx(0.5 * c @ c)
+
+
+def test_a_store_that_must_grow_all_the_time_gives_the_same_atlas(sinusoid, monkeypatch):
+    """The coordination kernel stops and resumes whenever the polytope store needs more rows
+    (every few charts with capacity 1 and no spare faces): same charts, neighbours, polytopes."""
+    from sfplanner.atlas import atlas as atlas_mod, polytope
+
+    def build():
+        return sf.build_atlas(sinusoid, [0.0, 4.33, -0.38], b_max=12, r=0.5, epsilon=0.25)
+
+    ref = build()
+    monkeypatch.setattr(polytope, "SPARE_FACES", 0)
+    monkeypatch.setattr(atlas_mod, "PolytopeStore", lambda d, r: polytope.PolytopeStore(d, r, capacity=1))
+    tiny = build()
+    assert tiny.polytopes.V.shape[0] < 4 * ref.polytopes.V.shape[0]  # grown from almost nothing
+    assert len(tiny) == len(ref) and tiny.complete
+    np.testing.assert_array_equal(tiny.centers, ref.centers)
+    for a, b in zip(tiny.charts, ref.charts):
+        assert a.neighbors == b.neighbors
+        np.testing.assert_array_equal(a.polytope.vertices, b.polytope.vertices)
+        np.testing.assert_array_equal(a.polytope.offsets, b.polytope.offsets)
+        np.testing.assert_array_equal(a.polytope.masks[:, 0], b.polytope.masks[:, 0])

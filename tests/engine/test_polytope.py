@@ -6,7 +6,7 @@ import pytest
 from hypothesis import given, settings, strategies as st
 from scipy.spatial import HalfspaceIntersection
 
-from sfplanner.atlas.polytope import Polytope
+from sfplanner.atlas.polytope import Polytope, PolytopeStore
 
 
 def _qhull_vertices(p: Polytope) -> np.ndarray:
@@ -96,3 +96,24 @@ def test_more_than_64_faces_use_a_second_mask_word():
     for v, faces in zip(p.vertices, p.face_lists()):
         assert len(faces) >= 2
         assert np.allclose(np.asarray(p.normals)[faces] @ v, np.asarray(p.offsets)[faces], atol=1e-7)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.tuples(st.integers(0, 3), st.floats(0.3, 1.9), st.floats(0, 2 * np.pi)), min_size=1, max_size=40),
+       st.sampled_from([2, 3]))
+def test_a_shared_store_cuts_like_standalone_polytopes(ops, d):
+    """Four polytopes in one store that starts with room for one (blocks move and the arrays
+    grow as they are cut in turn) end as the same polytopes cut alone."""
+    store = PolytopeStore(d, 1.0, capacity=1)
+    shared = [Polytope(d, 1.0, store=store) for _ in range(4)]
+    alone = [Polytope(d, 1.0) for _ in range(4)]
+    for k, rho, a in ops:
+        c = rho * np.array([np.cos(a), np.sin(a)] + [0.3 * np.sin(3 * a)] * (d - 2))
+        assert shared[k].cut_by_ball(c, owner=k + 10) == alone[k].cut_by_ball(c, owner=k + 10)
+    for p, q in zip(shared, alone):
+        np.testing.assert_array_equal(p.vertices, q.vertices)
+        np.testing.assert_array_equal(p.normals, q.normals)
+        np.testing.assert_array_equal(p.offsets, q.offsets)
+        np.testing.assert_array_equal(p.owners, q.owners)
+        np.testing.assert_array_equal(p.masks[:, 0], q.masks[:, 0])
+        assert p.max_norm2() == pytest.approx(float((q.vertices ** 2).sum(axis=1).max()))
