@@ -21,7 +21,7 @@ from ..errors import QueryError, SfPlannerError
 from ..manifold import Manifold
 from ..options import AtlasOptions
 from .chart import Chart, newton_project
-from .polytope import CHANGED, REL_TOL, UNCHANGED, Polytope, PolytopeStore, _equal_ball_cut
+from .polytope import CHANGED, REL_TOL, UNCHANGED, Polytope, PolytopeStore, _add_box, _equal_ball_cut
 from .._dense import lu_det, lu_factor
 from .._jit import njit
 from .spatial_index import PointIndex
@@ -129,7 +129,7 @@ class Atlas:
         r = self.options.r
         j = len(self.charts)
         store = self.polytopes
-        chart = Chart(center=np.array(x, dtype=float), basis=basis, polytope=Polytope._view(store, store.new()),
+        chart = Chart(center=np.array(x, dtype=float), basis=basis, polytope=Polytope._view(store, store.slot()),
                       in_domain=man.in_domain(x), parent=parent)
         cand = self.index.query_radius(x, 2.0 * r)
         if parent >= 0 and parent not in cand:
@@ -141,18 +141,18 @@ class Atlas:
         self.charts.append(chart)
         self.index.add(x)
         self.n_in_domain += chart.in_domain
+        idx = np.asarray(cand, dtype=np.int64)
+        linked = np.zeros(idx.shape[0], dtype=np.bool_)
+        state = np.zeros(2, dtype=np.int64)
+        # the new polytope (the box) and every cut of it and of the candidates' (in candidate
+        # order): one call, resumed when the store had to grow
+        while True:
+            code = _coordinate(*store.arrays(), *store.box, self._C, self._B, idx, chart.center, basis, man.period,
+                               4.0 * r * r, j, parent, REL_TOL * r, man.d - 1, state, linked)
+            if code == UNCHANGED:
+                break
+            store.grow(code)
         if cand:
-            idx = np.asarray(cand, dtype=np.int64)
-            linked = np.zeros(idx.shape[0], dtype=np.bool_)
-            state = np.zeros(2, dtype=np.int64)
-            # every cut of the new polytope and of the candidates' (in candidate order): one call,
-            # resumed when the store had to grow
-            while True:
-                code = _coordinate(*store.arrays(), self._C, self._B, idx, chart.center, basis, man.period,
-                                   4.0 * r * r, j, parent, REL_TOL * r, man.d - 1, state, linked)
-                if code == UNCHANGED:
-                    break
-                store.grow(code)
             charts = self.charts
             for k in idx[linked].tolist():
                 chart.neighbors.append(k)
@@ -429,20 +429,26 @@ def _det_cross(Bi, Bj):
 
 
 @njit
-def _coordinate(V, M, N2, vs, vn, vc, maxn2, FN, Fo, Fown, fs, fn, fc, tops, C, B, idx, x, basis, period, near2,
-                j, parent, rel_tol, need, state, linked):
+def _coordinate(V, M, N2, vs, vn, vc, maxn2, FN, Fo, Fown, fs, fn, fc, tops, BV, BM, BN, half, spare, C, B, idx, x,
+                basis, period, near2, j, parent, rel_tol, need, state, linked):
     """The neighbour coordination of a new chart j at x (basis (nx, d)) with the candidates
-    idx (K,), on the polytope store (its arrays first): j's polytope is cut by the ball of
+    idx (K,), on the polytope store (its arrays and its box first): j's polytope is made
+    (the box, :func:`~sfplanner.atlas.polytope._add_box`), then cut by the ball of
     every candidate whose center lies strictly within 2r in j's tangent space, in order,
     then each such candidate's polytope by j's ball (:func:`_relative_coords` gives the
     tangent coordinates both ways).  ``linked[t]`` is set when a cut changed either
     polytope, the centers coincide, or idx[t] is the parent.  ``state`` = (phase, t) says
-    where to start; a cut that needs more room stops there and returns the store's status
-    (grow it and call again); UNCHANGED when done.
+    where to start (0: the box, 1: j's cuts, 2: the candidates'); a step that needs more room
+    stops there and returns the store's status (grow it and call again); UNCHANGED when done.
     """
+    if state[0] == 0:
+        code = _add_box(V, M, N2, vs, vn, vc, maxn2, FN, Fo, Fown, fs, fn, fc, tops, j, BV, BM, BN, half, spare)
+        if code > CHANGED:
+            return code
+        state[0] = 1
     u_k, u_j, n_k, n_j, cut_k, cut_j, same = _relative_coords(C, B, idx, x, basis, period, near2)
     K = idx.shape[0]
-    if state[0] == 0:
+    if state[0] == 1:
         for t in range(state[1], K):
             if cut_j[t]:
                 code = _equal_ball_cut(V, M, N2, vs, vn, vc, maxn2, FN, Fo, Fown, fs, fn, fc, tops, j, u_j[t],
@@ -452,7 +458,7 @@ def _coordinate(V, M, N2, vs, vn, vc, maxn2, FN, Fo, Fown, fs, fn, fc, tops, C, 
                     return code
                 if code == CHANGED:
                     linked[t] = True
-        state[0] = 1
+        state[0] = 2
         state[1] = 0
     for t in range(state[1], K):
         if cut_k[t]:

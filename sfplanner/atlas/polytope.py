@@ -109,7 +109,9 @@ class PolytopeStore:
         elif code == NEED_W:
             self._more_words()
 
-    def _new_slot(self) -> int:
+    def slot(self) -> int:
+        """A new polytope's index, its block not yet written (a kernel writes :attr:`box` there
+        with :func:`_add_box`; :meth:`new` does both)."""
         p = self.count
         if p == self.vs.shape[0]:
             cap = 2 * p
@@ -118,13 +120,19 @@ class PolytopeStore:
         self.count += 1
         return p
 
+    @property
+    def box(self) -> tuple:
+        """The initial box as :func:`_add_box` takes it: vertices, bit sets, normals, offset, spare faces."""
+        return self._box_V, self._box_M, self._box_N, BOX_MARGIN * self.r, SPARE_FACES
+
     def new(self) -> int:
         """A new polytope, the initial box; returns its index."""
-        nv, nf = self._box_V.shape[0], 2 * self.d
-        self._reserve_rows(2 * nv, nf + SPARE_FACES)
-        p = self._new_slot()
-        _add_box(*self.arrays(), p, self._box_V, self._box_M, self._box_N, BOX_MARGIN * self.r, SPARE_FACES)
-        return p
+        p = self.slot()
+        while True:
+            code = _add_box(*self.arrays(), p, *self.box)
+            if code == CHANGED:
+                return p
+            self.grow(code)
 
     def add(self, vertices, masks, normals, offsets, owners) -> int:
         """A polytope from its arrays: vertices (n, d), face bit sets (n, w) uint64, and its
@@ -137,7 +145,7 @@ class PolytopeStore:
             self._more_words()
         vcap, fcap = max(2 * n, 2 ** self.d), nf + SPARE_FACES
         self._reserve_rows(vcap, fcap)
-        p = self._new_slot()
+        p = self.slot()
         a, b = int(self.tops[0]), int(self.tops[1])
         self.V[a:a + n] = vertices
         self.M[a:a + n] = 0
@@ -465,8 +473,13 @@ def _write_rows(V, M, N2, a, SV, SM):
 @njit
 def _add_box(V, M, N2, vs, vn, vc, maxn2, FN, Fo, Fown, fs, fn, fc, tops, p, BV, BM, BN, half, spare):
     """Polytope p as the initial box (vertices BV, bit sets BM, normals BN, offsets half) at the
-    tops of the arrays (which have the room), with twice its vertices and ``spare`` more faces."""
+    tops of the arrays, with twice its vertices and ``spare`` more faces: CHANGED, or the room
+    it needs (NEED_V, NEED_F)."""
     nv, d = BV.shape
+    if tops[0] + 2 * nv > V.shape[0]:
+        return NEED_V
+    if tops[1] + BN.shape[0] + spare > FN.shape[0]:
+        return NEED_F
     a = tops[0]
     mx = _write_rows(V, M, N2, a, BV, BM)
     nf = BN.shape[0]
@@ -481,6 +494,7 @@ def _add_box(V, M, N2, vs, vn, vc, maxn2, FN, Fo, Fown, fs, fn, fc, tops, p, BV,
     maxn2[p] = mx
     tops[0] += 2 * nv
     tops[1] += nf + spare
+    return CHANGED
 
 
 @njit
