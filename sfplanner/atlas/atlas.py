@@ -186,14 +186,13 @@ class Atlas:
         opt = self.options
         r, eps = opt.r, opt.epsilon
         added = 0
+        poly = chart.polytope
         while True:
-            k = chart.polytope.outside_vertex()
-            if k < 0:
+            direction = poly.outside_direction()  # toward the farthest vertex outside the ball
+            if direction is None:
                 self.n_expanded += 1
                 return added
             self._check_budget()
-            s = chart.polytope.vertices[k]
-            direction = s / math.sqrt(float(s @ s))
             alpha = r
             while True:
                 new = self._try_neighbor(i, alpha * direction)

@@ -280,7 +280,14 @@ class Polytope:
         return k if n2[k] > (self.r * (1.0 + REL_TOL)) ** 2 else -1
 
     def is_open(self) -> bool:
-        return self.outside_vertex() >= 0
+        return bool(self.store.maxn2[self.index] > (self.r * (1.0 + REL_TOL)) ** 2)
+
+    def outside_direction(self) -> np.ndarray | None:
+        """The unit vector toward the farthest vertex when it lies outside the ball (the
+        direction Algorithm 1 expands in), else None; (d,)."""
+        u = _outside_direction(self.store.V, self.store.N2, self.store.vs, self.store.vn, self.index,
+                               (self.r * (1.0 + REL_TOL)) ** 2)
+        return u if u.size else None
 
     def contains(self, u: np.ndarray, tol: float | None = None) -> bool:
         """Whether the point u (d,) satisfies every face (within tol)."""
@@ -495,6 +502,30 @@ def _add_box(V, M, N2, vs, vn, vc, maxn2, FN, Fo, Fown, fs, fn, fc, tops, p, BV,
     tops[0] += 2 * nv
     tops[1] += nf + spare
     return CHANGED
+
+
+@njit
+def _outside_direction(V, N2, vs, vn, p, thr):
+    """V[k] / |V[k]| for the first vertex k of polytope p with the largest squared norm, when
+    that exceeds thr; else an empty array."""
+    a = vs[p]
+    best = -1
+    bn = -1.0
+    for i in range(vn[p]):
+        if N2[a + i] > bn:
+            bn = N2[a + i]
+            best = i
+    if best < 0 or not bn > thr:
+        return np.empty(0)
+    d = V.shape[1]
+    out = np.empty(d)
+    s = 0.0
+    for k in range(d):
+        s += V[a + best, k] * V[a + best, k]
+    s = np.sqrt(s)
+    for k in range(d):
+        out[k] = V[a + best, k] / s
+    return out
 
 
 @njit
