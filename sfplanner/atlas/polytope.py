@@ -20,7 +20,6 @@ A chart is *open* while some vertex lies outside the ball (``|v| > r``).
 from __future__ import annotations
 
 import itertools
-import math
 
 import numpy as np
 

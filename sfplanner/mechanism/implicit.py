@@ -8,7 +8,7 @@ the Pinocchio layer (:mod:`sfplanner.mechanism.pinocchio_model`) provides one.
 from __future__ import annotations
 
 import math
-from typing import Callable, Iterable, Mapping, Sequence
+from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
