@@ -94,7 +94,9 @@ def profile_query(q: Query, repeats: int = 3) -> dict:
         - _edge(st, lambda k: _is(k, "atlas.py", "expand"), lambda k: _is(k, "search.py", "astar")),
         "mechanism_evaluations": mech_t,
         # own time of the atlas code (add_chart's vectorised coordination, _try_neighbor, expand)
-        "chart_bookkeeping": sum(v[2] for k, v in st.items() if k[0].endswith("atlas" + sep + "atlas.py")),
+        # (less the coordination kernel, counted as polytope cuts)
+        "chart_bookkeeping": sum(v[2] for k, v in st.items() if k[0].endswith("atlas" + sep + "atlas.py")
+                                 and k[2] != "_coordinate"),
     }
     rows["other"] = total - sum(rows.values())
     # not disjoint from the rows above (they include Newton and mechanism time): for reading only

@@ -149,6 +149,10 @@ def queries_section(data: dict) -> list[str]:
 
 def profile_section(prof: dict) -> list[str]:
     L = ["## Where sfplanner's time goes (cProfile of sf.plan)", ""]
+    m = prof.get("meta", {}).get("machine", {})
+    if m:
+        L += [f"Profiled {m.get('date_utc')}, commit `{m.get('git_commit')}`"
+              f"{' (with uncommitted changes)' if m.get('git_dirty') else ''}.", ""]
     rows = ["newton_projections", "tangent_bases", "polytope_cuts", "neighbour_search", "astar_bookkeeping",
             "mechanism_evaluations", "chart_bookkeeping", "other"]
     hdr = "| query | charts | us/chart (no profiler, best of 3) | target us/chart | " + " | ".join(rows) + " |"
