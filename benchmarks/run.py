@@ -49,7 +49,9 @@ def machine() -> dict:
     try:
         info["git_commit"] = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
                                             text=True, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT,
+        # the run's own outputs (results JSON, the page) do not count: the code is what matters
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", ".",
+                                ":(exclude)benchmarks/results", ":(exclude)docs/benchmarks.md"], cwd=ROOT,
                                capture_output=True, text=True).stdout.strip()
         info["git_dirty"] = bool(dirty)
     except Exception:  # noqa: BLE001
