@@ -40,3 +40,20 @@ def test_query_sees_across_the_wrap():
     idx.add(np.array([np.pi - 0.05, 0.0]))
     assert idx.query_radius(np.array([-np.pi + 0.05, 0.0]), 0.2) == [0]
     assert idx.query_radius(np.array([-np.pi + 0.05, 0.3]), 0.2) == []
+
+
+@settings(max_examples=10, deadline=None)
+@given(st.integers(1280, 1790), st.integers(0, 2 ** 31 - 1), st.floats(0.1, 2.0))
+def test_a_forest_of_several_trees_matches_brute_force_in_5d(n, seed, radius):
+    """Several trees (sizes of a binary counter) and the buffer, two periodic axes of which one
+    spans the whole circle and one a narrow arc across the wrap: radius queries as brute force."""
+    rng = np.random.default_rng(seed)
+    period = np.array([2 * np.pi, 0.0, 2 * np.pi, 0.0, 0.0])
+    lo, hi = np.array([-np.pi, -2, np.pi - 0.4, -1, 0]), np.array([np.pi, 2, np.pi + 0.4, 1, 0.5])
+    pts = rng.uniform(lo, hi, size=(n, 5))
+    idx = PointIndex(5, period)
+    for p in pts:
+        idx.add(p)
+    assert len(idx._trees) >= 2
+    for x in np.vstack([rng.uniform(lo, hi, size=(6, 5)), pts[:3] + 0.01]):
+        assert idx.query_radius(x, radius) == _brute(pts, x, radius, period)
