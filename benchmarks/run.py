@@ -108,7 +108,9 @@ def ompl_run(query: str, config: str, goal: str, seed: int, budget: float, simpl
 
 
 def warm_up(names: set[str]) -> None:
-    """One small untimed plan per mechanism, so that compiled kernels (numba) are loaded first."""
+    """One untimed plan per mechanism, at the query's own parameters, so that every compiled
+    kernel (numba) is loaded, or compiled on a fresh cache, before anything is timed: the
+    neighbour index compiles its tree kernels only once the atlas passes its buffer."""
     import sfplanner as sf
 
     from . import problems
@@ -117,9 +119,7 @@ def warm_up(names: set[str]) -> None:
         if not any(n.endswith(name.split("_")[0]) or n.startswith(name.split("_")[0]) for n in names):
             continue
         q = problems.get([name])[0]
-        kw = q.plan_kwargs()
-        kw["r"] = 0.9
-        sf.plan(q.make_mechanism(), q.q_start, q.q_goal, **kw)
+        sf.plan(q.make_mechanism(), q.q_start, q.q_goal, **q.plan_kwargs())
 
 
 def run_queries(args, queries) -> dict:

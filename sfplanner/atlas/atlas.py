@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import QueryError, SfPlannerError
-from ..manifold import Manifold
+from ..manifold import Manifold, _null_basis
 from ..options import AtlasOptions
 from .chart import Chart, newton_project
 from .polytope import CHANGED, REL_TOL, UNCHANGED, Polytope, PolytopeStore, _add_box, _equal_ball_cut
@@ -220,16 +220,10 @@ class Atlas:
         if x is None:
             self.stats["newton_failures"] += 1
             return None
-        dx = x - x0
-        if float(dx @ dx) > opt.epsilon * opt.epsilon:  # eq. 11
-            self.stats["eq11_rejections"] += 1
-            return None
-        basis = man.tangent_basis(Fx)
-        if basis is None:
-            self.stats["singular_basis"] += 1
-            return None
-        if abs(_det_cross(chart.basis, basis)) < 1.0 - opt.epsilon:  # eq. 12
-            self.stats["eq12_rejections"] += 1
+        basis = np.empty((man.nx, man.d))
+        verdict = _accept(x, x0, Fx, chart.basis, opt.epsilon, basis)  # eqs. 11, 12 and the new basis
+        if verdict != _ACCEPTED:
+            self.stats[_REJECTIONS[verdict]] += 1
             return None
         return x, basis
 
@@ -410,6 +404,28 @@ def _relative_to(source, folder: Path) -> str:
         return os.path.relpath(Path(source).resolve(), Path(folder).resolve())
     except ValueError:  # another drive (Windows)
         return ""
+
+
+_ACCEPTED, _EQ11, _SINGULAR, _EQ12 = 0, 1, 2, 3
+_REJECTIONS = {_EQ11: "eq11_rejections", _SINGULAR: "singular_basis", _EQ12: "eq12_rejections"}
+
+
+@njit
+def _accept(x, x0, Fx, Bi, eps, Q):
+    """Whether a projected point x (from the tangent point x0 of a chart with basis Bi) makes a
+    new chart: eq. 11 (|x - x0| <= eps), a tangent basis of ker(Fx) written into Q (nx, d), and
+    eq. 12 (|det(Bi^T Q)| >= 1 - eps).  Returns _ACCEPTED or the first test that failed."""
+    dd = 0.0
+    for c in range(x.shape[0]):
+        v = x[c] - x0[c]
+        dd += v * v
+    if dd > eps * eps:
+        return _EQ11
+    if not _null_basis(Fx, Q):
+        return _SINGULAR
+    if abs(_det_cross(Bi, Q)) < 1.0 - eps:
+        return _EQ12
+    return _ACCEPTED
 
 
 @njit
