@@ -84,7 +84,8 @@ def profile_query(q: Query, repeats: int = 3) -> dict:
     mech_in_newton += _edge(st, is_mech, newton)  # or calls the mechanism's evaluate_into
     rows = {
         "newton_projections": _ct(st, newton) - mech_in_newton,
-        "tangent_bases": _set_time(st, lambda k: _is(k, "manifold.py", "tangent_basis")),
+        # (with the acceptance kernel of a new chart: its basis and the eq. 11/12 tests)
+        "tangent_bases": _set_time(st, lambda k: _is(k, "manifold.py", "tangent_basis") or _is(k, "atlas.py", "_accept")),
         # the coordination kernel (every cut of a new chart and its neighbours, and their relative coordinates)
         "polytope_cuts": _set_time(st, lambda k: (k[0].endswith("polytope.py") and k[2] in ("cut", "cut_by_ball", "new"))
                                    or _is(k, "atlas.py", "_coordinate")),
@@ -96,7 +97,7 @@ def profile_query(q: Query, repeats: int = 3) -> dict:
         # own time of the atlas code (add_chart's vectorised coordination, _try_neighbor, expand)
         # (less the coordination kernel, counted as polytope cuts)
         "chart_bookkeeping": sum(v[2] for k, v in st.items() if k[0].endswith("atlas" + sep + "atlas.py")
-                                 and k[2] != "_coordinate"),
+                                 and k[2] not in ("_coordinate", "_accept")),
     }
     rows["other"] = total - sum(rows.values())
     # not disjoint from the rows above (they include Newton and mechanism time): for reading only
