@@ -404,7 +404,7 @@ def _cut_store(V, M, N2, vs, vn, vc, maxn2, FN, Fo, Fown, fs, fn, fc, tops, p, n
                     E[ne, 1] = o
                     ne += 1
     m = kept + ne
-    if face == fc[p] and tops[1] + 2 * fc[p] > FN.shape[0]:
+    if face == fc[p] and tops[1] + 2 * fc[p] + 4 > FN.shape[0]:
         return NEED_F
     if m > vc[p] and tops[0] + 2 * m > V.shape[0]:
         return NEED_V
@@ -440,7 +440,7 @@ def _cut_store(V, M, N2, vs, vn, vc, maxn2, FN, Fo, Fown, fs, fn, fc, tops, p, n
             Fo[nb + r] = Fo[b0 + r]
             Fown[nb + r] = Fown[b0 + r]
         fs[p] = nb
-        fc[p] = 2 * fc[p]
+        fc[p] = 2 * fc[p] + 4  # (+4: room even for a block that had none)
         tops[1] += fc[p]
     b = fs[p] + face
     for k in range(d):
