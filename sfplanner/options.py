@@ -99,7 +99,10 @@ class AtlasOptions:
             raise QueryError(f"option newton_max_iter must be an integer >= 1, got {self.newton_max_iter!r}")
 
     def with_(self, **changes) -> "AtlasOptions":
-        """A copy with some fields changed (validated again)."""
+        """A copy with some fields changed (validated again).  A b_scale that follows b_max
+        (the default) follows a new b_max too."""
+        if "b_max" in changes and "b_scale" not in changes and self.avoid_singularities and self.b_scale == self.b_max:
+            changes["b_scale"] = None
         return replace(self, **changes)
 
 

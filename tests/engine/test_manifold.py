@@ -177,3 +177,7 @@ def test_b_scale_defaults_to_b_max():
     assert sf.AtlasOptions(avoid_singularities=False).b_scale == 1.0
     man = Manifold(make_sinusoid(), b_max=12)
     assert man.upper[-1] == 1.0 and man.lower[-1] == -1.0
+    # a changed b_max carries a defaulted b_scale along, not a chosen one
+    assert sf.AtlasOptions(b_max=3.5).with_(b_max=7.0).b_scale == 7.0
+    assert sf.AtlasOptions(b_max=3.5, b_scale=1.0).with_(b_max=7.0).b_scale == 1.0
+    assert sf.AtlasOptions(b_max=3.5).with_(b_max=7.0, b_scale=2.0).b_scale == 2.0
