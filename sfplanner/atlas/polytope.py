@@ -185,16 +185,9 @@ class PolytopeStore:
         a = self.vs[p]
         return self.M[a:a + self.vn[p]]
 
-    def norms2(self, p: int) -> np.ndarray:
-        a = self.vs[p]
-        return self.N2[a:a + self.vn[p]]
-
     def faces(self, p: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         b, n = self.fs[p], self.fn[p]
         return self.FN[b:b + n], self.Fo[b:b + n], self.Fown[b:b + n]
-
-    def nbytes(self) -> int:
-        return sum(a.nbytes for a in self.arrays())
 
 
 def _grown(a: np.ndarray, rows: int, fill=0) -> np.ndarray:
@@ -270,22 +263,19 @@ class Polytope:
         """Largest squared vertex norm (0 when empty)."""
         return float(self.store.maxn2[self.index])
 
-    def outside_vertex(self) -> int:
-        """Index of a vertex outside the ball of radius r (the farthest), or -1 if closed."""
-        n2 = self.store.norms2(self.index)
-        if n2.size == 0:
-            return -1
-        k = int(n2.argmax())
-        return k if n2[k] > (self.r * (1.0 + REL_TOL)) ** 2 else -1
+    def _outside2(self) -> float:
+        """Squared norm beyond which a vertex lies outside the ball (relative tolerance REL_TOL)."""
+        return (self.r * (1.0 + REL_TOL)) ** 2
 
     def is_open(self) -> bool:
-        return bool(self.store.maxn2[self.index] > (self.r * (1.0 + REL_TOL)) ** 2)
+        """Whether some vertex lies outside the ball of radius r."""
+        return bool(self.store.maxn2[self.index] > self._outside2())
 
     def outside_direction(self) -> np.ndarray | None:
         """The unit vector toward the farthest vertex when it lies outside the ball (the
         direction Algorithm 1 expands in), else None; (d,)."""
-        u = _outside_direction(self.store.V, self.store.N2, self.store.vs, self.store.vn, self.index,
-                               (self.r * (1.0 + REL_TOL)) ** 2)
+        s = self.store
+        u = _outside_direction(s.V, s.N2, s.vs, s.vn, self.index, self._outside2())
         return u if u.size else None
 
     def contains(self, u: np.ndarray, tol: float | None = None) -> bool:

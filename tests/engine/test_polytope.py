@@ -78,9 +78,12 @@ def test_closed_when_surrounded():
     p = Polytope(2, 1.0)
     assert p.cut_by_ball(np.array([1.5, 0.0]))
     assert not p.cut_by_ball(np.array([1.9, 0.0])), "a cut beyond the polytope changes nothing"
+    # the expansion direction: toward the farthest vertex (brute force over the vertices)
+    far = p.vertices[np.argmax(np.linalg.norm(p.vertices, axis=1))]
+    np.testing.assert_allclose(p.outside_direction(), far / np.linalg.norm(far), atol=1e-15)
     for a in np.linspace(0, 2 * np.pi, 7)[:-1]:
         p.cut_by_ball(np.array([np.cos(a), np.sin(a)]))
-    assert not p.is_open()
+    assert not p.is_open() and p.outside_direction() is None
     assert np.allclose(np.linalg.norm(p.vertices, axis=1), 1 / np.sqrt(3))
 
 
