@@ -12,7 +12,7 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 import sfplanner as sf
 from sfplanner.mechanism import load_mechanism, read_spec
 
-from .conftest import ROBOTIQ_XML, URDF
+from .conftest import ROBOTIQ_XML, URDF, needs_shared
 
 JOINTS = ["A1", "A2", "A3", "C1", "C2", "C3", "x", "y", "theta"]
 ANGLES = set(JOINTS) - {"x", "y"}
@@ -60,6 +60,7 @@ def test_revolute_spanning_two_pi_is_periodic(tmp_path):
     assert [mech.names[i] for i in mech.periodic] == ["motor1"]
 
 
+@needs_shared
 def test_mjcf_loops_can_be_restricted(tmp_path):
     path = tmp_path / "r.yaml"
     path.write_text(f"mjcf: {ROBOTIQ_XML}\nactuated: [right_driver_joint, right_spring_link_joint, "
@@ -74,6 +75,7 @@ def test_mjcf_loops_can_be_restricted(tmp_path):
     assert mech.redundant_rows == ("left_follower-left_coupler.y",)
 
 
+@needs_shared
 def test_urdf_loop_can_be_added_to_an_mjcf_model(tmp_path):
     """A YAML loop with frames adds a row set: here one that duplicates a connect, so it is dependent."""
     path = tmp_path / "a.yaml"

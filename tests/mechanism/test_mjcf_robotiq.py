@@ -10,7 +10,9 @@ import pytest
 import sfplanner as sf
 from sfplanner.mechanism import MechanismWarning, load_mechanism
 
-from .conftest import ROBOTIQ_XML, URDF
+from .conftest import ROBOTIQ_XML, URDF, needs_shared
+
+pytestmark = needs_shared
 
 FINGERS = ("left_follower-left_coupler", "right_follower-right_coupler")
 

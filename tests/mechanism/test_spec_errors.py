@@ -8,7 +8,7 @@ import pytest
 import sfplanner as sf
 from sfplanner.mechanism import Mechanism, load_mechanism
 
-from .conftest import ROBOTIQ_XML, URDF
+from .conftest import ROBOTIQ_XML, URDF, needs_shared
 
 RRR_LOOPS = """loops:
   - {name: leg1, frames: [leg1_tip, platform_B1], constrain: [x, y]}
@@ -69,6 +69,7 @@ def test_unknown_key_is_a_typo(tmp_path):
     expect_error(tmp_path, rrr_yaml(extra="actuators: [A1]\n"), "actuators", "actuators")
 
 
+@needs_shared
 def test_urdf_and_mjcf_both(tmp_path):
     expect_error(tmp_path, rrr_yaml(extra=f"mjcf: {ROBOTIQ_XML}\n"), "urdf", "exactly one")
 
@@ -177,6 +178,7 @@ def test_defaults_errors(tmp_path):
     expect_error(tmp_path, rrr_yaml(extra="defaults: {r: -1}\n"), "defaults.r", "positive")
 
 
+@needs_shared
 def test_locked_errors(tmp_path):
     base = f"mjcf: {ROBOTIQ_XML}\nactuated: [right_driver_joint, right_spring_link_joint]\n"
     expect_error(tmp_path, base + "locked: {left_drive_joint: 0.0}\n", "locked.left_drive_joint",
@@ -185,6 +187,7 @@ def test_locked_errors(tmp_path):
                  "'right_driver_joint'", "actuated")
 
 
+@needs_shared
 def test_locked_values_that_open_a_loop(tmp_path):
     """Locking the left finger away from an assembly leaves its loop constant and non-zero."""
     text = (f"mjcf: {ROBOTIQ_XML}\nactuated: [right_driver_joint, right_spring_link_joint]\n"
@@ -193,6 +196,7 @@ def test_locked_values_that_open_a_loop(tmp_path):
     expect_error(tmp_path, text, "mjcf <equality> #0 (left_follower-left_coupler)", "never close", "locked")
 
 
+@needs_shared
 def test_mjcf_loop_restriction_errors(tmp_path):
     base = f"mjcf: {ROBOTIQ_XML}\nactuated: [right_driver_joint, right_spring_link_joint]\n"
     expect_error(tmp_path, base + "loops: [{name: nosuch, constrain: [x]}]\n", "loops[0].frames", "'nosuch'",
