@@ -2,8 +2,10 @@
 
 Exit codes: 0 path found; 1 no path (the start's component was exhausted); 2 budget
 exhausted (no conclusion); 64 usage error; 65 bad input (mechanism, configuration,
-option); 66 an input file is missing; 70 internal error.  Errors are one line on
-stderr, never a traceback (set SFPLANNER_DEBUG=1 to see one).
+option); 66 an input file is missing; 69 an optional dependency an option needs is not
+installed; 70 internal error; 73 an output file cannot be written.  Errors are one line on
+stderr, never a traceback (set SFPLANNER_DEBUG=1 to see one).  Every argument and output path
+is checked before any planning starts.
 """
 from __future__ import annotations
 
@@ -21,7 +23,7 @@ from typing import Any, Sequence
 import numpy as np
 
 EXIT = {"found": 0, "no_path": 1, "budget_exhausted": 2}
-EXIT_USAGE, EXIT_DATA, EXIT_NOINPUT, EXIT_SOFTWARE = 64, 65, 66, 70
+EXIT_USAGE, EXIT_DATA, EXIT_NOINPUT, EXIT_UNAVAILABLE, EXIT_SOFTWARE, EXIT_CANTCREAT = 64, 65, 66, 69, 70, 73
 
 
 class CliError(Exception):
@@ -187,6 +189,8 @@ def say(args, text: str) -> None:
 
 # -- commands --------------------------------------------------------------------------
 def _common_options(p: argparse.ArgumentParser) -> None:
+    from .options import AtlasOptions
+
     p.add_argument("--fix", action="append", default=[], metavar="NAME=VALUE",
                    help="hold a coordinate at a value (repeatable), e.g. --fix theta=0")
     p.add_argument("--b-max", type=float, help="clearance |b| <= b_max (default: the YAML's defaults.b_max)")
@@ -196,29 +200,115 @@ def _common_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--r", type=float, help="chart radius (default: the YAML's defaults.r, else 0.25)")
     p.add_argument("--eps", type=float, help="epsilon of eqs. (11)-(12) (default: YAML, else 0.25)")
     p.add_argument("--no-avoid", action="store_true", help="plan on the C-space, crossing singularities")
-    p.add_argument("--max-charts", type=int, default=200_000, help="chart budget (default 200000)")
+    p.add_argument("--max-charts", type=int, help=f"chart budget (default {AtlasOptions.max_charts})")
     p.add_argument("--time-limit", type=float, help="time budget in seconds (default: none)")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress display and no summary")
 
 
-def _atlas_kwargs(args, mech) -> dict:
-    defaults = dict(getattr(mech, "defaults", {}) or {})
+def _known(names: Sequence[str], given: Sequence[str], what: str) -> None:
+    unknown = [n for n in given if n not in names]
+    if unknown:
+        raise CliError(f"{what}: unknown coordinate(s) {unknown}; known: {list(names)}")
+
+
+def _fixed(args, mech) -> dict[str, float]:
+    """The ``--fix`` assignments, every name checked against the mechanism's coordinates."""
     fixed: dict[str, float] = {}
     for item in args.fix:
         fixed.update(parse_assignments(item, "--fix"))
+    _known(mech.names, list(fixed), "--fix")
+    return fixed
+
+
+def _is_builtin(spec: str) -> bool:
+    return spec in ("sinusoid", "builtin:sinusoid")
+
+
+def _atlas_kwargs(args, mech) -> dict:
+    defaults = dict(getattr(mech, "defaults", {}) or {})
+    fixed = _fixed(args, mech)
     b_max = args.b_max if args.b_max is not None else defaults.get("b_max")
     if b_max is None and not args.no_avoid:
-        raise CliError("--b-max is required (the mechanism's YAML has no defaults.b_max)")
-    return dict(b_max=b_max, r=args.r if args.r is not None else defaults.get("r", 0.25),
-                epsilon=args.eps if args.eps is not None else defaults.get("epsilon", 0.25),
-                avoid_singularities=not args.no_avoid, fixed=fixed or None,
-                max_charts=args.max_charts, time_limit=args.time_limit,
-                b_scale=args.b_scale if args.b_scale is not None else defaults.get("b_scale"))
+        if _is_builtin(args.mechanism):
+            from .paper import SINUSOID_QUERY
+
+            raise CliError(f"--b-max is required: the built-in {args.mechanism} has no default clearance "
+                           f"(the paper's Sec. IV-A query uses --b-max {SINUSOID_QUERY['b_max']:g})")
+        raise CliError(f"--b-max is required: {args.mechanism} has no defaults.b_max")
+    kw = dict(b_max=b_max, r=args.r if args.r is not None else defaults.get("r", 0.25),
+              epsilon=args.eps if args.eps is not None else defaults.get("epsilon", 0.25),
+              avoid_singularities=not args.no_avoid, fixed=fixed or None, time_limit=args.time_limit,
+              b_scale=args.b_scale if args.b_scale is not None else defaults.get("b_scale"))
+    if args.max_charts is not None:
+        kw["max_charts"] = args.max_charts
+    return kw
+
+
+#: Options of ``plan`` that a saved atlas fixes (its build's); given with ``--atlas`` they are refused.
+_ATLAS_FIXES = (("fix", "--fix"), ("b_max", "--b-max"), ("b_scale", "--b-scale"), ("r", "--r"),
+                ("eps", "--eps"), ("no_avoid", "--no-avoid"), ("max_charts", "--max-charts"),
+                ("time_limit", "--time-limit"))
+
+
+def _check_output(path: str, what: str) -> None:
+    """An output file that can be written: not a folder, in a folder that exists and is writable."""
+    p = Path(path)
+    if p.is_dir():
+        raise CliError(f"{what}: {path} is a folder; give a file name", EXIT_CANTCREAT)
+    folder = p.parent
+    if not folder.is_dir():
+        raise CliError(f"{what}: cannot write {path}: folder {str(folder)!r} does not exist", EXIT_CANTCREAT)
+    if not os.access(folder, os.W_OK):
+        raise CliError(f"{what}: cannot write {path}: folder {str(folder)!r} is not writable", EXIT_CANTCREAT)
+
+
+def _check_plan_args(args) -> None:
+    """What can be checked before the mechanism is loaded: output paths, optional dependencies,
+    options that need another one, options that a saved atlas fixes."""
+    for opt in ("json", "html", "plot"):
+        if getattr(args, opt, None):
+            _check_output(getattr(args, opt), f"--{opt}")
+    if args.frame is not None and not args.html:
+        raise CliError("--frame names the frame that the HTML page traces: give --html FILE too", EXIT_USAGE)
+    if args.plot_coords is not None:
+        if not args.plot:
+            raise CliError("--plot-coords picks the axes of --plot: give --plot FILE too", EXIT_USAGE)
+        coords = [c.strip() for c in args.plot_coords.split(",")]
+        if len(coords) != 2 or not all(coords):
+            raise CliError(f"--plot-coords: expected two coordinate names, e.g. x,y; got {args.plot_coords!r}")
+    if args.plot:
+        try:
+            import matplotlib  # noqa: F401
+        except ImportError:
+            raise CliError("--plot needs matplotlib, which is not installed: pip install 'sfplanner[plot]'",
+                           EXIT_UNAVAILABLE) from None
+    if args.atlas:
+        given = [flag for dest, flag in _ATLAS_FIXES
+                 if getattr(args, dest) is not None and getattr(args, dest) is not False and getattr(args, dest) != []]
+        if given:
+            raise CliError(f"{', '.join(given)}: not allowed with --atlas (a saved atlas fixes b_max, b_scale, r, "
+                           "epsilon, the fixed coordinates and the budget of its build; build another atlas "
+                           "with 'sfplanner atlas' to change them)", EXIT_USAGE)
+        if not Path(args.atlas).is_file():
+            raise CliError(f"--atlas: file {args.atlas!r} does not exist", EXIT_NOINPUT)
+
+
+def _check_mech_args(args, mech, names: Sequence[str]) -> None:
+    """What needs the mechanism: the traced frame and the plotted coordinates (``names``: the
+    atlas's coordinates, q's names and ``b`` when avoiding singularities)."""
+    if args.frame is not None:
+        model = getattr(mech, "pin_model", None)
+        if model is None:
+            raise CliError(f"--frame: {args.mechanism} is given by equations and has no frames; leave --frame out")
+        if not model.existFrame(args.frame):
+            frames = [f.name for f in model.frames if f.name != "universe"]
+            raise CliError(f"--frame: unknown frame {args.frame!r}; the model has {frames}")
+    if args.plot_coords is not None:
+        _known(names, [c.strip() for c in args.plot_coords.split(",")], "--plot-coords")
 
 
 def _write_outputs(args, mech, res) -> None:
     if getattr(args, "json", None):
-        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json).write_text(json.dumps(res.to_dict(), indent=1))
         say(args, f"  json: {args.json}")
     if getattr(args, "html", None):
@@ -235,7 +325,7 @@ def _write_outputs(args, mech, res) -> None:
         matplotlib.use("Agg")
         from . import plot_atlas
 
-        coords = tuple(args.plot_coords.split(",")) if args.plot_coords else None
+        coords = tuple(c.strip() for c in args.plot_coords.split(",")) if args.plot_coords else None
         fig = plot_atlas(res, coords=coords) if coords else plot_atlas(res)
         fig = getattr(fig, "figure", fig)
         fig.savefig(args.plot, dpi=120)
@@ -252,16 +342,19 @@ def _summary(args, res) -> None:
 def cmd_plan(args) -> int:
     from . import Atlas, plan
 
+    _check_plan_args(args)
     mech = load_mech(args.mechanism)
     prog = Progress(args.quiet)
     if args.atlas:
         atlas = Atlas.load(args.atlas, mechanism=mech)
+        _check_mech_args(args, mech, atlas.coordinate_names)
         fixed = {mech.names[k]: float(v) for k, v in zip(atlas.manifold.fixed_idx, atlas.manifold.fixed_val)}
         q_s = parse_configuration(args.start, mech, "--start", fixed)
         q_g = parse_configuration(args.goal, mech, "--goal", fixed)
         res = atlas.plan(q_s, q_g, path_step=args.path_step, heuristic_weight=args.weight)
     else:
         kw = _atlas_kwargs(args, mech)
+        _check_mech_args(args, mech, list(mech.names) + (["b"] if kw["avoid_singularities"] else []))
         q_s = parse_configuration(args.start, mech, "--start", kw["fixed"] or {})
         q_g = parse_configuration(args.goal, mech, "--goal", kw["fixed"] or {})
         try:
@@ -276,6 +369,7 @@ def cmd_plan(args) -> int:
 def cmd_atlas(args) -> int:
     from . import build_atlas
 
+    _check_output(args.output, "--output")
     mech = load_mech(args.mechanism)
     kw = _atlas_kwargs(args, mech)
     q_s = parse_configuration(args.start, mech, "--start", kw["fixed"] or {})
@@ -293,7 +387,14 @@ def cmd_demo(args) -> int:
     from . import demos
 
     out = Path(args.output)
-    out.mkdir(parents=True, exist_ok=True)
+    if out.exists() and not out.is_dir():
+        raise CliError(f"--output: {args.output} exists and is not a folder", EXIT_CANTCREAT)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise CliError(f"--output: cannot make the folder {args.output}: {exc.strerror}", EXIT_CANTCREAT) from None
+    if not os.access(out, os.W_OK):
+        raise CliError(f"--output: folder {args.output} is not writable", EXIT_CANTCREAT)
     prog = Progress(args.quiet)
     try:
         mech, res = demos.run(args.name, progress=prog)
@@ -315,7 +416,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="sfplanner", description="Singularity-free path planning for closed-chain "
                      "manipulators (Bohigas et al., IEEE T-RO 2013).",
                      epilog="Exit codes: 0 found, 1 no path, 2 budget exhausted, 64 usage, 65 bad input, "
-                     "66 missing file, 70 internal error.")
+                     "66 missing file, 69 missing optional dependency, 70 internal error, 73 cannot write output.")
     parser.add_argument("--version", action="version", version=f"sfplanner {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
