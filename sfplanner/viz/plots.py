@@ -87,8 +87,9 @@ def _set_limits(ax, polys, had_data: bool) -> None:
     ax.set_ylim(lo[1], hi[1])
 
 
-def _default_coords(names: Sequence[str], k: int = 2) -> tuple[str, ...]:
-    q_names = [n for n in names if n != "b"]
+def _default_coords(names: Sequence[str], k: int = 2, fixed: Sequence[str] = ()) -> tuple[str, ...]:
+    """The last ``k`` q names that are not held fixed (a fixed coordinate is a constant: a flat axis)."""
+    q_names = [n for n in names if n != "b" and n not in fixed]
     if len(q_names) < k:
         raise QueryError(f"need {k} coordinates to plot, the atlas has {list(names)}")
     return tuple(q_names[-k:])
@@ -271,7 +272,8 @@ def plot_atlas(
         An ``Atlas``, or a ``PlanResult`` whose ``atlas`` is drawn and whose path is drawn in green.
     coords:
         Two coordinate names of the atlas (``"b"`` allowed), e.g. ``("q2", "q3")`` for the
-        paper's Fig. 8 or ``("x", "y")`` for Fig. 11 left.  Default: the last two q names.
+        paper's Fig. 8 or ``("x", "y")`` for Fig. 11 left.  Default: the last two q names that
+        are not fixed (``("x", "y")`` for the 3-RRR with ``fixed={"theta": 0}``).
     color_by:
         ``"b"`` (faces colored by the b of the chart center, with a colorbar; the default when the
         atlas avoids singularities), ``"open"`` (white faces, red edges for open charts, blue for
@@ -299,7 +301,9 @@ def plot_atlas(
     res, atlas = _atlas_of(atlas_or_result)
     res = result if result is not None else res
     names = tuple(atlas.coordinate_names)
-    coords = _default_coords(names) if coords is None else tuple(coords)
+    man = getattr(atlas, "manifold", None)
+    fixed = [names[int(k)] for k in getattr(man, "fixed_idx", ())]
+    coords = _default_coords(names, fixed=fixed) if coords is None else tuple(coords)
     if len(coords) != 2:
         raise QueryError(f"coords must name two coordinates, got {coords}")
     idx = coord_indices(names, coords)

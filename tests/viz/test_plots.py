@@ -178,3 +178,18 @@ def test_plots_read_b_in_units_of_b_whatever_the_atlas_b_scale():
     lo, hi = ax.get_ylim()
     assert hi > 2.0  # b itself (about 3-12 here), not b / 12
     plt.close(fig)
+
+
+def test_default_axes_skip_fixed_coordinates():
+    """A fixed-orientation 3-RRR atlas is drawn on (x, y), not on (y, theta): theta is a constant."""
+    from sfplanner.mechanism.threerrr import configuration_from_pose
+
+    mech = sf.load_mechanism(REPO / "urdf" / "3rrr.yaml")
+    q = configuration_from_pose(0.4, -0.6, 0.0, "+++", mech)
+    atlas = sf.build_atlas(mech, q, b_max=3.333, r=0.2, fixed={"theta": 0.0}, max_charts=15)
+    assert mech.names[-3:] == ("x", "y", "theta")
+    ax = plot_atlas(atlas, singular=False)
+    assert (ax.get_xlabel(), ax.get_ylabel()) == ("x", "y")
+    free = sf.build_atlas(mech, q, b_max=3.333, r=0.2, max_charts=15)
+    ax = plot_atlas(free, singular=False)
+    assert (ax.get_xlabel(), ax.get_ylabel()) == ("y", "theta")
