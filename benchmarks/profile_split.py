@@ -21,6 +21,7 @@ import sfplanner as sf
 from .problems import Query
 
 MECH_FILES = ("mechanism" + os.sep + "implicit.py", "mechanism" + os.sep + "pinocchio_model.py",
+              "mechanism" + os.sep + "loops.py", "mechanism" + os.sep + "so3.py",
               "mechanism" + os.sep + "threerrr.py", "sfplanner" + os.sep + "paper.py")
 
 

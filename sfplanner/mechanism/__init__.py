@@ -1,6 +1,7 @@
 """Mechanism definitions: implicit equations, and URDF/MJCF + YAML through Pinocchio."""
 from .implicit import ImplicitMechanism
-from .pinocchio_model import Mechanism, MechanismWarning, load_mechanism
+from .loader import MechanismWarning, load_mechanism
+from .pinocchio_model import Mechanism
 from .spec import MechanismSpec, read_spec
 from . import threerrr
 

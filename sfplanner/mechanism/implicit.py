@@ -3,7 +3,7 @@
 This is the interface the planning engine consumes.  Any object with the same
 attributes and methods (``nq``, ``ne``, ``actuated``, ``lower``, ``upper``,
 ``names``, ``periodic``, ``phi``, ``jacobian``, ``hessian``) can be planned on;
-the Pinocchio layer (:mod:`sfplanner.mechanism.pinocchio_model`) provides one.
+the Pinocchio layer (:mod:`sfplanner.mechanism.loader`, :mod:`sfplanner.mechanism.pinocchio_model`) provides one.
 """
 from __future__ import annotations
 

@@ -13,14 +13,15 @@ A mechanism file looks like::
     phi_scale: 1000                       # optional: unit of the translational rows of Phi
 
 This module knows nothing about Pinocchio: it checks the shape of the file only.  Names
-(joints, frames) are checked against the model by :mod:`.pinocchio_model`.  See docs/yaml.md.
+(joints, frames) are checked against the model by :mod:`.loader` and :mod:`.pinocchio_model`.  See docs/yaml.md.
 """
 from __future__ import annotations
 
+import difflib
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 from ..errors import MechanismError
 
@@ -40,6 +41,15 @@ DEFAULT_KEYS = ("b_max", "b_scale", "r", "epsilon", "max_charts", "time_limit", 
 def error(source: str | Path, fieldname: str, message: str, fix: str) -> MechanismError:
     """A :class:`MechanismError` in the house style: file, field, problem, fix."""
     return MechanismError(f"{source}: field '{fieldname}': {message}. Fix: {fix}")
+
+
+def closest(name: str, choices: Sequence[str]) -> str:
+    """'did you mean ...?' with the names of ``choices`` closest to ``name`` (or some known names)."""
+    near = difflib.get_close_matches(name, list(choices), n=3, cutoff=0.5)
+    if near:
+        return f"did you mean {', '.join(repr(n) for n in near)}?"
+    shown = list(choices)[:12]
+    return f"known: {shown}{' ...' if len(choices) > 12 else ''}"
 
 
 @dataclass(frozen=True)

@@ -6,7 +6,7 @@ import pinocchio as pin
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from sfplanner.mechanism.pinocchio_model import jlog3, jlog3_derivative
+from sfplanner.mechanism.so3 import jlog3, jlog3_derivative
 
 from .conftest import SHIPPED
 
@@ -90,7 +90,7 @@ def test_jlog3_matches_pinocchio_and_its_derivative(v, shrink):
 
 
 def test_jlog3_series_branch_is_continuous():
-    from sfplanner.mechanism.pinocchio_model import _jlog3_coeffs
+    from sfplanner.mechanism.so3 import _jlog3_coeffs
 
     lo, hi = _jlog3_coeffs(0.3 * (1 - 1e-12)), _jlog3_coeffs(0.3 * (1 + 1e-12))
     np.testing.assert_allclose(lo, hi, rtol=1e-9)

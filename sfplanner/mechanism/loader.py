@@ -1,0 +1,264 @@
+"""Loading a mechanism: URDF/MJCF + YAML -> a Pinocchio model -> a :class:`Mechanism`.
+
+Everything that touches Pinocchio's parsers is here, with its workarounds: parse errors and
+what the C++ parsers print are turned into :class:`MechanismError` naming the file and field;
+MJCF ``<connect>``/``<weld>`` equalities become loops between added anchor frames; joint
+``pos`` inherited from MJCF ``<default>`` classes (dropped by Pinocchio 4.1.0) is re-applied;
+``locked`` joints give Pinocchio's reduced model; missing meshes give simple shapes
+(:mod:`.shapes`).
+"""
+from __future__ import annotations
+
+import math
+import warnings
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from ..errors import MechanismError
+from .joints import body_name, check_joint_types, joint_frame
+from .pinocchio_model import Mechanism
+from .shapes import simple_shapes
+from .spec import COMPONENTS, LoopSpec, MechanismSpec, closest, error, read_spec
+
+
+class MechanismWarning(UserWarning):
+    """Something was loaded in a degraded way (e.g. meshes missing); the mechanism is usable."""
+
+
+def _first_line(exc: BaseException) -> str:
+    lines = [ln.strip() for ln in str(exc).splitlines() if ln.strip()]
+    msg = [ln for ln in lines if ln.lower().startswith("message:")]
+    return (msg[0][len("message:"):].strip() if msg else (lines[0] if lines else type(exc).__name__))
+
+
+class _CaptureStderr:
+    """Capture what C++ parsers (urdfdom's console bridge) print on file descriptor 2."""
+
+    def __enter__(self) -> "_CaptureStderr":
+        import os
+        import sys
+        import tempfile
+
+        self.text = ""
+        try:
+            sys.stderr.flush()
+            self._tmp = tempfile.TemporaryFile(mode="w+b")
+            self._saved = os.dup(2)
+            os.dup2(self._tmp.fileno(), 2)
+        except (OSError, ValueError, AttributeError):  # no real fd 2 (e.g. some notebooks)
+            self._saved = None
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        import os
+
+        if self._saved is None:
+            return
+        os.dup2(self._saved, 2)
+        os.close(self._saved)
+        self._tmp.seek(0)
+        self.text = self._tmp.read().decode("utf-8", "replace")
+        self._tmp.close()
+
+
+def _wrap_parse(src: Path, fieldname: str, fn, *args):
+    cap = _CaptureStderr()
+    try:
+        with cap:
+            out = fn(*args)
+    except MechanismError:
+        raise
+    except Exception as exc:  # Pinocchio raises ValueError/RuntimeError with C++ context
+        detail = _first_line(exc).rstrip(".")
+        errs = [ln.strip() for ln in cap.text.splitlines() if ln.strip() and not ln.strip().startswith("at line")]
+        if errs:
+            detail += f" ({errs[0].removeprefix('Error:').strip()})"
+        raise error(src, fieldname, f"Pinocchio could not read {Path(args[0]).name}: {detail}",
+                    "check that the model file is well-formed (valid XML, known joint types, existing links)"
+                    ) from None
+    if cap.text.strip():
+        import sys
+
+        sys.stderr.write(cap.text)
+    return out
+
+
+def _mjcf_default_joint_pos(xml_path: Path) -> dict[str, np.ndarray]:
+    """Joints whose ``pos`` comes from a ``<default>`` class (not written on the joint itself)."""
+    import xml.etree.ElementTree as ET
+
+    root = ET.parse(str(xml_path)).getroot()
+    classes: dict[str, dict[str, str]] = {}
+
+    def walk_defaults(elem: Any, inherited: dict[str, str], name: str) -> None:
+        attrs = dict(inherited)
+        j = elem.find("joint")
+        if j is not None:
+            attrs.update(j.attrib)
+        classes[name] = attrs
+        for child in elem.findall("default"):
+            walk_defaults(child, attrs, child.get("class", name))
+
+    for top in root.findall("default"):
+        walk_defaults(top, {}, top.get("class", "main"))
+    out: dict[str, np.ndarray] = {}
+
+    def walk_bodies(elem: Any, childclass: str) -> None:
+        for body in elem.findall("body"):
+            cc = body.get("childclass", childclass)
+            for j in body.findall("joint"):
+                if "pos" in j.attrib or j.get("name") is None:
+                    continue
+                pos = classes.get(j.get("class", cc), {}).get("pos")
+                if pos is not None:
+                    v = np.array([float(t) for t in pos.split()])
+                    if v.shape == (3,) and np.abs(v).max() > 0:
+                        out[j.get("name")] = v
+            walk_bodies(body, cc)
+
+    for wb in root.findall("worldbody"):
+        walk_bodies(wb, "main")
+    return out
+
+
+def _fix_mjcf_joint_offsets(pin: Any, model: Any, constraints: Sequence[Any], xml_path: Path) -> list[str]:
+    """Re-apply joint ``pos`` inherited from MJCF defaults, which Pinocchio 4.1.0's parser drops.
+
+    The joint axis is moved to ``pos`` in its body; everything placed relative to the joint
+    (body frame, child joints, inertia, constraint anchors) is shifted back by ``pos`` so that
+    bodies stay where they are at q = 0.  Applied only where the body frame shows the offset
+    missing, so a fixed parser is left alone.  Returns the corrected joint names.
+    """
+    try:
+        offsets = _mjcf_default_joint_pos(xml_path)
+    except Exception:  # the file parsed in Pinocchio; a failure here only skips the fix
+        return []
+    fixed: list[str] = []
+    for jname, o in offsets.items():
+        if not model.existJointName(jname):
+            continue
+        j = int(model.getJointId(jname))
+        body_frames = [i for i, f in enumerate(model.frames)
+                       if f.parentJoint == j and str(f.type).endswith("BODY")]
+        if not body_frames or np.abs(model.frames[body_frames[0]].placement.translation).max() > 1e-12:
+            continue
+        shift = pin.SE3(np.eye(3), -o)
+        model.jointPlacements[j] = model.jointPlacements[j] * pin.SE3(np.eye(3), o)
+        for i, f in enumerate(model.frames):
+            if f.parentJoint == j and not (str(f.type).endswith(".JOINT") and f.name == jname):
+                f.placement = shift * f.placement
+                model.frames[i] = f
+        for c in range(1, model.njoints):
+            if model.parents[c] == j:
+                model.jointPlacements[c] = shift * model.jointPlacements[c]
+        model.inertias[j] = shift.act(model.inertias[j])
+        for con in constraints:
+            if con.joint1_id == j:
+                con.joint1_placement = shift * con.joint1_placement
+            if con.joint2_id == j:
+                con.joint2_placement = shift * con.joint2_placement
+        fixed.append(jname)
+    return fixed
+
+
+def load_mechanism(path: str | Path) -> Mechanism:
+    """Load a mechanism from its YAML description (see docs/yaml.md)."""
+    import pinocchio as pin
+
+    spec: MechanismSpec = read_spec(path)
+    src = spec.source
+    fieldname = spec.kind
+    mjcf_loops: list[LoopSpec] = []
+    visual = None
+    if spec.kind == "urdf":
+        model = _wrap_parse(src, fieldname, pin.buildModelFromUrdf, str(spec.model_path))
+        check_joint_types(model, src, fieldname)
+        try:
+            visual = pin.buildGeomFromUrdf(model, str(spec.model_path), pin.GeometryType.VISUAL,
+                                           package_dirs=[str(spec.model_path.parent)])
+        except Exception as exc:
+            warnings.warn(f"{src}: visual geometry of {spec.model_path.name} not loaded ({_first_line(exc)}); "
+                          "using simple shapes", MechanismWarning, stacklevel=2)
+            visual = simple_shapes(pin, model)
+        q_ref = pin.neutral(model)
+    else:
+        model, point_cons, frame_cons = _wrap_parse(src, fieldname, pin.buildModelAndConstraintsFromMJCF,
+                                                    str(spec.model_path))
+        check_joint_types(model, src, fieldname)
+        moved = _fix_mjcf_joint_offsets(pin, model, list(point_cons) + list(frame_cons), spec.model_path)
+        if moved:
+            warnings.warn(f"{src}: Pinocchio's MJCF parser ignored the joint 'pos' inherited from <default> "
+                          f"classes for {moved}; sfplanner re-applied it", MechanismWarning, stacklevel=2)
+        for kind, cons in (("position", point_cons), ("pose", frame_cons)):
+            for c in cons:
+                i = len(mjcf_loops)
+                name = c.name or f"{body_name(model, int(c.joint1_id))}-{body_name(model, int(c.joint2_id))}"
+                fa, fb = f"{name}_anchor1", f"{name}_anchor2"
+                for fname, jid, M in ((fa, c.joint1_id, c.joint1_placement), (fb, c.joint2_id, c.joint2_placement)):
+                    model.addFrame(pin.Frame(fname, int(jid), joint_frame(model, int(jid)), pin.SE3(M),
+                                             pin.FrameType.OP_FRAME))
+                mjcf_loops.append(LoopSpec(name=name, frames=(fa, fb),
+                                           constrain=("x", "y", "z") if kind == "position" else COMPONENTS,
+                                           field=f"mjcf <equality> #{i} ({name})"))
+        try:
+            visual = pin.buildGeomFromMJCF(model, str(spec.model_path), pin.GeometryType.VISUAL)
+        except Exception as exc:
+            warnings.warn(f"{src}: meshes of {spec.model_path.name} not loaded ({_first_line(exc)}); "
+                          "drawing simple shapes instead", MechanismWarning, stacklevel=2)
+            visual = simple_shapes(pin, model)
+        q_ref = pin.neutral(model)
+        if "qpos0" in model.referenceConfigurations:
+            q_ref = np.array(model.referenceConfigurations["qpos0"])
+
+    # Loops: YAML entries add loops, or restrict MJCF ones by name.
+    by_name = {lp.name: lp for lp in mjcf_loops}
+    loops: list[LoopSpec] = list(mjcf_loops)
+    for lp in spec.loops:
+        if lp.name in by_name:
+            if lp.frames is not None:
+                raise error(src, f"{lp.field}.name", f"loop {lp.name!r} already comes from the MJCF <equality>",
+                            "omit 'frames' to restrict that loop, or choose another name to add a loop")
+            allowed = by_name[lp.name].constrain
+            extra = [c for c in (lp.constrain or ()) if c not in allowed]
+            if extra:
+                raise error(src, f"{lp.field}.constrain", f"loop {lp.name!r} only constrains {list(allowed)}; "
+                            f"{extra} cannot be added", f"choose a subset of {list(allowed)}")
+            loops[loops.index(by_name[lp.name])] = LoopSpec(lp.name, by_name[lp.name].frames, lp.constrain,
+                                                            lp.field)
+        elif lp.frames is None:
+            raise error(src, f"{lp.field}.frames", f"loop {lp.name!r} has no frames and is not an MJCF loop "
+                        f"(MJCF loops: {list(by_name)})", "give frames: [frame_a, frame_b] or an MJCF loop name")
+        else:
+            loops.append(lp)
+    restricted = {lp.name for lp in spec.loops}
+    auto_drop = [lp.name for lp in mjcf_loops if lp.name not in restricted]
+
+    # Locked joints: Pinocchio's reduced model.
+    home: Mapping[str, float] | np.ndarray | None = dict(spec.home) if spec.home else None
+    if spec.locked:
+        ids = []
+        for jn, val in spec.locked.items():
+            if not model.existJointName(jn):
+                raise error(src, f"locked.{jn}", f"unknown joint {jn!r}; {closest(jn, list(model.names)[1:])}",
+                            "use joint names of the model")
+            j = int(model.getJointId(jn))
+            jm = model.joints[j]
+            if jm.nq == 2:
+                q_ref[jm.idx_q:jm.idx_q + 2] = (math.cos(val), math.sin(val))
+            else:
+                q_ref[jm.idx_q] = val
+            ids.append(j)
+        keep_q = [k for j in range(1, model.njoints) if j not in ids
+                  for k in range(model.joints[j].idx_q, model.joints[j].idx_q + model.joints[j].nq)]
+        q_ref_reduced = q_ref[keep_q]
+        if visual is not None:
+            model, visual = pin.buildReducedModel(model, visual, ids, q_ref)
+        else:
+            model = pin.buildReducedModel(model, ids, q_ref)
+        q_ref = q_ref_reduced
+    home_pin = q_ref if spec.kind == "mjcf" and home is None else None
+    return Mechanism(model, loops, spec.actuated, source=src, bounds=dict(spec.bounds), visual_model=visual,
+                     defaults=spec.defaults, home=home, home_pinocchio=home_pin, mjcf_loops=auto_drop,
+                     phi_scale=spec.phi_scale)

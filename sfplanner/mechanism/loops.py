@@ -1,0 +1,188 @@
+"""Loop closures: which frames, which components, and their rows of Phi, Phi_q and the Hessian.
+
+A loop names two frames ``a``, ``b`` of the Pinocchio model and a subset of the components
+``x, y, z`` (the translation difference ``p_a - p_b`` in world axes) and ``rx, ry, rz``
+(``log3(R_a^T R_b)``, the relative rotation vector).  :class:`LoopSet` lays out the rows of
+every loop and evaluates them from the frame placements, the frame Jacobians
+(``LOCAL_WORLD_ALIGNED``, (nf, 6, nv)) and the kinematic Hessians.  A new loop kind is added
+here: its components, its rows and their first and second derivatives.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+from .._jit import njit
+from ..errors import MechanismError
+from .so3 import jlog3, jlog3_derivative
+from .spec import COMPONENTS, LoopSpec, closest, error
+
+
+@dataclass(frozen=True)
+class Loop:
+    """A resolved loop closure: frame ids in the Pinocchio model and the kept components."""
+
+    name: str
+    frames: tuple[str, str]
+    frame_ids: tuple[int, int]
+    components: tuple[str, ...]
+    field: str
+    from_mjcf: bool
+
+
+def resolve_loops(model: Any, loops: Sequence[LoopSpec], source: str | Path,
+                  mjcf_loops: Sequence[str] = ()) -> list[Loop]:
+    """Frame names of ``loops`` -> frame ids of ``model``; errors name the loop's YAML field."""
+    src = str(source)
+    frame_names = [f.name for f in model.frames]
+    auto = set(mjcf_loops)
+    resolved: list[Loop] = []
+    for lp in loops:
+        assert lp.frames is not None and lp.constrain is not None
+        ids = []
+        for fname in lp.frames:
+            if not model.existFrame(fname):
+                raise error(src, f"{lp.field}.frames", f"loop {lp.name!r}: unknown frame {fname!r}; "
+                            f"{closest(fname, frame_names)}", "name a link (or fixed-joint child link) of the model")
+            ids.append(int(model.getFrameId(fname)))
+        resolved.append(Loop(lp.name, lp.frames, (ids[0], ids[1]), lp.constrain, lp.field, lp.name in auto))
+    if not resolved:
+        raise MechanismError(f"{src}: field 'loops': no loop closures: this is an open chain. Fix: add "
+                             "loops (YAML 'loops:' or MJCF <equality><connect>)")
+    return resolved
+
+
+# ---------------------------------------------------------------------------------------------
+# Translational rows (compiled): phi[row] = sc (p_a - p_b)[axis].
+@njit
+def _translation_rows(pos, ta, tb, tc, trows, sc, phi):
+    """phi[row] = sc (p_a - p_b)[axis] for each translational row (pos (nf, 3))."""
+    for t in range(trows.shape[0]):
+        phi[trows[t]] = sc * (pos[ta[t], tc[t]] - pos[tb[t], tc[t]])
+
+
+@njit
+def _translation_rows_j(pos, Jf, ta, tb, tc, trows, sc, phi, J):
+    """:func:`_translation_rows` and their Jacobian rows from the frame Jacobians Jf (nf, 6, nv)."""
+    _translation_rows(pos, ta, tb, tc, trows, sc, phi)
+    nv = Jf.shape[2]
+    for t in range(trows.shape[0]):
+        a, b, c, row = ta[t], tb[t], tc[t], trows[t]
+        for j in range(nv):
+            J[row, j] = sc * (Jf[a, c, j] - Jf[b, c, j])
+
+
+@njit
+def _translation_rows_jh(pos, Jf, Hraw, ta, tb, tc, trows, sc, phi, J, H):
+    """:func:`_translation_rows_j` and the Hessian rows, Hraw[f, k, j, a] = dJ_f[a, j]/dq_k."""
+    _translation_rows_j(pos, Jf, ta, tb, tc, trows, sc, phi, J)
+    nv = Jf.shape[2]
+    for t in range(trows.shape[0]):
+        a, b, c, row = ta[t], tb[t], tc[t], trows[t]
+        for j in range(nv):
+            for k in range(nv):
+                H[row, j, k] = sc * (Hraw[a, k, j, c] - Hraw[b, k, j, c])
+
+
+class LoopSet:
+    """The rows of Phi of a list of loops, and their evaluation.
+
+    ``frame_ids`` are the Pinocchio frames whose placements and Jacobians :meth:`evaluate`
+    needs, in that order; ``rows`` the row names (``"leg1.x"``); ``row_info`` (loop index,
+    component) per row.
+    """
+
+    def __init__(self, loops: Sequence[Loop]) -> None:
+        loops = list(loops)
+        self.loops: tuple[Loop, ...] = tuple(loops)
+        self.names: tuple[str, ...] = tuple(lp.name for lp in loops)
+        info = [(li, c) for li, lp in enumerate(loops) for c in lp.components]
+        self.row_info: list[tuple[int, str]] = info
+        self.rows: tuple[str, ...] = tuple(f"{loops[li].name}.{c}" for li, c in info)
+        self.frame_ids: list[int] = sorted({f for lp in loops for f in lp.frame_ids})
+        slot = {f: i for i, f in enumerate(self.frame_ids)}
+        # Translational rows: (slot_a, slot_b, axis); rotational loops: (slot_a, slot_b, axes, rows).
+        tr_a, tr_b, tr_c, tr_rows = [], [], [], []
+        rot: list[tuple[int, int, list[int], list[int]]] = []
+        for i, (li, c) in enumerate(info):
+            lp = loops[li]
+            k = COMPONENTS.index(c)
+            if k < 3:
+                tr_a.append(slot[lp.frame_ids[0]])
+                tr_b.append(slot[lp.frame_ids[1]])
+                tr_c.append(k)
+                tr_rows.append(i)
+        for li, lp in enumerate(loops):
+            axes = [COMPONENTS.index(c) - 3 for c in lp.components if COMPONENTS.index(c) >= 3]
+            if axes:
+                rows = [i for i, (lj, c) in enumerate(info) if lj == li and COMPONENTS.index(c) >= 3]
+                rot.append((slot[lp.frame_ids[0]], slot[lp.frame_ids[1]], axes, rows))
+        self._tr = (np.array(tr_a, int), np.array(tr_b, int), np.array(tr_c, int), np.array(tr_rows, int))
+        self._rot = rot
+        self.ne = len(info)
+
+    def without(self, drop: dict[str, list[str]]) -> "LoopSet":
+        """The same loops with the components ``drop[loop name]`` removed (empty loops vanish)."""
+        kept = []
+        for lp in self.loops:
+            comps = tuple(c for c in lp.components if c not in drop.get(lp.name, []))
+            if comps:
+                kept.append(Loop(lp.name, lp.frames, lp.frame_ids, comps, lp.field, lp.from_mjcf))
+        return LoopSet(kept)
+
+    def evaluate(self, pin: Any, placements: Sequence[Any], Jf: Any, Hraw: Any, order: int,
+                 scale: float) -> tuple[np.ndarray, ...]:
+        """``(phi,)``, ``(phi, J)`` or ``(phi, J, H)`` from the frames' kinematics.
+
+        ``placements`` are the SE3 placements of :attr:`frame_ids`; ``Jf`` is a callable giving
+        their frame Jacobians (nf, 6, nv) (called for order >= 1), ``Hraw`` one giving their
+        kinematic Hessians as Hraw[f, k, j, a] = dJ_f[a, j]/dq_k (order 2).  ``scale``
+        multiplies the translational rows (``phi_scale``).
+        """
+        pos = np.array([M.translation for M in placements])
+        ta, tb, tc, trows = self._tr
+        sc = scale
+        ne = self.ne
+        phi = np.empty(ne)
+        if order == 0:
+            _translation_rows(pos, ta, tb, tc, trows, sc, phi)
+        rot_data = []
+        for sa, sb, axes, rows in self._rot:
+            Ra, Rb = placements[sa].rotation, placements[sb].rotation
+            theta = pin.log3(Ra.T @ Rb)
+            phi[rows] = theta[axes]
+            rot_data.append((theta, Rb))
+        if order == 0:
+            return (phi,)
+        jf = Jf()
+        nv = jf.shape[2]
+        J = np.empty((ne, nv))
+        if order == 1:
+            _translation_rows_j(pos, jf, ta, tb, tc, trows, sc, phi, J)
+        rot_jac = []
+        for (sa, sb, axes, rows), (theta, Rb) in zip(self._rot, rot_data):
+            W = jf[sb, 3:] - jf[sa, 3:]
+            A = jlog3(theta)
+            AB = A @ Rb.T
+            JR = AB @ W
+            J[rows] = JR[axes]
+            rot_jac.append((A, AB, W, JR))
+        if order == 1:
+            return phi, J
+        hraw = Hraw()
+        H = np.empty((ne, nv, nv))
+        _translation_rows_jh(pos, jf, hraw, ta, tb, tc, trows, sc, phi, J, H)
+        if self._rot:
+            Hf = hraw.transpose(0, 3, 2, 1)  # Hf[f, a, j, k] = dJ_f[a, j]/dq_k
+        for (sa, sb, axes, rows), (theta, Rb), (A, AB, W, JR) in zip(self._rot, rot_data, rot_jac):
+            dA = np.einsum("mab,mk->kab", jlog3_derivative(theta), JR)
+            BW = Rb.T @ W
+            t1 = np.einsum("kab,bj->ajk", dA, BW)
+            C = np.cross(jf[sb, 3:].T[None, :, :], W.T[:, None, :])  # C[j, k] = w2_k x W_j
+            t2 = -np.einsum("ab,jkb->ajk", AB, C)
+            t3 = np.einsum("ab,bjk->ajk", AB, Hf[sb, 3:] - Hf[sa, 3:])
+            H[rows] = (t1 + t2 + t3)[axes]
+        return phi, J, H
