@@ -18,7 +18,21 @@ from .mechanism.pinocchio_model import Mechanism, MechanismWarning, load_mechani
 from .options import AtlasOptions, QueryOptions
 from .path import PlanResult, verify_path
 from .planner import build_atlas, plan
-from .viz import export_html, plot_atlas, plot_workspace, show
+
+#: Loaded on first use (PEP 562), so that ``import sfplanner`` loads no viewer code.
+_VIZ = ("export_html", "plot_atlas", "plot_workspace", "show")
+
+
+def __getattr__(name: str):
+    if name in _VIZ:
+        from . import viz
+
+        return getattr(viz, name)
+    raise AttributeError(f"module 'sfplanner' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_VIZ))
 
 __all__ = [
     "Atlas", "AtlasOptions", "ImplicitMechanism", "Manifold", "Mechanism", "MechanismError",

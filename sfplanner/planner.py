@@ -286,16 +286,10 @@ def build_atlas(mech, q_start: Sequence[float], *, b_max: float | None = None, r
     if opts.time_limit is not None:
         atlas.deadline = t0 + opts.time_limit
     atlas.chart_at(x_s, which="start")
-    try:
-        atlas.build()
-        atlas.status = "complete"
-        atlas.message = f"complete: {len(atlas)} charts cover the start's component"
-    except BudgetExhausted as exc:
-        atlas.status = "budget_exhausted"
-        atlas.message = f"budget exhausted after {len(atlas)} charts ({exc}): the atlas is partial"
+    atlas.build()  # sets status, message
     atlas.deadline = None
     atlas.progress = None
-    atlas.seconds = time.perf_counter() - t0
+    atlas.seconds = time.perf_counter() - t0  # with the start's projection
     return atlas
 
 

@@ -49,6 +49,13 @@ class Atlas:
         #: Every chart's polytope, chart i's is block i (see :class:`PolytopeStore`).
         self.polytopes = PolytopeStore(manifold.d, options.r)
         self.complete = False  # set when an exhaustive build closed every chart
+        #: "partial" (grown by a query, or not built yet), "complete" (every chart closed: the
+        #: start's component is covered) or "budget_exhausted" (an exhaustive build stopped by
+        #: max_charts / time_limit); :attr:`message` says it in a sentence, :attr:`seconds` is
+        #: the build's wall time (NaN for an atlas that was not built by :meth:`build`).
+        self.status = "partial"
+        self.message = "partial: grown by a query, not exhaustive"
+        self.seconds = math.nan
         self.n_failed_expansions = 0
         self.deadline: float | None = None
         #: Optional callable taking a dict {"charts", "frontier", "seconds"}; called
@@ -227,14 +234,28 @@ class Atlas:
             return None
         return x, basis
 
-    def build(self) -> None:
-        """Expand every open chart in creation order until none is open (exhaustive atlas)."""
-        k = 0
-        while k < len(self.charts):
-            if self.charts[k].is_open():
-                self.expand(k)
-            k += 1
-        self.complete = True
+    def build(self) -> str:
+        """Expand every open chart in creation order until none is open (exhaustive atlas).
+
+        Returns and sets :attr:`status`: "complete", or "budget_exhausted" when ``max_charts``
+        or the deadline stopped it first (the atlas is then partial; :attr:`message` says why).
+        """
+        t0 = time.perf_counter()
+        try:
+            k = 0
+            while k < len(self.charts):
+                if self.charts[k].is_open():
+                    self.expand(k)
+                k += 1
+        except BudgetExhausted as exc:
+            self.status = "budget_exhausted"
+            self.message = f"budget exhausted after {len(self.charts)} charts ({exc}): the atlas is partial"
+        else:
+            self.complete = True
+            self.status = "complete"
+            self.message = f"complete: {len(self.charts)} charts cover the start's component"
+        self.seconds = time.perf_counter() - t0
+        return self.status
 
     # -- locating points ------------------------------------------------------------
     def locate(self, x: np.ndarray) -> tuple[int, np.ndarray] | None:
@@ -287,6 +308,7 @@ class Atlas:
             "fixed": {str(int(k)): float(v) for k, v in zip(man.fixed_idx, man.fixed_val)},
             "names": list(mech.names), "nq": man.nq, "ne": man.ne, "d": man.d,
             "complete": self.complete, "n_failed_expansions": self.n_failed_expansions,
+            "status": self.status, "message": self.message,
             "mechanism_source": str(getattr(mech, "source", "") or ""),
             # the same file seen from the atlas's folder: found again when both are moved together
             "mechanism_source_relative": _relative_to(getattr(mech, "source", None), path.parent),
@@ -367,6 +389,9 @@ class Atlas:
                        b_scale=opts.b_scale)
         atlas = cls(man, opts)
         atlas.complete = bool(meta["complete"])
+        # files written before the status was saved: complete, else partial
+        atlas.status = str(meta.get("status") or ("complete" if atlas.complete else "partial"))
+        atlas.message = str(meta.get("message") or atlas.status)
         atlas.n_failed_expansions = int(meta["n_failed_expansions"])
         d, r = man.d, opts.r
         vi = ni = fo = 0

@@ -7,9 +7,25 @@
 """
 from __future__ import annotations
 
-from .html_export import export_html
-from .meshcat_scene import SceneInfo, show
-from .plots import plot_atlas, plot_snapshots, plot_workspace, sample_singular_points
+import importlib
+
+#: Each name's module, imported on first use (PEP 562): importing the package loads no viewer code.
+_HOME = {"export_html": "html_export", "show": "meshcat_scene", "SceneInfo": "meshcat_scene",
+         "plot_atlas": "plots", "plot_snapshots": "plots", "plot_workspace": "plots",
+         "sample_singular_points": "plots"}
+
+
+def __getattr__(name: str):
+    if name in _HOME:
+        value = getattr(importlib.import_module(f".{_HOME[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'sfplanner.viz' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_HOME))
+
 
 __all__ = ["show", "export_html", "plot_atlas", "plot_workspace", "plot_snapshots", "sample_singular_points",
            "SceneInfo"]

@@ -1,6 +1,7 @@
 """Re-draw the paper's figures with sfplanner (Bohigas et al., IEEE T-RO 2013).
 
-    python -m sfplanner.viz.paper_figures [--html] [OUTDIR]     (default: docs/figures)
+    python -m sfplanner.viz.paper_figures [--html] [--only fig8,fig11,fig12] [OUTDIR]
+                                                     (default OUTDIR: ./sfplanner-figures)
 
 writes
 
@@ -21,7 +22,6 @@ Everything comes from the public API (``sf.plan``, ``sf.build_atlas``, ``plot_at
 """
 from __future__ import annotations
 
-import sys
 import time
 from pathlib import Path
 
@@ -127,18 +127,36 @@ def fig12(outdir: Path, html: bool = False) -> None:
         export_html(mech, res, outdir / "fig12_3rrr.html", frame="platform")
 
 
+FIGURES = ("fig8", "fig11", "fig12")
+
+
 def main(argv: list[str] | None = None) -> int:
+    import argparse
+
+    parser = argparse.ArgumentParser(
+        prog="python -m sfplanner.viz.paper_figures",
+        description="Re-draw the paper's Figs. 8, 11 and 12 with sfplanner (about two minutes).")
+    parser.add_argument("outdir", nargs="?", default="sfplanner-figures",
+                        help="folder for the figures, created when missing (default ./sfplanner-figures; "
+                             "the repository's copies are in docs/figures)")
+    parser.add_argument("--html", action="store_true", help="also write the animated standalone pages")
+    parser.add_argument("--only", default=",".join(FIGURES),
+                        help=f"comma-separated subset of {','.join(FIGURES)} (default: all)")
+    args = parser.parse_args(argv)
+    only = [f.strip() for f in args.only.split(",") if f.strip()]
+    unknown = [f for f in only if f not in FIGURES]
+    if unknown:
+        parser.error(f"--only: unknown figure(s) {unknown}; choose from {list(FIGURES)}")
     import matplotlib
 
     matplotlib.use("Agg")
-    argv = list(sys.argv[1:] if argv is None else argv)
-    html = "--html" in argv
-    argv = [a for a in argv if a != "--html"]
-    outdir = Path(argv[0]) if argv else REPO / "docs" / "figures"
+    outdir = Path(args.outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     for f in (fig8, fig11, fig12):
+        if f.__name__ not in only:
+            continue
         t = time.perf_counter()
-        f(outdir, html)
+        f(outdir, args.html)
         print(f"{f.__name__}: {time.perf_counter() - t:.1f} s -> {outdir}", flush=True)
     return 0
 

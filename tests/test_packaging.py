@@ -1,0 +1,46 @@
+"""What ``import sfplanner`` loads, and that every package the code imports is declared."""
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+#: import name -> the distribution that provides it ("coal" ships with "pin", which requires it)
+DISTRIBUTION = {"numpy": "numpy", "scipy": "scipy", "pinocchio": "pin", "coal": "pin", "meshcat": "meshcat",
+                "umsgpack": "u-msgpack-python", "yaml": "pyyaml", "numba": "numba", "matplotlib": "matplotlib"}
+
+
+def test_import_sfplanner_loads_no_viewer():
+    code = ("import sys, sfplanner as sf\n"
+            "loaded = [m for m in sys.modules if m.split('.')[0] in ('meshcat', 'umsgpack', 'matplotlib')\n"
+            "          or m.startswith('sfplanner.viz')]\n"
+            "assert not loaded, loaded\n"
+            "assert callable(sf.export_html) and callable(sf.plot_atlas) and callable(sf.show)\n"
+            "assert 'sfplanner.viz.html_export' in sys.modules\n"
+            "from sfplanner.viz import SceneInfo, plot_snapshots\n"
+            "print('ok')\n")
+    r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0 and r.stdout.strip() == "ok", r.stderr
+
+
+def test_every_imported_package_is_declared():
+    tomllib = pytest.importorskip("tomllib", reason="tomllib is Python >= 3.11")
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    declared = {d.split(">")[0].split("=")[0].split("<")[0].split("[")[0].strip().lower()
+                for d in project["dependencies"] + [d for ds in project["optional-dependencies"].values() for d in ds]}
+    imported = set()
+    for f in (ROOT / "sfplanner").rglob("*.py"):
+        for node in ast.walk(ast.parse(f.read_text())):
+            if isinstance(node, ast.Import):
+                imported |= {a.name.split(".")[0] for a in node.names}
+            elif isinstance(node, ast.ImportFrom) and node.level == 0:
+                imported.add(node.module.split(".")[0])
+    third_party = {m for m in imported if m not in sys.stdlib_module_names and m != "sfplanner"}
+    unknown = third_party - set(DISTRIBUTION)
+    assert not unknown, f"add {unknown} to DISTRIBUTION and to pyproject.toml"
+    missing = {m: DISTRIBUTION[m] for m in third_party if DISTRIBUTION[m] not in declared}
+    assert not missing, f"imported but not declared in pyproject.toml: {missing}"
+    assert "umsgpack" in third_party
