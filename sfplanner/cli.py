@@ -22,6 +22,8 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from ._yaml import preview
+
 EXIT = {"found": 0, "no_path": 1, "budget_exhausted": 2}
 EXIT_USAGE, EXIT_DATA, EXIT_NOINPUT, EXIT_UNAVAILABLE, EXIT_SOFTWARE, EXIT_CANTCREAT = 64, 65, 66, 69, 70, 73
 
@@ -62,10 +64,12 @@ def parse_number(text: str, what: str) -> float:
 
     try:
         value = ev(ast.parse(str(text).strip(), mode="eval"))
-    except (SyntaxError, ValueError, ZeroDivisionError, TypeError):
-        raise CliError(f"{what}: {text!r} is not a number (numbers, pi, + - * / are allowed)") from None
+    except OverflowError:
+        raise CliError(f"{what}: {preview(text)} is too large (overflows a float)") from None
+    except (SyntaxError, ValueError, ZeroDivisionError, TypeError, MemoryError, RecursionError):
+        raise CliError(f"{what}: {preview(text)} is not a number (numbers, pi, + - * / are allowed)") from None
     if not math.isfinite(value):
-        raise CliError(f"{what}: {text!r} is not finite")
+        raise CliError(f"{what}: {preview(text)} is not finite")
     return value
 
 
@@ -81,17 +85,31 @@ def parse_assignments(text: str, what: str) -> dict[str, float]:
 
 
 def _load_data_file(path: Path, what: str) -> Any:
-    import yaml
+    from ._yaml import MAX_BYTES, YamlLimitError, load_yaml
 
     try:
-        text = path.read_text()
+        with open(path, "rb") as fh:
+            raw = fh.read(MAX_BYTES + 1)
     except OSError as exc:
         raise CliError(f"{what}: cannot read {path}: {exc.strerror}", EXIT_NOINPUT) from None
+    is_json = path.suffix.lower() == ".json"
     try:
-        return json.loads(text) if path.suffix.lower() == ".json" else yaml.safe_load(text)
-    except Exception as exc:
-        raise CliError(f"{what}: {path} is not valid {'JSON' if path.suffix == '.json' else 'YAML'}: "
-                       f"{str(exc).splitlines()[0]}") from None
+        if is_json:
+            if len(raw) > MAX_BYTES:
+                raise ValueError(f"larger than {MAX_BYTES} bytes")
+            return json.loads(raw)
+        return load_yaml(raw)
+    except (YamlLimitError, ValueError, RecursionError) as exc:
+        raise CliError(f"{what}: {path} is not valid {'JSON' if is_json else 'YAML'}: "
+                       f"{(str(exc).splitlines() or [type(exc).__name__])[0][:200]}") from None
+
+
+def _is_file(text: str) -> bool:
+    """Whether ``text`` names an existing file (False for a name the OS refuses, e.g. > 255 bytes)."""
+    try:
+        return Path(text).is_file()
+    except (OSError, ValueError):
+        return False
 
 
 def parse_configuration(text: str, mech, what: str, fixed: dict[str, float]) -> np.ndarray:
@@ -104,8 +122,8 @@ def parse_configuration(text: str, mech, what: str, fixed: dict[str, float]) -> 
     names = list(mech.names)
     guess = None
     p = Path(text)
-    if p.suffix.lower() in (".yaml", ".yml", ".json") or p.is_file():
-        if not p.is_file():
+    if p.suffix.lower() in (".yaml", ".yml", ".json") or _is_file(text):
+        if not _is_file(text):
             raise CliError(f"{what}: file {text!r} does not exist", EXIT_NOINPUT)
         data = _load_data_file(p, what)
         if isinstance(data, dict) and "values" in data:
@@ -153,8 +171,8 @@ def load_mech(spec: str):
     if spec in ("sinusoid", "builtin:sinusoid"):
         return paper.sinusoid()
     p = Path(spec)
-    if not p.is_file():
-        raise CliError(f"mechanism file {spec!r} does not exist (give a YAML file, or 'sinusoid')", EXIT_NOINPUT)
+    if not _is_file(spec):
+        raise CliError(f"mechanism file {preview(spec)} does not exist (give a YAML file, or 'sinusoid')", EXIT_NOINPUT)
     from . import load_mechanism
 
     return load_mechanism(p)

@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
+from .._yaml import YamlLimitError, preview, read_yaml
 from ..errors import MechanismError
 
 #: Constraint components in canonical order: translation then rotation (world axes).
@@ -35,11 +36,17 @@ SHORTHANDS: dict[str, tuple[str, ...]] = {
 }
 TOP_LEVEL_KEYS = ("urdf", "mjcf", "actuated", "loops", "bounds", "defaults", "locked", "home", "phi_scale")
 LOOP_KEYS = ("name", "frames", "constrain")
+#: Most entries of ``actuated`` and of ``loops`` (a mechanism has tens of joints; the bound keeps
+#: every later check of a list linear in a small number).
+MAX_ENTRIES = 1000
 DEFAULT_KEYS = ("b_max", "b_scale", "r", "epsilon", "max_charts", "time_limit", "path_step")
 
 
 def error(source: str | Path, fieldname: str, message: str, fix: str) -> MechanismError:
-    """A :class:`MechanismError` in the house style: file, field, problem, fix."""
+    """A :class:`MechanismError` in the house style: file, field, problem, fix (a user value in
+    ``message`` is shown with :func:`~sfplanner._yaml.preview`, bounded)."""
+    if len(fieldname) > 100:
+        fieldname = fieldname[:97] + "..."
     return MechanismError(f"{source}: field '{fieldname}': {message}. Fix: {fix}")
 
 
@@ -88,19 +95,19 @@ def parse_constrain(value: Any, source: Path | str, fieldname: str) -> tuple[str
             return SHORTHANDS[value]
         if value in COMPONENTS:
             return (value,)
-        raise error(source, fieldname, f"unknown constraint {value!r}",
+        raise error(source, fieldname, f"unknown constraint {preview(value)}",
                     "use 'position', 'pose', 'orientation' or a list drawn from "
                     f"{list(COMPONENTS)}")
     if not isinstance(value, (list, tuple)) or not value:
-        raise error(source, fieldname, f"expected a non-empty list of components, got {value!r}",
+        raise error(source, fieldname, f"expected a non-empty list of components, got {preview(value)}",
                     f"write e.g. constrain: [x, y] (components: {list(COMPONENTS)}) or constrain: position")
     out: list[str] = []
     for c in value:
         if not isinstance(c, str) or c not in COMPONENTS:
-            raise error(source, fieldname, f"unknown component {c!r}",
+            raise error(source, fieldname, f"unknown component {preview(c)}",
                         f"use components from {list(COMPONENTS)}")
         if c in out:
-            raise error(source, fieldname, f"component {c!r} is listed twice", "list it once")
+            raise error(source, fieldname, f"component {preview(c)} is listed twice", "list it once")
         out.append(c)
     return tuple(c for c in COMPONENTS if c in out)
 
@@ -110,8 +117,11 @@ def _number(value: Any, source: Path | str, fieldname: str) -> float:
         # YAML writes infinity as .inf; accept the strings inf / -inf as a convenience.
         if isinstance(value, str) and value.strip().lower() in ("inf", "+inf", "-inf", ".inf", "-.inf"):
             return -math.inf if value.strip().startswith("-") else math.inf
-        raise error(source, fieldname, f"expected a number, got {value!r}", "write a plain number")
-    v = float(value)
+        raise error(source, fieldname, f"expected a number, got {preview(value)}", "write a plain number")
+    try:
+        v = float(value)
+    except OverflowError:
+        raise error(source, fieldname, f"{preview(value)} is too large for a float", "write a plain number") from None
     if math.isnan(v):
         raise error(source, fieldname, "NaN is not allowed", "write a number")
     return v
@@ -125,7 +135,7 @@ def _name_map(value: Any, source: Path | str, fieldname: str) -> dict[str, Any]:
                     f"write e.g. {fieldname}: {{joint_name: 0.0}}")
     for k in value:
         if not isinstance(k, str):
-            raise error(source, fieldname, f"key {k!r} is not a joint name", "use joint names as keys")
+            raise error(source, fieldname, f"key {preview(k)} is not a joint name", "use joint names as keys")
     return dict(value)
 
 
@@ -136,7 +146,7 @@ def parse_spec(data: Any, source: Path) -> MechanismSpec:
                     "start the file with 'urdf: <file>' (or 'mjcf:') and 'actuated: [...]'")
     unknown = [k for k in data if k not in TOP_LEVEL_KEYS]
     if unknown:
-        raise error(source, str(unknown[0]), f"unknown key {unknown[0]!r}",
+        raise error(source, str(unknown[0]), f"unknown key {preview(unknown[0])}",
                     f"use only {list(TOP_LEVEL_KEYS)} (check the spelling)")
     kinds = [k for k in ("urdf", "mjcf") if k in data]
     if len(kinds) != 1:
@@ -146,10 +156,14 @@ def parse_spec(data: Any, source: Path) -> MechanismSpec:
     kind = kinds[0]
     rel = data[kind]
     if not isinstance(rel, str) or not rel.strip():
-        raise error(source, kind, f"expected a file name, got {rel!r}", "write a path relative to this YAML file")
-    model_path = (source.parent / rel).resolve()
+        raise error(source, kind, f"expected a file name, got {preview(rel)}", "write a path relative to this YAML file")
+    try:
+        model_path = (source.parent / rel).resolve()
+    except (RuntimeError, OSError) as exc:  # a symlink loop (RuntimeError before Python 3.13)
+        raise error(source, kind, f"model file {preview(rel)} cannot be resolved ({preview(str(exc), 120)})",
+                    "fix the path (a symbolic link that points to itself?)") from None
     if not model_path.is_file():
-        raise error(source, kind, f"model file {rel!r} not found (looked for {model_path})",
+        raise error(source, kind, f"model file {preview(rel)} not found (looked for {model_path})",
                     "fix the path; it is relative to the directory of the YAML file")
 
     act = data.get("actuated")
@@ -158,11 +172,16 @@ def parse_spec(data: Any, source: Path) -> MechanismSpec:
     if isinstance(act, str):
         act = [act]
     if not isinstance(act, (list, tuple)) or not all(isinstance(a, str) for a in act):
-        raise error(source, "actuated", f"expected a list of joint names, got {act!r}",
+        raise error(source, "actuated", f"expected a list of joint names, got {preview(act)}",
                     "write e.g. actuated: [A1, A2, A3]")
-    dup = sorted({a for a in act if list(act).count(a) > 1})
-    if dup:
-        raise error(source, "actuated", f"joint {dup[0]!r} is listed twice", "list each actuator once")
+    if len(act) > MAX_ENTRIES:
+        raise error(source, "actuated", f"{len(act)} joints listed, more than {MAX_ENTRIES}",
+                    "list one actuated joint per degree of freedom")
+    act_set: set[str] = set()
+    for a in act:  # linear: a long list costs its length, not its square
+        if a in act_set:
+            raise error(source, "actuated", f"joint {preview(a)} is listed twice", "list each actuator once")
+        act_set.add(a)
 
     raw_loops = data.get("loops")
     if raw_loops is None:
@@ -170,6 +189,9 @@ def parse_spec(data: Any, source: Path) -> MechanismSpec:
     if not isinstance(raw_loops, (list, tuple)):
         raise error(source, "loops", f"expected a list of loops, got {type(raw_loops).__name__}",
                     "write loops: [{name: l1, frames: [frame_a, frame_b], constrain: position}]")
+    if len(raw_loops) > MAX_ENTRIES:
+        raise error(source, "loops", f"{len(raw_loops)} loops listed, more than {MAX_ENTRIES}",
+                    "list each loop closure once")
     if kind == "urdf" and not raw_loops:
         raise error(source, "loops", "a URDF mechanism needs at least one loop closure",
                     "add loops: [{name: l1, frames: [frame_a, frame_b], constrain: [x, y]}]")
@@ -178,29 +200,29 @@ def parse_spec(data: Any, source: Path) -> MechanismSpec:
     for i, lp in enumerate(raw_loops):
         fld = f"loops[{i}]"
         if not isinstance(lp, Mapping):
-            raise error(source, fld, f"expected a mapping, got {lp!r}",
+            raise error(source, fld, f"expected a mapping, got {preview(lp)}",
                         "write {name: l1, frames: [frame_a, frame_b], constrain: position}")
         bad = [k for k in lp if k not in LOOP_KEYS]
         if bad:
-            raise error(source, f"{fld}.{bad[0]}", f"unknown key {bad[0]!r}", f"use only {list(LOOP_KEYS)}")
+            raise error(source, f"{fld}.{bad[0]}", f"unknown key {preview(bad[0])}", f"use only {list(LOOP_KEYS)}")
         name = lp.get("name", f"loop{i}")
         if not isinstance(name, str) or not name:
-            raise error(source, f"{fld}.name", f"expected a non-empty string, got {name!r}", "name the loop")
+            raise error(source, f"{fld}.name", f"expected a non-empty string, got {preview(name)}", "name the loop")
         if name in seen:
-            raise error(source, f"{fld}.name", f"loop name {name!r} is used twice", "give each loop its own name")
+            raise error(source, f"{fld}.name", f"loop name {preview(name)} is used twice", "give each loop its own name")
         seen.add(name)
         frames = lp.get("frames")
         if frames is None:
             if kind == "urdf":
-                raise error(source, f"{fld}.frames", f"loop {name!r} has no frames",
+                raise error(source, f"{fld}.frames", f"loop {preview(name)} has no frames",
                             "give the two frames that must coincide: frames: [frame_a, frame_b]")
         else:
             if (not isinstance(frames, (list, tuple)) or len(frames) != 2
                     or not all(isinstance(f, str) for f in frames)):
-                raise error(source, f"{fld}.frames", f"loop {name!r}: expected two frame names, got {frames!r}",
+                raise error(source, f"{fld}.frames", f"loop {preview(name)}: expected two frame names, got {preview(frames)}",
                             "write frames: [frame_a, frame_b]")
             if frames[0] == frames[1]:
-                raise error(source, f"{fld}.frames", f"loop {name!r} closes frame {frames[0]!r} on itself",
+                raise error(source, f"{fld}.frames", f"loop {preview(name)} closes frame {preview(frames[0])} on itself",
                             "name two different frames")
             frames = (frames[0], frames[1])
         if "constrain" in lp:
@@ -208,7 +230,7 @@ def parse_spec(data: Any, source: Path) -> MechanismSpec:
         else:
             constrain = None if frames is None else SHORTHANDS["position"]
         if frames is None and constrain is None:
-            raise error(source, fld, f"loop {name!r} has neither frames nor constrain",
+            raise error(source, fld, f"loop {preview(name)} has neither frames nor constrain",
                         "to restrict an MJCF connect give 'constrain'; to add a loop give 'frames'")
         loops.append(LoopSpec(name=name, frames=frames, constrain=constrain, field=fld))
 
@@ -216,7 +238,7 @@ def parse_spec(data: Any, source: Path) -> MechanismSpec:
     for jn, val in _name_map(data.get("bounds"), source, "bounds").items():
         fld = f"bounds.{jn}"
         if not isinstance(val, (list, tuple)) or len(val) != 2:
-            raise error(source, fld, f"expected [lower, upper], got {val!r}", f"write {jn}: [lower, upper]")
+            raise error(source, fld, f"expected [lower, upper], got {preview(val)}", f"write {jn}: [lower, upper]")
         lo, hi = _number(val[0], source, fld), _number(val[1], source, fld)
         if not lo < hi:
             raise error(source, fld, f"lower {lo} is not below upper {hi}", "swap or widen the interval")
@@ -226,7 +248,7 @@ def parse_spec(data: Any, source: Path) -> MechanismSpec:
     for k, val in _name_map(data.get("defaults"), source, "defaults").items():
         fld = f"defaults.{k}"
         if k not in DEFAULT_KEYS:
-            raise error(source, fld, f"unknown planner default {k!r}", f"use only {list(DEFAULT_KEYS)}")
+            raise error(source, fld, f"unknown planner default {preview(k)}", f"use only {list(DEFAULT_KEYS)}")
         v = _number(val, source, fld)
         if not v > 0:
             raise error(source, fld, f"must be positive, got {v}", "give a positive value")
@@ -235,12 +257,12 @@ def parse_spec(data: Any, source: Path) -> MechanismSpec:
     locked = {k: _number(v, source, f"locked.{k}") for k, v in _name_map(data.get("locked"), source, "locked").items()}
     home = {k: _number(v, source, f"home.{k}") for k, v in _name_map(data.get("home"), source, "home").items()}
     for k in locked:
-        if k in act:
-            raise error(source, f"locked.{k}", f"joint {k!r} is both locked and actuated", "remove it from one list")
+        if k in act_set:
+            raise error(source, f"locked.{k}", f"joint {preview(k)} is both locked and actuated", "remove it from one list")
         if k in bounds:
-            raise error(source, f"bounds.{k}", f"joint {k!r} is locked, bounds do not apply", "remove the bound")
+            raise error(source, f"bounds.{k}", f"joint {preview(k)} is locked, bounds do not apply", "remove the bound")
         if k in home:
-            raise error(source, f"home.{k}", f"joint {k!r} is locked", "remove it from home")
+            raise error(source, f"home.{k}", f"joint {preview(k)} is locked", "remove it from home")
     phi_scale = 1.0
     if "phi_scale" in data:
         phi_scale = _number(data["phi_scale"], source, "phi_scale")
@@ -253,25 +275,17 @@ def parse_spec(data: Any, source: Path) -> MechanismSpec:
 
 
 def read_spec(path: str | Path) -> MechanismSpec:
-    """Read and validate a mechanism YAML file."""
-    import yaml
-
+    """Read and validate a mechanism YAML file (bounded: :func:`sfplanner._yaml.load_yaml`)."""
     source = Path(path).expanduser().resolve()
     if not source.is_file():
         raise MechanismError(f"{source}: mechanism file not found. Fix: check the path "
                              "(give the YAML file that names the URDF/MJCF model)")
     try:
-        text = source.read_text()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise MechanismError(f"{source}: cannot read the file ({exc}). Fix: give a readable UTF-8 YAML file") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        where = ""
-        mark = getattr(exc, "problem_mark", None)
-        if mark is not None:
-            where = f" at line {mark.line + 1}, column {mark.column + 1}"
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise MechanismError(f"{source}: field '<document>': malformed YAML{where}: {problem}. "
-                             "Fix: correct the YAML syntax (indentation, brackets, colons)") from None
+        data = read_yaml(source)
+    except OSError as exc:
+        raise MechanismError(f"{source}: cannot read the file ({exc.strerror or exc}). "
+                             "Fix: give a readable UTF-8 YAML file") from None
+    except YamlLimitError as exc:
+        raise MechanismError(f"{source}: field '<document>': {exc}. "
+                             "Fix: correct the YAML (see docs/yaml.md, 'Limits')") from None
     return parse_spec(data, source)
