@@ -116,6 +116,8 @@ class Manifold:
         self.lower = np.where(span_all, -np.inf, lo)
         self.upper = np.where(span_all, np.inf, hi)
         self._eval = getattr(mech, "evaluate", None)
+        # (q) -> (phi, J, H) exact only on H[:, y, :] (all F_x reads), where a mechanism computes H itself
+        self._eval_det = getattr(mech, "evaluate_for_det", None)
         # the mechanism's (q, params, phi, J, H) -> None, if any: the Newton loop evaluates into these arrays
         self._into = getattr(mech, "evaluate_into", None)
         self._into_params = np.ascontiguousarray(getattr(mech, "evaluate_params", np.zeros(0)), dtype=float)
@@ -161,6 +163,8 @@ class Manifold:
 
     # -- equations -----------------------------------------------------------------
     def _mech_eval(self, q: np.ndarray, order: int):
+        if order == 2 and self._eval_det is not None:
+            return self._eval_det(q)
         if self._eval is not None:
             return self._eval(q, order)
         m = self.mech

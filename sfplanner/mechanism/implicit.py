@@ -13,13 +13,11 @@ from typing import Callable, Iterable, Sequence
 import numpy as np
 
 from ..errors import MechanismError, NumericalError
+from .derivatives import (ComplexStep, batched_output, complex_output, first_mismatch, hessian_from_jacobian,
+                          richardson, second_differences, tolerance)
 
 ArrayFn = Callable[[np.ndarray], np.ndarray]
 
-#: Step of the central finite differences used when no Jacobian is given.
-FD_STEP_JACOBIAN = 1e-6
-#: Step of the central finite differences of the Jacobian used when no Hessian is given.
-FD_STEP_HESSIAN = 1e-5
 
 
 def _finite(name: str, value: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -31,6 +29,55 @@ def _finite(name: str, value: np.ndarray, q: np.ndarray) -> np.ndarray:
         f"the mechanism's {name} returned a non-finite value (NaN or inf) at q = "
         f"{np.array2string(np.asarray(q), precision=6)}"
     )
+
+
+class _Undefined(Exception):
+    """A function failed or was not finite near a probe point (that point is skipped)."""
+
+
+def _fmt(q: np.ndarray) -> str:
+    return np.array2string(np.asarray(q, dtype=float), precision=6, separator=", ")
+
+
+def _tight(name: str, other: str, got: np.ndarray, want: np.ndarray, q: np.ndarray) -> None:
+    """A fused function's values against the separate one's (same function: to 1e-9)."""
+    got = np.asarray(got, dtype=float)
+    if got.size != want.size:
+        raise MechanismError(f"{name} returns {other} of shape {got.shape}, expected {want.shape}")
+    got = got.reshape(want.shape)
+    bad = ~np.isclose(got, want, rtol=1e-9, atol=1e-9)
+    if bad.any():
+        i = tuple(int(v) for v in np.argwhere(bad)[0])
+        raise MechanismError(f"{name} disagrees with {other} at the probe point q = {q.tolist()}: entry {i} is "
+                             f"{float(got[i])!r}, {other} gives {float(want[i])!r}")
+
+
+def _against_differences(name: str, lower: str, fn: Callable, g: Callable, q: np.ndarray,
+                         shape: tuple[int, ...], what: str | None = None) -> None:
+    """Raise a MechanismError naming the entry where fn(q) (``shape``) and the Richardson-extrapolated
+    central differences of g at q disagree beyond :func:`~.derivatives.tolerance`; _Undefined when
+    g or fn fails or is not finite there."""
+    try:
+        with np.errstate(all="ignore"):
+            given = np.asarray(fn(q.copy()), dtype=float).reshape(shape)
+            D, err, scale, h = richardson(lambda v: np.asarray(g(v), dtype=float), q)
+    except MechanismError:
+        raise
+    except Exception as exc:  # noqa: BLE001 - e.g. outside the function's region of definition
+        raise _Undefined from exc
+    D = D.reshape(shape)
+    err = err.reshape(shape)
+    if not (np.all(np.isfinite(D)) and np.all(np.isfinite(err))):
+        raise _Undefined
+    i = first_mismatch(given, D, tolerance(given, D, err, scale, h))
+    if i is None:
+        return
+    label = f"{name}'s {what}" if what else name
+    tol = float(tolerance(given, D, err, scale, h)[i])
+    raise MechanismError(
+        f"{label} disagrees with central differences of {lower} at q = {_fmt(q)}: entry {i} is {float(given[i])!r}, "
+        f"the differences give {float(D[i])!r} (tolerance {tol:.2g}). Fix the derivative, or pass "
+        "check_derivatives=False if the function is not smooth there")
 
 
 class ImplicitMechanism:
@@ -46,12 +93,21 @@ class ImplicitMechanism:
     lower, upper:
         Bounds of ``q`` (length ``nq``); they define the domain D.  ``+-inf`` is allowed.
     jacobian:
-        Optional callable ``q -> (ne, nq)`` array ``dPhi/dq``.  Default: central finite
-        differences of ``phi`` with step :data:`FD_STEP_JACOBIAN`.
+        Optional callable ``q -> (ne, nq)`` array ``dPhi/dq``.  Checked when the mechanism is
+        made against Richardson-extrapolated central differences of ``phi`` at three points
+        inside the bounds (a mismatch is a :class:`MechanismError` naming the entry and both
+        values).  Default: the complex step of ``phi`` (exact to rounding) when ``phi`` takes
+        complex input (found out, and verified against differences, at construction), else
+        Richardson-extrapolated central differences of ``phi`` (error ~ 1e-12 relative).
     hessian:
         Optional callable ``q -> (ne, nq, nq)`` array with ``H[i, j, k] = d^2 Phi_i /
-        dq_j dq_k``.  Needed for the derivative of ``det(Phi_y)``.  Default: central
-        finite differences of the Jacobian with step :data:`FD_STEP_HESSIAN`.
+        dq_j dq_k``.  Needed for the derivative of ``det(Phi_y)``.  Checked like ``jacobian``,
+        against differences of the Jacobian.  Default: the complex step of ``jacobian`` when it
+        takes complex input (exact), else one central difference of the exact Jacobian (step
+        eps^(1/3), error ~ 1e-11 relative), or, with neither ``jacobian`` nor a complex-safe
+        ``phi``, Richardson-extrapolated second differences of ``phi`` (~ 1e-10).  The engine
+        then asks only for what ``det(Phi_y)``'s derivative reads (:attr:`evaluate_for_det`).
+        :attr:`derivatives` says which method was chosen.
     names:
         Optional coordinate names (default ``q0, q1, ...``).
     periodic:
@@ -59,18 +115,23 @@ class ImplicitMechanism:
         infinite; when finite they are checked modulo 2 pi.
     evaluate:
         Optional fused callable ``(q, order) -> (phi, J, H)`` (at least ``order + 1``
-        leading entries) computing the three in one call, for speed; it must agree with
-        ``phi``/``jacobian``/``hessian`` (checked once, at the probe point).
+        leading entries) computing the three in one call, for speed; its phi must agree with
+        ``phi`` (to 1e-9), its J and H with ``jacobian``/``hessian`` if given (to 1e-9), else
+        with differences of ``phi`` and of its own J (checked at the probe points).  Given
+        with ``phi`` alone, its derivatives are then used for :meth:`jacobian`/:meth:`hessian`.
     evaluate_into:
         Optional callable ``(q, params, phi, J, H) -> None`` that writes every entry of
         Phi (ne,), Phi_q (ne, nq) and Phi_qq (ne, nq, nq) into the given float arrays;
         ``params`` is ``evaluate_params``.  The engine's Newton loop (eq. 9) then evaluates
         into arrays it keeps, with no allocation: written as a ``numba.njit`` function this
         is the fastest way to give the equations.  When ``evaluate`` is not given it is
-        derived from this one (so every evaluation shares its arithmetic).  Checked once
-        against ``phi``/``jacobian``/``hessian`` at the probe point.
+        derived from this one (so every evaluation shares its arithmetic).  Checked like
+        ``evaluate`` (and that it writes every entry).
     evaluate_params:
         The constants passed to ``evaluate_into`` (a float array; default none).
+    check_derivatives:
+        Check the given derivatives as described (default True); False skips the checks,
+        for functions that are not smooth at the probe points.
     """
 
     def __init__(
@@ -86,6 +147,7 @@ class ImplicitMechanism:
         evaluate: Callable[[np.ndarray, int], tuple] | None = None,
         evaluate_into: Callable | None = None,
         evaluate_params: Sequence[float] = (),
+        check_derivatives: bool = True,
     ) -> None:
         if not callable(phi):
             raise MechanismError("phi must be a callable q -> Phi(q)")
@@ -143,60 +205,60 @@ class ImplicitMechanism:
                 f"coordinates were given ({[self.names[i] for i in self.actuated]}); only "
                 "non-redundant actuation is supported: name exactly one actuator per degree of freedom"
             )
-        if jacobian is not None:
-            J = np.asarray(jacobian(q0), dtype=float)
-            if J.shape != (self.ne, self.nq):
-                raise MechanismError(f"jacobian returns shape {J.shape}, expected {(self.ne, self.nq)}")
-        if hessian is not None:
-            H = np.asarray(hessian(q0), dtype=float)
-            if H.shape != (self.ne, self.nq, self.nq):
-                raise MechanismError(
-                    f"hessian returns shape {H.shape}, expected {(self.ne, self.nq, self.nq)}"
-                )
-        self._fused = None
-        self.evaluate_into = None
-        self.evaluate_params = np.zeros(0)
-        probes = self._probes(q0, lo, hi)
-        if evaluate_into is not None:
-            self._check_evaluate_into(evaluate_into, evaluate_params, probes)
-            if evaluate is None:
-                evaluate = self._evaluate_from_into
-        if evaluate is not None:
-            if not callable(evaluate):
-                raise MechanismError("evaluate must be a callable (q, order) -> (phi, J, H) or None")
-            for qp, want in probes:
-                try:
-                    got = tuple(np.asarray(a, dtype=float) for a in evaluate(qp.copy(), 2)[:3])
-                except Exception as exc:
-                    raise MechanismError(f"evaluate failed when called with q of length {self.nq}: {exc!r}") from exc
-                for name, a, b in zip(("phi", "jacobian", "hessian"), got, want):
-                    if a.shape != b.shape or not np.allclose(a.reshape(b.shape), b, rtol=1e-9, atol=1e-9):
-                        raise MechanismError(f"evaluate disagrees with {name} at the probe point q = {qp.tolist()}")
-            self._fused = evaluate
+        for label, fn, shape in (("jacobian", jacobian, (self.ne, self.nq)),
+                                 ("hessian", hessian, (self.ne, self.nq, self.nq))):
+            if fn is None:
+                continue
+            try:
+                got = np.asarray(fn(q0), dtype=float)
+            except Exception as exc:  # the user's function failed: say where
+                raise MechanismError(f"{label} failed when called with q = {q0.tolist()}: {exc!r}") from exc
+            if got.shape != shape:
+                raise MechanismError(f"{label} returns shape {got.shape}, expected {shape}")
         mask = np.ones(self.nq, dtype=bool)
         mask[self.actuated] = False
         #: Indices of the non-actuated coordinates y (the columns of Phi_y).
         self.unactuated = np.nonzero(mask)[0]
 
-    def _probes(self, q0: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> list:
-        """Points to check a fused evaluation at, with phi/jacobian/hessian there: q0, and a
-        point off every axis inside the bounds (skipped where the functions fail or are not
-        finite, e.g. outside their region of definition)."""
+        self._fused = None
+        self.evaluate_into = None
+        self.evaluate_params = np.zeros(0)
+        probes = self._probe_points(q0, lo, hi)
+        if evaluate_into is not None:
+            self._set_evaluate_into(evaluate_into, evaluate_params, probes)
+            if evaluate is None:
+                evaluate = self._evaluate_from_into
+        fused_name = "evaluate_into" if evaluate_into is not None else "evaluate"
+        if evaluate is not None:
+            if not callable(evaluate):
+                raise MechanismError("evaluate must be a callable (q, order) -> (phi, J, H) or None")
+            self._fused = evaluate
+            for qp in probes:
+                self._check_fused_phi(fused_name, qp)
+        self._choose_derivatives(probes)
+        if check_derivatives:
+            self._check_derivatives(probes, fused_name)
+
+    # -- how the derivatives are obtained, and their checks ----------------------
+    def _probe_points(self, q0: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> list[np.ndarray]:
+        """Points to check derivatives at (deterministic, inside the bounds): the bounds' center
+        q0 and two points off every axis, each kept only where phi is finite (e.g. inside its
+        region of definition)."""
         k = np.arange(self.nq)
-        frac = (-1.0) ** k * 0.11 * (1 + k % 3)  # in [-0.33, 0.33]: inside the bounds
-        q1 = np.where(np.isfinite(lo) & np.isfinite(hi), q0 + frac * (hi - lo),
-                      np.where(np.isfinite(lo), q0 + np.abs(frac), np.where(np.isfinite(hi), q0 - np.abs(frac),
-                                                                              q0 + frac)))
-        out = []
-        for qp in (q0, q1):
+        out = [np.array(q0, dtype=float)]
+        for frac in ((-1.0) ** k * 0.11 * (1 + k % 3),  # in [-0.33, 0.33]
+                     0.29 - 0.13 * ((7 * k) % 5)):  # in [-0.23, 0.29], another pattern
+            q = np.where(np.isfinite(lo) & np.isfinite(hi), q0 + frac * (hi - lo),
+                         np.where(np.isfinite(lo), q0 + np.abs(frac), np.where(np.isfinite(hi), q0 - np.abs(frac),
+                                                                                 q0 + frac)))
             try:
-                want = (self.phi(qp), self.jacobian(qp), self.hessian(qp))
-            except Exception:  # noqa: BLE001 - not defined there (q0 already passed): check at q0 only
+                if np.all(np.isfinite(np.asarray(self._phi(q), dtype=float))):
+                    out.append(q)
+            except Exception:  # noqa: BLE001 - not defined there (q0 already passed): skip it
                 continue
-            out.append((np.array(qp, dtype=float), want))
         return out
 
-    def _check_evaluate_into(self, fn, params, probes: list) -> None:
+    def _set_evaluate_into(self, fn, params, probes: list[np.ndarray]) -> None:
         if not callable(fn):
             raise MechanismError("evaluate_into must be a callable (q, params, phi, J, H) -> None")
         try:
@@ -204,26 +266,140 @@ class ImplicitMechanism:
         except (TypeError, ValueError) as exc:
             raise MechanismError(f"evaluate_params must be a sequence of numbers: {exc}") from None
         ne, nq = self.ne, self.nq
-        for qp, want in probes:
+        for qp in probes:
             out = (np.full(ne, np.nan), np.full((ne, nq), np.nan), np.full((ne, nq, nq), np.nan))
             try:
                 fn(qp.copy(), p, *out)
             except Exception as exc:  # typing errors of numba, or the function's own
                 raise MechanismError(f"evaluate_into failed when called with q of length {nq}, params {p.tolist()}, "
                                      f"phi {out[0].shape}, J {out[1].shape}, H {out[2].shape}: {exc}") from None
-            for name, a, b in zip(("phi", "jacobian", "hessian"), out, want):
-                if not np.allclose(a, b, rtol=1e-9, atol=1e-9):  # an entry left unwritten stays NaN
-                    raise MechanismError(f"evaluate_into disagrees with {name} at the probe point q = {qp.tolist()}"
-                                         " (it must write every entry)")
+            for name, a in zip(("phi", "jacobian", "hessian"), out):
+                bad = np.argwhere(np.isnan(a))
+                if bad.size:
+                    raise MechanismError(f"evaluate_into disagrees with {name} at the probe point q = {qp.tolist()}: "
+                                         f"entry {tuple(int(i) for i in bad[0])} was left unwritten (NaN; it must "
+                                         "write every entry)")
         self.evaluate_into = fn
         self.evaluate_params = p
 
-    def _evaluate_from_into(self, q: np.ndarray, order: int = 2) -> tuple[np.ndarray, ...]:
-        """``evaluate`` through ``evaluate_into``, into fresh arrays."""
+    def _check_fused_phi(self, name: str, qp: np.ndarray) -> None:
+        try:
+            got = tuple(np.asarray(a, dtype=float) for a in self._fused(qp.copy(), 2)[:3])
+        except Exception as exc:
+            raise MechanismError(f"{name} failed when called with q of length {self.nq}: {exc!r}") from exc
+        shapes = ((self.ne,), (self.ne, self.nq), (self.ne, self.nq, self.nq))
+        if len(got) != 3 or any(a.size != int(np.prod(s)) for a, s in zip(got, shapes)):
+            raise MechanismError(f"{name} returns arrays of shapes {[a.shape for a in got]} for order 2, "
+                                 f"expected {list(shapes)}")
+        _tight(name, "phi", got[0].reshape(-1), np.asarray(self._phi(qp), dtype=float).reshape(-1), qp)
+
+    def _choose_derivatives(self, probes: list[np.ndarray]) -> None:
+        """Where the Jacobian and the Hessian come from (:attr:`derivatives` says it in words)."""
+        ne, nq, y = self.ne, self.nq, self.unactuated
+        every = np.arange(nq)
+        q0 = probes[0]
+        self._hess_y = None  # (q) -> H exact on H[:, y, :] and H[:, :, y] only, when cheaper than H
+        cs = None
+        if self._jac is not None:
+            jac_src, jdesc = self._jac, "given"
+        elif self._fused is not None:
+            jac_src, jdesc = (lambda q: self._fused(q, 1)[1]), "fused"
+        else:
+            cs = self._complex_step(probes)
+            if cs is not None:
+                jac_src = cs.jacobian
+                jdesc = "complex step of phi" + (" (batched)" if cs.batched else "")
+            else:
+                jac_src = self._richardson_jacobian
+                jdesc = "Richardson-extrapolated central differences of phi"
+        self._jac_src = jac_src
+        if self._hess is not None:
+            self._hess_src, hdesc = self._hess, "given"
+        elif self._fused is not None:
+            self._hess_src, hdesc = (lambda q: self._fused(q, 2)[2]), "fused"
+        elif jdesc.startswith("Richardson"):
+            phi = self._phi
+            self._hess_src = lambda q: second_differences(phi, q, ne, every)
+            self._hess_y = lambda q: second_differences(phi, q, ne, y)
+            hdesc = "Richardson-extrapolated second differences of phi"
+        else:
+            complex_jac = self._jac is not None and self._complex_jacobian(probes)
+            at = cs.jacobians_at if cs is not None else None
+            self._hess_src = lambda q: hessian_from_jacobian(jac_src, q, ne, every, complex_jac, at)
+            self._hess_y = lambda q: hessian_from_jacobian(jac_src, q, ne, y, complex_jac, at)
+            hdesc = ("complex step of the Jacobian" if complex_jac
+                     else "central differences of the exact Jacobian (step eps^(1/3))")
+        #: How the Jacobian and the Hessian are obtained: "given", "fused" (from evaluate /
+        #: evaluate_into), or the automatic method (see :mod:`sfplanner.mechanism.derivatives`).
+        self.derivatives = {"jacobian": jdesc, "hessian": hdesc}
+        #: ``(q) -> (phi, J, H)`` whose H is exact on the entries the derivative of det(Phi_y)
+        #: reads (H[:, y, :], and H[:, :, y]) and 0 elsewhere: cheaper than the full H when it is
+        #: computed (ne directions instead of nq); None when H is given. The engine prefers it.
+        self.evaluate_for_det = self._evaluate_for_det if self._hess_y is not None else None
+
+    def _complex_step(self, probes: list[np.ndarray]) -> ComplexStep | None:
+        """A complex-step Jacobian of phi, if phi takes complex input and agrees with differences."""
+        q0 = probes[0]
+        if not complex_output(self._phi, q0, (self.ne,)):
+            return None
+        cs = ComplexStep(self._phi, self.nq, self.ne, batched=batched_output(self._phi, q0, self.ne))
+        try:
+            for qp in probes:
+                J = cs.jacobian(qp)
+                D, err, scale, h = richardson(self._phi, qp)
+                D = D.reshape(self.ne, self.nq)
+                if first_mismatch(J, D, tolerance(J, D, err.reshape(D.shape), scale, h)) is not None:
+                    return None
+        except Exception:  # noqa: BLE001 - fails somewhere: not usable
+            return None
+        return cs
+
+    def _complex_jacobian(self, probes: list[np.ndarray]) -> bool:
+        """Whether the given jacobian takes complex input and its complex step agrees with differences."""
+        if not complex_output(self._jac, probes[0], (self.ne, self.nq)):
+            return False
+        nq = self.nq
+        try:
+            for qp in probes:
+                H = hessian_from_jacobian(self._jac, qp, self.ne, np.arange(nq), True)
+                D, err, scale, h = richardson(self._jac, qp)
+                if first_mismatch(H, D, tolerance(H, D, err, scale, h)) is not None:
+                    return False
+        except Exception:  # noqa: BLE001
+            return False
+        return True
+
+    def _richardson_jacobian(self, q: np.ndarray) -> np.ndarray:
+        return richardson(self._phi, q)[0].reshape(self.ne, self.nq)
+
+    def _check_derivatives(self, probes: list[np.ndarray], fused_name: str) -> None:
+        """Given derivatives against Richardson-extrapolated central differences of the given
+        lower-order function (entry-wise, tolerance scaled with the step; see
+        :func:`~sfplanner.mechanism.derivatives.tolerance`); fused ones also against the given
+        separate functions (to 1e-9)."""
         ne, nq = self.ne, self.nq
-        out = (np.empty(ne), np.empty((ne, nq)), np.empty((ne, nq, nq)))
-        self.evaluate_into(np.ascontiguousarray(q, dtype=float), self.evaluate_params, *out)
-        return out[: order + 1]
+        for qp in probes:
+            try:
+                if self._jac is not None:
+                    _against_differences("jacobian", "phi", self._jac, self._phi, qp, (ne, nq))
+                if self._hess is not None:
+                    _against_differences("hessian", "the jacobian", self._hess, self._jac_src, qp, (ne, nq, nq))
+                if self._fused is not None:
+                    fused = self._fused
+                    if self._jac is not None:
+                        _tight(fused_name, "jacobian", np.asarray(fused(qp.copy(), 1)[1], dtype=float),
+                               np.asarray(self._jac(qp), dtype=float), qp)
+                    else:
+                        _against_differences(fused_name, "phi", lambda q: fused(q.copy(), 1)[1], self._phi, qp,
+                                             (ne, nq), what="jacobian")
+                    if self._hess is not None:
+                        _tight(fused_name, "hessian", np.asarray(fused(qp.copy(), 2)[2], dtype=float),
+                               np.asarray(self._hess(qp), dtype=float), qp)
+                    else:
+                        _against_differences(fused_name, f"its own jacobian", lambda q: fused(q.copy(), 2)[2],
+                                             lambda q: fused(q.copy(), 1)[1], qp, (ne, nq, nq), what="hessian")
+            except _Undefined:
+                continue  # a function failed or was not finite near this probe point: check at the others
 
     # -- helpers -----------------------------------------------------------------
     def indices(self, items: Iterable[int | str], what: str) -> np.ndarray:
@@ -250,30 +426,12 @@ class ImplicitMechanism:
         return _finite("phi", np.asarray(self._phi(q), dtype=float).reshape(-1), q)
 
     def jacobian(self, q: np.ndarray) -> np.ndarray:
-        """Phi_q(q), shape (ne, nq)."""
-        if self._jac is not None:
-            return _finite("jacobian", np.asarray(self._jac(q), dtype=float), q)
-        q = np.asarray(q, dtype=float)
-        h = FD_STEP_JACOBIAN
-        J = np.empty((self.ne, self.nq))
-        for k in range(self.nq):
-            e = np.zeros(self.nq)
-            e[k] = h
-            J[:, k] = (self.phi(q + e) - self.phi(q - e)) / (2 * h)
-        return J
+        """Phi_q(q), shape (ne, nq) (given, fused, or as :attr:`derivatives` says)."""
+        return _finite("jacobian", np.asarray(self._jac_src(q), dtype=float), q)
 
     def hessian(self, q: np.ndarray) -> np.ndarray:
         """Second derivatives, shape (ne, nq, nq): H[i, j, k] = d^2 Phi_i / dq_j dq_k."""
-        if self._hess is not None:
-            return _finite("hessian", np.asarray(self._hess(q), dtype=float), q)
-        q = np.asarray(q, dtype=float)
-        h = FD_STEP_HESSIAN
-        H = np.empty((self.ne, self.nq, self.nq))
-        for k in range(self.nq):
-            e = np.zeros(self.nq)
-            e[k] = h
-            H[:, :, k] = (self.jacobian(q + e) - self.jacobian(q - e)) / (2 * h)
-        return 0.5 * (H + H.transpose(0, 2, 1))
+        return _finite("hessian", np.asarray(self._hess_src(q), dtype=float), q)
 
     def evaluate(self, q: np.ndarray, order: int = 1) -> tuple[np.ndarray, ...]:
         """``(phi,)``, ``(phi, J)`` or ``(phi, J, H)`` for ``order`` 0, 1 or 2.
@@ -290,10 +448,20 @@ class ImplicitMechanism:
         phi = self._phi(q)
         if order == 0:
             return (phi,)
-        J = self._jac(q) if self._jac is not None else self.jacobian(q)
+        J = self._jac_src(q)
         if order == 1:
             return phi, J
-        return phi, J, self._hess(q) if self._hess is not None else self.hessian(q)
+        return phi, J, self._hess_src(q)
+
+    def _evaluate_for_det(self, q: np.ndarray) -> tuple[np.ndarray, ...]:
+        return self._phi(q), self._jac_src(q), self._hess_y(q)
+
+    def _evaluate_from_into(self, q: np.ndarray, order: int = 2) -> tuple[np.ndarray, ...]:
+        """``evaluate`` through ``evaluate_into``, into fresh arrays."""
+        ne, nq = self.ne, self.nq
+        out = (np.empty(ne), np.empty((ne, nq)), np.empty((ne, nq, nq)))
+        self.evaluate_into(np.ascontiguousarray(q, dtype=float), self.evaluate_params, *out)
+        return out[: order + 1]
 
     def __repr__(self) -> str:
         act = [self.names[i] for i in self.actuated]

@@ -1,5 +1,6 @@
 import numpy as np
 import pytest
+from hypothesis import given, settings, strategies as st
 
 import sfplanner as sf
 
@@ -197,3 +198,132 @@ def test_the_paper_3rrr_evaluate_into_matches_its_functions():
         np.testing.assert_array_equal(out[0], threerrr.paper_phi(q))
         np.testing.assert_array_equal(out[1], threerrr.paper_jacobian(q))
         np.testing.assert_array_equal(out[2], threerrr.paper_hessian(q))
+
+
+# -- derivatives checked at construction (issue 11, item 2) ------------------------------------
+def _sin_jac(q):
+    s = 0.25 * np.sin(0.25 * (q[1] ** 2 + q[2] ** 2))
+    return np.array([[1.0, s * q[1], s * q[2]]])
+
+
+def _sin_hess(q):
+    a = 0.25 * (q[1] ** 2 + q[2] ** 2)
+    s, c = 0.25 * np.sin(a), 0.125 * np.cos(a)
+    return np.array([[[0.0, 0.0, 0.0], [0.0, s + c * q[1] ** 2, c * q[1] * q[2]],
+                      [0.0, c * q[1] * q[2], s + c * q[2] ** 2]]])
+
+
+_SIN_BOX = ([-1, -20, -20], [1, 20, 20])
+
+
+def test_a_jacobian_with_one_sign_flipped_is_refused_naming_the_entry_and_both_values():
+    def flipped(q):
+        J = _sin_jac(q)
+        J[0, 2] = -J[0, 2]
+        return J
+
+    with pytest.raises(sf.MechanismError) as err:
+        sf.ImplicitMechanism(_sinusoid_phi, [0, 1], *_SIN_BOX, jacobian=flipped)
+    msg = str(err.value)
+    assert "jacobian disagrees with central differences of phi" in msg and "entry (0, 2)" in msg
+    q = np.array([float(v) for v in msg.split("q = [")[1].split("]")[0].split(",")])
+    given, fd = flipped(q)[0, 2], _sin_jac(q)[0, 2]
+    assert abs(given) > 0.1  # the probe point is one where the flip shows
+    import re
+
+    shown = re.search(r"entry \(0, 2\) is (\S+), the differences give (\S+) ", msg)
+    assert shown, msg
+    np.testing.assert_allclose([float(shown[1]), float(shown[2])], [given, fd], rtol=1e-6)
+
+
+def test_a_jacobian_scaled_by_two_and_wrong_hessians_are_refused():
+    with pytest.raises(sf.MechanismError, match=r"jacobian disagrees .* entry \(0, 0\) is 2.0"):
+        sf.ImplicitMechanism(_sinusoid_phi, [0, 1], *_SIN_BOX, jacobian=lambda q: 2 * _sin_jac(q))
+    for bad in (lambda q: -_sin_hess(q), lambda q: 2 * _sin_hess(q)):
+        with pytest.raises(sf.MechanismError, match=r"hessian disagrees with central differences .* entry \(0, 1, 1\)"):
+            sf.ImplicitMechanism(_sinusoid_phi, [0, 1], *_SIN_BOX, jacobian=_sin_jac, hessian=bad)
+    # a Hessian with phi alone is checked against the (automatic) Jacobian
+    with pytest.raises(sf.MechanismError, match="hessian disagrees"):
+        sf.ImplicitMechanism(_sinusoid_phi, [0, 1], *_SIN_BOX, hessian=lambda q: 2 * _sin_hess(q))
+    # the checks can be switched off (for functions that are not smooth at the probe points)
+    m = sf.ImplicitMechanism(_sinusoid_phi, [0, 1], *_SIN_BOX, jacobian=lambda q: 2 * _sin_jac(q),
+                             check_derivatives=False)
+    assert m.derivatives["jacobian"] == "given"
+
+
+def test_a_wrong_evaluate_into_given_alone_is_refused_and_a_correct_one_is_trusted():
+    from sfplanner.paper import _sinusoid_into
+
+    def wrong_h(q, p, phi, J, H):
+        _sin_into_python(q, p, phi, J, H)
+        H[0, 1, 2] = H[0, 2, 1] = -H[0, 1, 2]
+
+    with pytest.raises(sf.MechanismError, match=r"evaluate_into's hessian disagrees with central differences of "
+                                                r"its own jacobian .* entry \(0, 1, 2\)"):
+        sf.ImplicitMechanism(_sinusoid_phi, [0, 1], *_SIN_BOX, evaluate_into=wrong_h, evaluate_params=[0.5, 0.25])
+    m = sf.ImplicitMechanism(_sinusoid_phi, [0, 1], *_SIN_BOX, names=["q1", "q2", "q3"],
+                             evaluate_into=_sinusoid_into, evaluate_params=[0.5, 0.25])
+    assert m.derivatives == {"jacobian": "fused", "hessian": "fused"} and m.evaluate_into is _sinusoid_into
+    q = np.array([0.3, 2.0, -1.5])
+    np.testing.assert_allclose(m.jacobian(q), _sin_jac(q), rtol=1e-14)
+    np.testing.assert_allclose(m.hessian(q), _sin_hess(q), rtol=1e-13, atol=1e-16)
+
+
+def _trig_poly(c):
+    """phi = [c0 q0^3 + sin(c1 q1) q2 - q0, exp(c2 q0) + c3 q1 q2^2 + cos(q0 q1) - q2 - 1]: smooth,
+    with exact derivatives written out."""
+    def phi(q):
+        return np.array([c[0] * q[0] ** 3 + np.sin(c[1] * q[1]) * q[2] - q[0],
+                         np.exp(c[2] * q[0]) + c[3] * q[1] * q[2] ** 2 + np.cos(q[0] * q[1]) - q[2] - 1.0])
+
+    def jac(q):
+        s = np.sin(q[0] * q[1])
+        return np.array([[3 * c[0] * q[0] ** 2 - 1, c[1] * np.cos(c[1] * q[1]) * q[2], np.sin(c[1] * q[1])],
+                         [c[2] * np.exp(c[2] * q[0]) - q[1] * s, c[3] * q[2] ** 2 - q[0] * s, 2 * c[3] * q[1] * q[2] - 1]])
+
+    def hess(q):
+        s, co = np.sin(q[0] * q[1]), np.cos(q[0] * q[1])
+        H = np.zeros((2, 3, 3))
+        H[0, 0, 0] = 6 * c[0] * q[0]
+        H[0, 1, 1] = -c[1] ** 2 * np.sin(c[1] * q[1]) * q[2]
+        H[0, 1, 2] = H[0, 2, 1] = c[1] * np.cos(c[1] * q[1])
+        H[1, 0, 0] = c[2] ** 2 * np.exp(c[2] * q[0]) - q[1] ** 2 * co
+        H[1, 0, 1] = H[1, 1, 0] = -s - q[0] * q[1] * co
+        H[1, 1, 1] = -q[0] ** 2 * co
+        H[1, 1, 2] = H[1, 2, 1] = 2 * c[3] * q[2]
+        H[1, 2, 2] = 2 * c[3] * q[1]
+        return H
+
+    return phi, jac, hess
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.lists(st.floats(-3, 3), min_size=4, max_size=4), st.floats(0.1, 30.0))
+def test_correct_derivatives_always_pass_their_check(c, width):
+    phi, jac, hess = _trig_poly(c)
+    lo, hi = [-width] * 3, [width * 0.7] * 3
+    m = sf.ImplicitMechanism(phi, [0], lo, hi, jacobian=jac, hessian=hess)
+    assert m.derivatives == {"jacobian": "given", "hessian": "given"}
+    # and the automatic ones are exact to rounding (complex step) or close (differences)
+    auto = sf.ImplicitMechanism(phi, [0], lo, hi)
+    assert auto.derivatives["jacobian"].startswith("complex step")
+    q = np.array([0.1, -0.2, 0.3]) * min(width, 2.0)
+    np.testing.assert_allclose(auto.jacobian(q), jac(q), rtol=1e-13, atol=1e-13 * np.abs(jac(q)).max())
+    np.testing.assert_allclose(auto.hessian(q), hess(q), rtol=1e-8, atol=1e-8 * max(1.0, np.abs(hess(q)).max()))
+
+
+def test_phi_that_refuses_complex_input_gets_high_order_differences():
+    import math
+
+    def phi(q):  # math.cos refuses complex input
+        return np.array([q[0] - 0.5 * math.cos(0.25 * (q[1] ** 2 + q[2] ** 2))])
+
+    m = sf.ImplicitMechanism(phi, [0, 1], *_SIN_BOX)
+    assert m.derivatives["jacobian"].startswith("Richardson") and m.derivatives["hessian"].startswith("Richardson")
+    for q in (np.array([0.1, 4.0, -0.4]), np.array([-0.3, -2.5, 3.1])):
+        np.testing.assert_allclose(m.jacobian(q), _sin_jac(q), rtol=1e-10, atol=1e-12)
+        np.testing.assert_allclose(m.hessian(q), _sin_hess(q), rtol=1e-7, atol=1e-9)
+        # the engine's cheaper form: exact where det(Phi_y)'s derivative reads (column y = q3)
+        phi_v, J, Hy = m.evaluate_for_det(q)
+        np.testing.assert_allclose(Hy[:, :, 2], _sin_hess(q)[:, :, 2], rtol=1e-7, atol=1e-9)
+        np.testing.assert_allclose(Hy[:, 2, :], _sin_hess(q)[:, 2, :], rtol=1e-7, atol=1e-9)

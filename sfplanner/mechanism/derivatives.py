@@ -1,0 +1,236 @@
+"""Derivatives of a user's ``Phi(q)``: checks of given ones, and accurate ones when not given.
+
+Used by :class:`~sfplanner.mechanism.implicit.ImplicitMechanism`; pure NumPy, no AD library
+(JAX is hundreds of MB, autograd is unmaintained, CasADi wants its own expression types:
+none of them takes the plain NumPy ``phi`` a user writes).
+
+* :func:`richardson`: central differences at steps h and 2h, Richardson-extrapolated
+  (truncation error O(h^4)), with an error estimate: what a given derivative is checked
+  against, and the Jacobian of a ``phi`` that does not take complex input.
+* :func:`tolerance`: the entry-wise tolerance of such a check: it scales with the step
+  (the difference between the h and 2h estimates bounds the truncation error, eps |f| / h the
+  rounding), so that a correct derivative never fails while a flipped sign or a x2 scale does.
+* Complex step (Squire & Trapp 1998): ``dPhi/dq_k = Im Phi(q + i h e_k) / h`` with h = 1e-20
+  has no subtractive cancellation: exact to rounding, for any ``phi`` written with operations
+  that extend analytically to complex numbers (``+ - * / **``, ``np.sin``, ``np.exp``, ...).
+  Whether a ``phi`` does is found out when the mechanism is made (complex output, and agreement
+  with :func:`richardson` at the probe points).
+* Second derivatives: from an exact Jacobian (given, or complex step), either by complex step
+  of a Jacobian that itself takes complex input (exact) or by one central difference of it
+  (step eps^(1/3): error ~ 1e-11 relative); from ``phi`` alone (no exact Jacobian), by
+  Richardson-extrapolated second differences of ``phi`` (never differences of differences).
+  Only the derivatives along the columns ``y`` of ``Phi_y`` are needed for the derivative of
+  ``det(Phi_y)`` (eq. 6's Jacobian): ``H[:, :, y]`` and, by symmetry, ``H[:, y, :]``, which
+  cost ``ne`` directions instead of ``nq``.
+"""
+from __future__ import annotations
+
+import warnings
+from typing import Callable
+
+import numpy as np
+
+ArrayFn = Callable[[np.ndarray], np.ndarray]
+
+EPS = float(np.finfo(float).eps)
+#: Relative step h of the Richardson-extrapolated central differences (checks and fallback
+#: Jacobian): h_k = CHECK_STEP max(1, |q_k|), and 2 h_k.
+CHECK_STEP = 1e-3
+#: Step of the complex-step derivative (any tiny value: no cancellation).
+COMPLEX_STEP = 1e-20
+#: Relative step of one central difference of an exact Jacobian (eps^(1/3)).
+HESSIAN_STEP = EPS ** (1.0 / 3.0)
+#: Relative step of the Richardson-extrapolated second differences of phi (about eps^(1/6)).
+SECOND_STEP = 2e-3
+#: A check passes when |given - differences| <= CHECK_ERR_FACTOR * (estimated truncation error)
+#: + CHECK_ROUND_FACTOR * eps * scale / h + CHECK_RTOL * max(|given|, |differences|).
+CHECK_ERR_FACTOR = 10.0
+CHECK_ROUND_FACTOR = 1e3
+CHECK_RTOL = 1e-6
+
+
+def steps(q: np.ndarray, rel: float) -> np.ndarray:
+    """Per-coordinate steps rel * max(1, |q_k|), shape (nq,)."""
+    return rel * np.maximum(1.0, np.abs(q))
+
+
+def richardson(g: ArrayFn, q: np.ndarray, rel: float = CHECK_STEP) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
+    """dg/dq at q by Richardson-extrapolated central differences.
+
+    Returns ``(D, err, scale, h)``: D (S..., nq) the derivative of g (values of shape S),
+    err (same shape) |D - D_h|, an over-estimate of D's error (D_h is the plain central
+    difference at step h, error O(h^2); D's is O(h^4)), scale the largest |g| seen (for the
+    rounding error), h (nq,) the steps.
+    """
+    q = np.asarray(q, dtype=float)
+    h = steps(q, rel)
+    cols, errs = [], []
+    scale = 0.0
+    for k in range(q.size):
+        e = np.zeros(q.size)
+        e[k] = h[k]
+        gp, gm, gp2, gm2 = (np.asarray(g(q + s * e), dtype=float) for s in (1.0, -1.0, 2.0, -2.0))
+        d1 = (gp - gm) / (2.0 * h[k])
+        d2 = (gp2 - gm2) / (4.0 * h[k])
+        d = (4.0 * d1 - d2) / 3.0
+        cols.append(d)
+        errs.append(np.abs(d - d1))
+        scale = max(scale, float(np.max(np.abs(np.stack([gp, gm, gp2, gm2])))))
+    return np.stack(cols, axis=-1), np.stack(errs, axis=-1), scale, h
+
+
+def tolerance(given: np.ndarray, D: np.ndarray, err: np.ndarray, scale: float, h: np.ndarray) -> np.ndarray:
+    """Entry-wise tolerance of ``|given - D|`` for D, err, scale, h from :func:`richardson`."""
+    rounding = CHECK_ROUND_FACTOR * EPS * max(1.0, scale) / h  # (nq,): broadcasts over the last axis
+    return CHECK_ERR_FACTOR * err + rounding + CHECK_RTOL * np.maximum(np.abs(given), np.abs(D))
+
+
+def first_mismatch(given: np.ndarray, D: np.ndarray, tol: np.ndarray) -> tuple[int, ...] | None:
+    """The first entry where |given - D| > tol (or given is not finite), or None."""
+    bad = ~(np.abs(given - D) <= tol)
+    if not bad.any():
+        return None
+    return tuple(int(i) for i in np.argwhere(bad)[0])
+
+
+# -- complex step ---------------------------------------------------------------------------
+def complex_output(fn: ArrayFn, q: np.ndarray, shape: tuple[int, ...]) -> bool:
+    """Whether fn(q + i h (1, ..., 1)) runs without a warning and returns complex values of ``shape``."""
+    e = np.full(q.size, 1j * COMPLEX_STEP)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # ComplexWarning: the imaginary part was dropped
+            v = np.asarray(fn(q + e))
+    except Exception:  # noqa: BLE001 - anything: the function does not take complex input
+        return False
+    return bool(np.iscomplexobj(v) and v.size == int(np.prod(shape)))
+
+
+def batched_output(phi: ArrayFn, q: np.ndarray, ne: int) -> bool:
+    """Whether phi evaluates the columns of a (nq, m) complex array at once (shape (ne, m)), with
+    the values it gives each column alone (checked on nq + 1 columns)."""
+    nq = q.size
+    Q = q[:, None] + 1j * COMPLEX_STEP * np.hstack([np.eye(nq), np.ones((nq, 1))]) * (1.0 + np.arange(nq + 1))
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            V = np.asarray(phi(Q))
+            if V.shape != (ne, nq + 1) or not np.iscomplexobj(V):
+                return False
+            for c in range(nq + 1):
+                v = np.asarray(phi(Q[:, c].copy())).reshape(-1)
+                if not (np.allclose(V[:, c].real, v.real, rtol=1e-13, atol=1e-300)
+                        and np.allclose(V[:, c].imag, v.imag, rtol=1e-10, atol=1e-300)):
+                    return False
+    except Exception:  # noqa: BLE001
+        return False
+    return True
+
+
+class ComplexStep:
+    """Exact (to rounding) first and second derivatives from a complex-safe ``phi``.
+
+    ``batched``: phi takes a (nq, m) array and returns (ne, m) (see :func:`batched_output`):
+    one call per Jacobian, one per set of Hessian directions.
+    """
+
+    def __init__(self, phi: ArrayFn, nq: int, ne: int, batched: bool) -> None:
+        self.phi, self.nq, self.ne, self.batched = phi, nq, ne, batched
+        self._eye = 1j * COMPLEX_STEP * np.eye(nq)
+
+    def jacobian(self, q: np.ndarray) -> np.ndarray:
+        q = np.asarray(q, dtype=float)
+        if self.batched:
+            return np.asarray(self.phi(q[:, None] + self._eye)).imag * (1.0 / COMPLEX_STEP)
+        J = np.empty((self.ne, self.nq))
+        for k in range(self.nq):
+            J[:, k] = np.asarray(self.phi(q + self._eye[k])).reshape(-1).imag
+        return J * (1.0 / COMPLEX_STEP)
+
+    def jacobians_at(self, Q: np.ndarray) -> np.ndarray:
+        """Jacobians at the columns of Q (nq, m): shape (m, ne, nq)."""
+        nq, m = Q.shape
+        if self.batched:
+            X = (Q[:, :, None] + self._eye[:, None, :]).reshape(nq, m * nq)
+            V = np.asarray(self.phi(X)).imag.reshape(self.ne, m, nq)
+            return V.transpose(1, 0, 2) * (1.0 / COMPLEX_STEP)
+        return np.stack([self.jacobian(Q[:, c]) for c in range(m)])
+
+
+def hessian_from_jacobian(jac: ArrayFn, q: np.ndarray, ne: int, dirs: np.ndarray, complex_jac: bool,
+                          jacobians_at: Callable[[np.ndarray], np.ndarray] | None = None) -> np.ndarray:
+    """H (ne, nq, nq) from an exact Jacobian, differenced along ``dirs`` only.
+
+    ``H[:, :, k]`` and ``H[:, k, :]`` (k in dirs) hold dJ/dq_k (every entry when dirs is every
+    coordinate; the others are 0 otherwise). ``complex_jac``: jac takes complex input, so
+    dJ/dq_k = Im J(q + i h e_k) / h exactly; else one central difference, step eps^(1/3).
+    ``jacobians_at``: Jacobians at the columns of a (nq, m) array in one call, if available.
+    """
+    q = np.asarray(q, dtype=float)
+    nq = q.size
+    H = np.zeros((ne, nq, nq))
+    if complex_jac:
+        for k in dirs:
+            e = np.zeros(nq, dtype=complex)
+            e[k] = 1j * COMPLEX_STEP
+            H[:, :, k] = np.asarray(jac(q + e)).imag * (1.0 / COMPLEX_STEP)
+    else:
+        h = steps(q, HESSIAN_STEP)[dirs]
+        E = np.zeros((nq, dirs.size))
+        E[dirs, np.arange(dirs.size)] = h
+        if jacobians_at is not None:
+            Js = jacobians_at(np.hstack([q[:, None] + E, q[:, None] - E]))
+            Jp, Jm = Js[: dirs.size], Js[dirs.size:]
+        else:
+            Jp = [np.asarray(jac(q + E[:, t]), dtype=float) for t in range(dirs.size)]
+            Jm = [np.asarray(jac(q - E[:, t]), dtype=float) for t in range(dirs.size)]
+        for t, k in enumerate(dirs):
+            H[:, :, k] = (Jp[t] - Jm[t]) / (2.0 * h[t])
+    return symmetrized(H, dirs)
+
+
+def symmetrized(H: np.ndarray, dirs: np.ndarray) -> np.ndarray:
+    """H with H[:, k, :] = H[:, :, k] for k in dirs; the block of both in dirs averaged."""
+    nq = H.shape[1]
+    if dirs.size == nq:
+        return 0.5 * (H + H.transpose(0, 2, 1))
+    Hk = H[:, :, dirs].copy()  # (ne, nq, m): dJ/dq_k
+    blk = 0.5 * (Hk[:, dirs, :] + Hk[:, dirs, :].transpose(0, 2, 1))
+    Hk[:, dirs, :] = blk
+    H[:, :, dirs] = Hk
+    H[:, dirs, :] = Hk.transpose(0, 2, 1)
+    return H
+
+
+def second_differences(phi: ArrayFn, q: np.ndarray, ne: int, dirs: np.ndarray) -> np.ndarray:
+    """H (ne, nq, nq) from phi alone: Richardson-extrapolated second differences (steps h, 2h),
+    error O(h^4) + O(eps |phi| / h^2) ~ 1e-10 relative; entries H[:, j, k] with j or k in dirs."""
+    q = np.asarray(q, dtype=float)
+    nq = q.size
+    h = steps(q, SECOND_STEP)
+    f0 = np.asarray(phi(q), dtype=float).reshape(-1)
+    H = np.zeros((ne, nq, nq))
+    in_dirs = np.zeros(nq, dtype=bool)
+    in_dirs[dirs] = True
+
+    def f(v):
+        return np.asarray(phi(v), dtype=float).reshape(-1)
+
+    for j in range(nq):
+        for k in range(j, nq):
+            if not (in_dirs[j] or in_dirs[k]):
+                continue
+            est = []
+            for s in (1.0, 2.0):
+                hj, hk = s * h[j], s * h[k]
+                if j == k:
+                    e = np.zeros(nq)
+                    e[k] = hk
+                    est.append((f(q + e) - 2.0 * f0 + f(q - e)) / (hk * hk))
+                else:
+                    ej = np.zeros(nq)
+                    ek = np.zeros(nq)
+                    ej[j], ek[k] = hj, hk
+                    est.append((f(q + ej + ek) - f(q + ej - ek) - f(q - ej + ek) + f(q - ej - ek)) / (4.0 * hj * hk))
+            H[:, j, k] = H[:, k, j] = (4.0 * est[0] - est[1]) / 3.0
+    return H
