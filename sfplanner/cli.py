@@ -23,6 +23,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from ._yaml import preview
+from .planners import PLANNERS
 
 EXIT = {"found": 0, "no_path": 1, "budget_exhausted": 2}
 EXIT_USAGE, EXIT_DATA, EXIT_NOINPUT, EXIT_UNAVAILABLE, EXIT_SOFTWARE, EXIT_CANTCREAT = 64, 65, 66, 69, 70, 73
@@ -189,8 +190,10 @@ class Progress:
     def __call__(self, info: dict) -> None:
         if not self.enabled:
             return
-        sys.stderr.write(f"\r  charts {info['charts']:>8d}   open {info['frontier']:>7d}   "
-                         f"{info['seconds']:7.1f} s ")
+        extra = (f"open {info['frontier']:>7d}" if "frontier" in info else
+                 f"nodes {info['nodes']:>7d}" if "nodes" in info else
+                 f"w {info['weight']:g} bound {info['bound']:.3g} length {info['length']:.4g}" if "bound" in info else "")
+        sys.stderr.write(f"\r  charts {info['charts']:>8d}   {extra}   {info['seconds']:7.1f} s ")
         sys.stderr.flush()
         self.shown = True
 
@@ -363,6 +366,8 @@ def cmd_plan(args) -> int:
     _check_plan_args(args)
     mech = load_mech(args.mechanism)
     prog = Progress(args.quiet)
+    if args.atlas and args.planner != "astar":
+        raise CliError(f"--planner {args.planner}: a saved atlas (--atlas) is answered by the A* only", EXIT_USAGE)
     if args.atlas:
         atlas = Atlas.load(args.atlas, mechanism=mech)
         _check_mech_args(args, mech, atlas.coordinate_names)
@@ -376,7 +381,8 @@ def cmd_plan(args) -> int:
         q_s = parse_configuration(args.start, mech, "--start", kw["fixed"] or {})
         q_g = parse_configuration(args.goal, mech, "--goal", kw["fixed"] or {})
         try:
-            res = plan(mech, q_s, q_g, path_step=args.path_step, heuristic_weight=args.weight, progress=prog, **kw)
+            res = plan(mech, q_s, q_g, path_step=args.path_step, heuristic_weight=args.weight, progress=prog,
+                       planner=args.planner, seed=args.seed, **kw)
         finally:
             prog.done()
     _summary(args, res)
@@ -449,6 +455,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--path-step", type=float, help="largest step between path points (default r/4)")
     p.add_argument("--weight", type=float, default=1.0,
                    help="A* heuristic weight: 1 = the paper's A* (default); e.g. 1.5 = far fewer charts")
+    p.add_argument("--planner", default="astar", choices=PLANNERS,
+                   help="astar: the paper's A* (default; optimal on the chart graph, proves 'no path'); rrt: "
+                   "bidirectional randomized atlas planner (a first path fast, never 'no path'); anytime: "
+                   "weighted A* with decreasing weights (best path so far and its bound)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the randomized planner (default 0)")
     p.add_argument("--atlas", help="answer on a saved atlas (from 'sfplanner atlas') instead of building one")
     p.add_argument("--html", help="write a standalone HTML animation of the path")
     p.add_argument("--frame", help="frame whose trace the HTML draws")

@@ -48,6 +48,9 @@ class PlanResult:
         Ids of the charts whose centers the path goes through.
     parameters:
         The options used (for reports and JSON output).
+    stats:
+        Planner-specific counts (the randomized planner's samples, nodes, rejections; the
+        anytime planner's ``bound`` and its history); empty for the A*.
     """
 
     status: str
@@ -61,6 +64,7 @@ class PlanResult:
     atlas: Atlas | None = None
     chart_path: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
     parameters: dict[str, Any] = field(default_factory=dict)
+    stats: dict[str, Any] = field(default_factory=dict)
 
     @property
     def found(self) -> bool:
@@ -82,7 +86,7 @@ class PlanResult:
             "path": self.path.tolist(),
             "b": [None if not math.isfinite(v) else float(v) for v in self.b],
             "length": float(self.length), "charts": int(self.n_charts), "seconds": float(self.seconds),
-            "parameters": dict(self.parameters),
+            "parameters": dict(self.parameters), "stats": dict(self.stats),
         }
 
 

@@ -119,6 +119,14 @@ def _lift_checked(man: Manifold, q: np.ndarray, which: str) -> np.ndarray:
     return x
 
 
+def _check_planner(planner) -> str:
+    from .planners import PLANNERS
+
+    if not isinstance(planner, str) or planner not in PLANNERS:
+        raise QueryError(f"option planner must be one of {', '.join(map(repr, PLANNERS))}, got {planner!r}")
+    return planner
+
+
 def _options(b_max, r, epsilon, avoid_singularities, max_charts, time_limit, b_scale=None) -> AtlasOptions:
     return AtlasOptions(b_max=b_max, r=r, epsilon=epsilon, avoid_singularities=avoid_singularities,
                         max_charts=max_charts, time_limit=time_limit, b_scale=b_scale)
@@ -202,7 +210,8 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], *, b_max: floa
          fixed: Mapping[int | str, float] | None = None, max_charts: int = 200_000,
          time_limit: float | None = None, path_step: float | None = None,
          snap_tol: float = 1e-2, smooth: bool = True, heuristic_weight: float = 1.0,
-         b_scale: float | None = None, progress: Callable[[dict], None] | None = None) -> PlanResult:
+         b_scale: float | None = None, progress: Callable[[dict], None] | None = None,
+         planner: str = "astar", seed: int = 0) -> PlanResult:
     """Plan a singularity-free path from q_start to q_goal (paper Algorithm 1).
 
     Parameters are those of :class:`~sfplanner.options.AtlasOptions` and
@@ -216,8 +225,19 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], *, b_max: floa
     ``{"charts", "frontier", "seconds"}``.  Returns a :class:`PlanResult`; "no_path"
     only when the start's component was exhausted, "budget_exhausted" when
     ``max_charts``/``time_limit`` ran out.
+
+    ``planner`` (see :data:`sfplanner.planners.PLANNERS`): "astar" (the default, the paper's
+    A*: shortest through chart centers, proves "no path"); "rrt" (the bidirectional randomized
+    atlas planner of :mod:`sfplanner.planners.rrt`: a first path fast, shortcut on M, never a
+    "no path" from search); "anytime" (weighted A* with decreasing weights,
+    :mod:`sfplanner.planners.anytime`: the best path so far and its bound ``stats["bound"]``
+    when the time runs out).  ``seed`` seeds the randomized planner (same seed, same path).
     """
     t0 = time.perf_counter()
+    planner = _check_planner(planner)
+    from .planners.rrt import _rng
+
+    _rng(seed)  # validated for every planner
     opts = _options(b_max, r, epsilon, avoid_singularities, max_charts, time_limit, b_scale)
     qopts = QueryOptions(path_step=path_step, snap_tol=snap_tol, heuristic_weight=heuristic_weight)
     man = _manifold(mech, opts, fixed)
@@ -227,6 +247,16 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], *, b_max: floa
     x_s = project_query(man, q_start, "start", qopts.snap_tol)
     x_g = project_query(man, q_goal, "goal", qopts.snap_tol)
     q_s = x_s[: man.nq].copy()
+    if planner != "astar":
+        params.update(planner=planner, seed=seed)
+        from .planners import anytime, rrt
+
+        if man.avoid and np.sign(x_s[-1]) != np.sign(x_g[-1]):
+            return _empty(man, "no_path", "no path: det(Phi_y) has opposite signs at the start and the goal, and "
+                          "no path on M changes it (det(Phi_y) b = 1 along it)", Atlas(man, opts), t0, params)
+        run = rrt.plan_rrt if planner == "rrt" else anytime.plan_anytime
+        return run(man, opts, x_s, x_g, q_start=q_start, q_goal=q_goal, step=step, smooth=bool(smooth),
+                   seed=seed, t0=t0, params=params, progress=progress)
     atlas = Atlas(man, opts)
     atlas.progress = progress
     if opts.time_limit is not None:

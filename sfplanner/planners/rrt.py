@@ -1,0 +1,552 @@
+"""A bidirectional randomized atlas planner on the singularity-free manifold M (AtlasRRT-like).
+
+After Jaillet and Porta, *Path planning under kinematic constraints by rapidly exploring
+manifolds*, IEEE T-RO 2013, which the paper's conclusion points to for higher dimensions.
+It works on the same M as the A* (eq. 6: ``F = [Phi; fixed; det(Phi_y) b - 1]``,
+``|b| <= b_max``, the domain D, periodic angles, fixed coordinates) and differs from it in
+how M is covered:
+
+* **Charts on demand.** A chart is a center on M, its tangent basis Psi (nx, d) and a set
+  of half-spaces ``u . u_k <= |u_k|^2 / 2``, one per chart k whose center lies within 2r
+  (``u_k`` = k's center in this chart's coordinates): no polytope, no vertex
+  enumeration, so a chart costs the same in any dimension d.  Charts are made where the
+  trees go, not exhaustively.
+* **Two trees**, from the start and from the goal, grown RRT-Connect style: a random
+  point is sampled in the tangent space of a random chart (a ball of radius
+  :data:`EXPLORE` r, rejected where another chart's half-space covers it, so the samples
+  go where M is not yet covered); one tree is extended toward it, the other toward the
+  new node; the trees swap.  When an extension reaches the other tree, the path is the two
+  branches joined.
+* **Extension.** From a node, a step of length ``h`` (at most the path step) is taken in
+  the current chart's tangent space toward the target and projected onto M (eq. 9).  The
+  step switches to the neighbour chart whose half-space it crosses, opens a new chart
+  at the current node when it leaves the chart's ball or the projection fails (eq. 11),
+  and is halved while it lands farther than the path step from the node.  A step is
+  **rejected** when it leaves D or lands on the other sheet of b: the sign of b (of
+  ``det(Phi_y)``) is the start's at every node, and consecutive nodes are at most the
+  path step apart, so the tree path is as dense as the A*'s densified path.
+* **Angles** are handled modulo 2 pi everywhere (the Manifold's wrapped difference): the
+  goal is given as the query gives it, no 2 pi copy is chosen.
+
+It is seeded (a ``numpy.random.Generator``) and deterministic for a seed as long as the time
+budget does not bind.  It never proves "no path" by search: out of samples, charts or time,
+it says ``budget_exhausted``.  (One proof needs no search: b has opposite signs at the start
+and the goal; :func:`sfplanner.plan` reports that as ``no_path`` for this planner and the anytime one.)
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Callable
+
+import numpy as np
+
+from .._jit import njit
+from ..atlas.chart import newton_project
+from ..errors import QueryError
+from ..manifold import Manifold
+
+if TYPE_CHECKING:
+    from ..path import PlanResult
+
+#: Samples are drawn in a ball of radius EXPLORE * r of a chart's tangent space.
+EXPLORE = 1.5
+#: Default number of samples (iterations) when no time limit is given.
+MAX_SAMPLES = 20_000
+#: Largest number of steps of one extension toward a node of the other tree.
+MAX_CONNECT_STEPS = 1000
+#: Chart switches per step before the current chart is kept anyway.
+MAX_SWITCHES = 3
+#: Copies of the goal (modulo 2 pi) the start's tree first walks straight toward.
+GOAL_COPIES = 8
+#: A projected step within this distance (x-space) of the target reached it.
+REACH = 1e-7
+
+
+class _Budget(Exception):
+    """Internal: a budget ran out."""
+
+
+@dataclass
+class RRTOutcome:
+    """What the search returns to :func:`sfplanner.plan`: ``points`` (dense, on M, from the
+    start to the goal) when a connection was made, else None, with ``reason`` and ``stats``."""
+
+    points: list[np.ndarray] | None
+    reason: str
+    stats: dict = field(default_factory=dict)
+    #: what ``accept`` returned for the path (see :meth:`BiRRT.run`)
+    accepted: object = None
+
+
+class ChartSet:
+    """Charts made on demand: centers (n, nx), bases (nx, d) each, and half-spaces.
+
+    Chart j's half-space from chart k is ``u . u_jk <= |u_jk|^2 / 2`` with ``u_jk`` k's
+    center in j's tangent coordinates (the bisector of the two centers as seen from j).
+    Two charts are neighbours when their centers are within 2r and each center lies
+    within epsilon of the other's tangent space (the same sheet of M there).
+    """
+
+    def __init__(self, man: Manifold, r: float, eps: float) -> None:
+        self.man = man
+        self.r = r
+        self.eps = eps
+        self.n = 0
+        self.C = np.empty((64, man.nx))
+        self.B: list[np.ndarray] = []
+        self.N: list[np.ndarray] = []  # (m, d) half-space normals u_jk
+        self.O: list[np.ndarray] = []  # (m,) offsets |u_jk|^2 / 2
+        self.K: list[list[int]] = []  # the neighbour of each half-space
+
+    def add(self, x: np.ndarray, basis: np.ndarray) -> int:
+        man, j = self.man, self.n
+        if j == self.C.shape[0]:
+            C = np.empty((2 * j, man.nx))
+            C[:j] = self.C
+            self.C = C
+        self.C[j] = x
+        self.B.append(basis)
+        normals, offsets, nbrs = [], [], []
+        if j:
+            D = man.diff(self.C[:j], x)  # (j, nx): other centers minus x
+            d2 = np.einsum("ij,ij->i", D, D)
+            for k in np.nonzero(d2 < 4.0 * self.r * self.r)[0].tolist():
+                u_jk = basis.T @ D[k]
+                u_kj = -(self.B[k].T @ D[k])
+                e2 = self.eps * self.eps
+                if d2[k] - u_jk @ u_jk > e2 or d2[k] - u_kj @ u_kj > e2:
+                    continue  # k is not on the sheet of M this tangent space describes
+                normals.append(u_jk)
+                offsets.append(0.5 * float(u_jk @ u_jk))
+                nbrs.append(k)
+                self.N[k] = np.vstack([self.N[k], u_kj])
+                self.O[k] = np.append(self.O[k], 0.5 * float(u_kj @ u_kj))
+                self.K[k].append(j)
+        d = man.d
+        self.N.append(np.array(normals).reshape(-1, d))
+        self.O.append(np.array(offsets, dtype=float))
+        self.K.append(nbrs)
+        self.n += 1
+        return j
+
+    def violated(self, c: int, u: np.ndarray) -> int:
+        """The neighbour whose half-space u crosses most in chart c, or -1 (u inside all)."""
+        if not self.K[c]:
+            return -1
+        k = _most_violated(self.N[c], self.O[c], u)
+        return self.K[c][k] if k >= 0 else -1
+
+
+class Tree:
+    """Nodes (x on M), each with its parent and the chart it was made in."""
+
+    def __init__(self, man: Manifold, root: np.ndarray, chart: int) -> None:
+        self.man = man
+        self.X = np.empty((256, man.nx))
+        self.X[0] = root
+        self.parent = [-1]
+        self.chart = [chart]
+        self.n = 1
+
+    def add(self, x: np.ndarray, parent: int, chart: int) -> int:
+        if self.n == self.X.shape[0]:
+            X = np.empty((2 * self.n, self.man.nx))
+            X[: self.n] = self.X
+            self.X = X
+        self.X[self.n] = x
+        self.parent.append(parent)
+        self.chart.append(chart)
+        self.n += 1
+        return self.n - 1
+
+    def nearest(self, x: np.ndarray) -> int:
+        D = self.man.diff(self.X[: self.n], x)
+        return int(np.argmin(np.einsum("ij,ij->i", D, D)))
+
+    def branch(self, i: int) -> list[np.ndarray]:
+        """Nodes from the root to node i."""
+        out = []
+        while i >= 0:
+            out.append(self.X[i].copy())
+            i = self.parent[i]
+        return out[::-1]
+
+
+class BiRRT:
+    """The search (see the module docstring); :meth:`run` returns an :class:`RRTOutcome`."""
+
+    def __init__(self, man: Manifold, x_s: np.ndarray, x_g: np.ndarray, *, r: float, epsilon: float,
+                 step: float, rng: np.random.Generator, max_charts: int, max_samples: int,
+                 deadline: float | None, newton_tol: float = 1e-10, newton_max_iter: int = 30,
+                 progress: Callable[[dict], None] | None = None) -> None:
+        self.man = man
+        self.r, self.eps, self.step = float(r), float(epsilon), float(step)
+        #: a step's length in the tangent space: a little under the path step, so that most land within it
+        self.delta = 0.9 * self.step
+        self.rng = rng
+        self.max_charts, self.max_samples, self.deadline = int(max_charts), int(max_samples), deadline
+        self.tol, self.max_iter = float(newton_tol), int(newton_max_iter)
+        self.progress = progress
+        self.sign = float(np.sign(x_s[-1])) if man.avoid else 0.0
+        self.charts = ChartSet(man, self.r, self.eps)
+        self.x_s, self.x_g = np.array(x_s, dtype=float), np.array(x_g, dtype=float)
+        self.stats = {"samples": 0, "steps": 0, "sign_rejections": 0, "domain_rejections": 0,
+                      "newton_failures": 0, "chart_switches": 0, "connections_tried": 0}
+        self._t0 = time.perf_counter()
+        self._t_progress = self._t0
+        self._period = np.ascontiguousarray(man.period, dtype=float)
+        self._raw = False  # extensions toward a target use the wrapped difference (see extend)
+        self._u = np.empty(man.d)
+        self._x0 = np.empty(man.nx)
+        self._guess = np.empty(man.nx)
+
+    # -- charts --------------------------------------------------------------------
+    def chart_at(self, x: np.ndarray) -> int:
+        """A new chart centered at x (on M); -1 when F_x is rank deficient there."""
+        if self.charts.n >= self.max_charts:
+            raise _Budget(f"max_charts = {self.max_charts} reached")
+        _, Fx = self.man.F_and_jacobian(x)
+        basis = self.man.tangent_basis(Fx)
+        if basis is None:
+            return -1
+        return self.charts.add(np.array(x, dtype=float), basis)
+
+    # -- one step, one extension ----------------------------------------------------------
+    def _step(self, c: int, cur: np.ndarray, target: np.ndarray, h: float, switches: int):
+        """One step of length <= h from cur (on M) toward target in chart c.
+
+        Returns ("ok", x), ("switch", k), ("chart", None) (open a chart at cur),
+        ("halve", None) or ("stop", None)."""
+        man, cs = self.man, self.charts
+        B = cs.B[c]
+        u_new, x0, guess = self._u, self._x0, self._guess
+        code = _tangent_step(cs.C[c], B, cur, target, h, self._period, self.r, self._raw, u_new, x0, guess)
+        if code == _STOP:
+            return "stop", None
+        if code == _OUTSIDE:
+            return "chart", None
+        if switches < MAX_SWITCHES:
+            k = cs.violated(c, u_new)
+            if k >= 0:
+                return "switch", k
+        # guess = x0 plus the normal offset of cur from the tangent space: a predictor only (eq. 9 fixes u)
+        x, _ = newton_project(man, guess, B, tol=self.tol, max_iter=self.max_iter, max_dist=self.eps, origin=x0)
+        if x is None:
+            self.stats["newton_failures"] += 1
+            return "chart", None
+        if not man.in_domain(x):
+            self.stats["domain_rejections"] += 1
+            return "stop", None
+        if self.sign and not np.sign(x[-1]) == self.sign:
+            self.stats["sign_rejections"] += 1  # the other sheet of b: never joined to this one
+            return "stop", None
+        if _dist(x, cur, self._period) > self.step:
+            return "halve", None
+        return "ok", x
+
+    def extend(self, tree: Tree, i: int, target: np.ndarray, max_steps: int, raw: bool = False) -> tuple[int, bool]:
+        """Grow ``tree`` from node i toward target; (last node added or i, whether the target was
+        reached from that node by one more step).  ``raw``: head for this copy of the target
+        (the plain difference, periodic coordinates not wrapped; the nodes of one extension have
+        continuous coordinates), not for its nearest 2 pi image."""
+        man = self.man
+        cur = tree.X[i]
+        c = tree.chart[i]
+        node = i
+        self._raw = bool(raw)
+        period = self._period if not raw else np.zeros_like(self._period)
+        for _ in range(max_steps):
+            d_rem = _dist(target, cur, period)
+            h = min(self.delta, d_rem)
+            x = None
+            switches = 0
+            new_chart = False
+            for _attempt in range(12):
+                kind, val = self._step(c, cur, target, h, switches)
+                if kind == "ok":
+                    x = val
+                    break
+                if kind == "switch":
+                    c = val
+                    switches += 1
+                    self.stats["chart_switches"] += 1
+                elif kind == "chart":
+                    if new_chart or man.distance(self.charts.C[c], cur) <= 1e-12:
+                        break  # a chart centered here does not help either
+                    c2 = self.chart_at(cur)
+                    if c2 < 0:
+                        break
+                    c = c2
+                    new_chart = True
+                    switches = MAX_SWITCHES  # the new chart is the one closest to cur
+                    if node >= 0:
+                        tree.chart[node] = c
+                elif kind == "halve":
+                    h *= 0.5
+                    if h < 1e-4 * self.delta:
+                        break
+                else:
+                    break
+            if x is None:
+                return node, False
+            self.stats["steps"] += 1
+            if _dist(x, target, self._period) <= REACH:
+                return node, True
+            if _dist(target, x, period) >= d_rem - 1e-3 * h:
+                return node, False  # no progress toward a target off M (a sample)
+            node = tree.add(x, node, c)
+            cur = tree.X[node]
+        return node, False
+
+    # -- the search ------------------------------------------------------------------
+    def _check_budget(self) -> None:
+        now = time.perf_counter()
+        if self.deadline is not None and now > self.deadline:
+            raise _Budget("time_limit reached")
+        if self.stats["samples"] >= self.max_samples:
+            raise _Budget(f"max_samples = {self.max_samples} reached")
+        if self.progress is not None and now - self._t_progress >= 0.25:
+            self._t_progress = now
+            self.progress({"charts": self.charts.n, "nodes": self.n_nodes, "seconds": now - self._t0})
+
+    @property
+    def n_nodes(self) -> int:
+        return sum(t.n for t in getattr(self, "trees", ()))
+
+    def sample(self) -> np.ndarray:
+        """A point near M: uniform in a ball of radius EXPLORE r of a random chart's tangent space,
+        outside its neighbours' half-spaces (ten tries, then the last one)."""
+        cs, d = self.charts, self.man.d
+        R = EXPLORE * self.r
+        for _ in range(10):
+            c = int(self.rng.integers(cs.n))
+            g = self.rng.standard_normal(d)
+            u = g * (R * self.rng.random() ** (1.0 / d) / max(float(np.linalg.norm(g)), 1e-300))
+            if cs.violated(c, u) < 0:
+                break
+        return cs.C[c] + cs.B[c] @ u
+
+    def run(self, accept: Callable[[list[np.ndarray]], object] | None = None) -> RRTOutcome:
+        """Search until the trees connect into a path that ``accept`` (called with the dense
+        points, start to goal) returns a true value for (None: any path), or a budget runs out."""
+        self.accept = accept
+        cs = self.charts
+        try:
+            c_s = self.chart_at(self.x_s)
+            c_g = self.chart_at(self.x_g)
+        except _Budget as exc:
+            return RRTOutcome(None, str(exc), self._stats())
+        if c_s < 0 or c_g < 0:
+            raise QueryError("the start or the goal is a singular point of the C-space (Phi_q rank deficient)")
+        ts, tg = Tree(self.man, self.x_s, c_s), Tree(self.man, self.x_g, c_g)
+        self.trees = (ts, tg)
+        try:
+            # first, straight from the start toward the goal's nearest 2 pi copies (on M)
+            for copy in goal_copies(self.man, self.x_s, self.x_g, GOAL_COPIES):
+                last, reached = self.extend(ts, 0, copy, MAX_CONNECT_STEPS, raw=True)
+                if reached and (out := self._joined(ts, last, tg, 0)) is not None:
+                    return out
+                self._check_budget()
+            a, b = tg, ts
+            while True:
+                self._check_budget()
+                self.stats["samples"] += 1
+                target = self.sample()
+                i = a.nearest(target)
+                new, _ = self.extend(a, i, target, max(4, int(math.ceil(4.0 * EXPLORE * self.r / self.delta))))
+                if new != i:
+                    self.stats["connections_tried"] += 1
+                    x_new = a.X[new]
+                    last, reached = self.extend(b, b.nearest(x_new), x_new, MAX_CONNECT_STEPS)
+                    if reached:
+                        out = self._joined(a, new, b, last) if a is ts else self._joined(b, last, a, new)
+                        if out is not None:
+                            return out
+                a, b = b, a
+        except _Budget as exc:
+            return RRTOutcome(None, f"{exc} after {self.stats['samples']} samples, {cs.n} charts, "
+                                    f"{self.n_nodes} nodes", self._stats())
+
+    def _joined(self, ts: Tree, i: int, tg: Tree, j: int) -> RRTOutcome | None:
+        """The path through start-tree node i and goal-tree node j, or None when ``accept`` refused it."""
+        pts = ts.branch(i) + tg.branch(j)[::-1]
+        verdict = True if self.accept is None else self.accept(pts)
+        if not verdict:
+            self.stats["refused_paths"] = self.stats.get("refused_paths", 0) + 1
+            return None
+        return RRTOutcome(pts, "connected", self._stats(), verdict)
+
+    def _stats(self) -> dict:
+        out = dict(self.stats)
+        out.update(charts=self.charts.n, nodes=self.n_nodes)
+        return out
+
+
+def goal_copies(man: Manifold, x_s: np.ndarray, x_g: np.ndarray, limit: int) -> list[np.ndarray]:
+    """Up to ``limit`` 2 pi copies of x_g, nearest to x_s first: the nearest copy, then the ones
+    that go the other way round on some of the periodic coordinates whose wrapped difference
+    exceeds pi/2 (a path may have to: a leg that must turn the long way)."""
+    near = x_s + man.diff(x_g, x_s)
+    d = near - x_s
+    far = [k for k in np.nonzero(man.is_periodic)[0].tolist() if abs(d[k]) > 0.5 * math.pi]
+    if not far or limit <= 1:
+        return [near]
+    # each subset S of `far` flipped: |d|^2 grows by sum over S of (2 pi - |d_k|)^2 - d_k^2
+    gain = {k: (2 * math.pi - abs(d[k])) ** 2 - d[k] ** 2 for k in far}
+    subsets: list[tuple[float, tuple[int, ...]]] = [(0.0, ())]
+    for k in sorted(far, key=gain.get):
+        subsets += [(g + gain[k], s + (k,)) for g, s in subsets]
+        subsets.sort()
+        subsets = subsets[:limit]
+    out = []
+    for _, sub in subsets:
+        c = near.copy()
+        for k in sub:
+            c[k] -= math.copysign(2 * math.pi, d[k])
+        out.append(c)
+    return out
+
+
+@njit
+def _dist(a, b, period):
+    """|a - b| with periodic coordinates (period > 0) wrapped to the nearest image."""
+    s = 0.0
+    for k in range(a.shape[0]):
+        v = a[k] - b[k]
+        p = period[k]
+        if p > 0.0:
+            v -= p * np.round(v / p)
+        s += v * v
+    return math.sqrt(s)
+
+
+_OK, _STOP, _OUTSIDE = 0, 1, 2
+
+
+@njit
+def _tangent_step(C, B, cur, target, h, period, r, raw, u_new, x0, guess):
+    """The tangent point of one step: u_new = u(cur) + min(h, |dv|) dv/|dv| with dv the tangent
+    part of target - cur (wrapped unless ``raw``) in the chart (C, B); x0 = C + B u_new, guess =
+    x0 plus cur's normal offset.  Returns _OK, _STOP (no tangent direction) or _OUTSIDE
+    (|u_new| > r)."""
+    nx, d = B.shape
+    rel = np.empty(nx)
+    dif = np.empty(nx)
+    for k in range(nx):
+        v = cur[k] - C[k]
+        w = target[k] - cur[k]
+        p = period[k]
+        if p > 0.0:
+            v -= p * np.round(v / p)
+            if not raw:
+                w -= p * np.round(w / p)
+        rel[k] = v
+        dif[k] = w
+    n2 = 0.0
+    ucur = np.empty(d)
+    dv = np.empty(d)
+    for t in range(d):
+        a = 0.0
+        b = 0.0
+        for k in range(nx):
+            a += B[k, t] * rel[k]
+            b += B[k, t] * dif[k]
+        ucur[t] = a
+        dv[t] = b
+        n2 += b * b
+    n = math.sqrt(n2)
+    if n <= 1e-12:
+        return _STOP
+    f = min(h, n) / n
+    u2 = 0.0
+    for t in range(d):
+        u_new[t] = ucur[t] + f * dv[t]
+        u2 += u_new[t] * u_new[t]
+    if u2 > r * r:
+        return _OUTSIDE
+    for k in range(nx):
+        a = cur[k] - rel[k]  # the copy of C nearest cur: the nodes' coordinates stay continuous
+        o = rel[k]
+        for t in range(d):
+            a += B[k, t] * u_new[t]
+            o -= B[k, t] * ucur[t]
+        x0[k] = a
+        guess[k] = a + o
+    return _OK
+
+
+@njit
+def _most_violated(N, O, u):
+    """The row k maximising N[k] . u - O[k] when that is > 0, else -1."""
+    best = 0.0
+    arg = -1
+    for k in range(N.shape[0]):
+        v = -O[k]
+        for t in range(u.shape[0]):
+            v += N[k, t] * u[t]
+        if v > best:
+            best = v
+            arg = k
+    return arg
+
+
+def search(man: Manifold, x_s: np.ndarray, x_g: np.ndarray, *, r: float, epsilon: float, step: float,
+           seed: int | np.random.Generator, max_charts: int, deadline: float | None,
+           max_samples: int = MAX_SAMPLES, newton_tol: float = 1e-10, newton_max_iter: int = 30,
+           progress: Callable[[dict], None] | None = None,
+           accept: Callable[[list[np.ndarray]], object] | None = None) -> RRTOutcome:
+    """Run :class:`BiRRT` from x_s to x_g (both on M, inside D, b of one sign)."""
+    rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+    return BiRRT(man, x_s, x_g, r=r, epsilon=epsilon, step=step, rng=rng, max_charts=max_charts,
+                 max_samples=max_samples, deadline=deadline, newton_tol=newton_tol,
+                 newton_max_iter=newton_max_iter, progress=progress).run(accept)
+
+
+def plan_rrt(man: Manifold, opts, x_s: np.ndarray, x_g: np.ndarray, *, q_start, q_goal, step: float,
+             smooth: bool, seed, t0: float, params: dict, progress=None,
+             max_samples: int = MAX_SAMPLES) -> "PlanResult":
+    """``sf.plan(..., planner="rrt")``: search, shortcut on M, verify (see :func:`._common.finish`).
+
+    ``opts`` is the query's :class:`~sfplanner.options.AtlasOptions` (r, epsilon, max_charts,
+    time_limit, Newton settings); the sample budget is ``max_samples`` when no time limit is given.
+    """
+    from . import _common
+
+    deadline = None if opts.time_limit is None else t0 + opts.time_limit
+    samples = max_samples if opts.time_limit is None else 2**62
+    kept: dict = {}
+
+    def accept(pts):
+        out, info = _common.finish(man, pts, x_s=x_s, x_g=x_g, step=step, r=opts.r, epsilon=opts.epsilon,
+                                   smooth=smooth)
+        kept.update(info)
+        return out
+
+    t_search = time.perf_counter()
+    res = search(man, x_s, x_g, r=opts.r, epsilon=opts.epsilon, step=step, seed=_rng(seed),
+                 max_charts=opts.max_charts, deadline=deadline, max_samples=samples,
+                 newton_tol=opts.newton_tol, newton_max_iter=max(opts.newton_max_iter, 30), progress=progress,
+                 accept=accept)
+    stats = dict(res.stats)
+    stats["search_seconds"] = time.perf_counter() - t_search
+    if res.points is None:
+        msg = (f"budget exhausted: {res.reason}; no conclusion (the randomized planner never proves "
+               "that no path exists: use planner='astar' for that, or raise the budget)")
+        return _common.empty(man, "budget_exhausted", msg, n_charts=stats["charts"], t0=t0, params=params,
+                             stats=stats)
+    pts = res.accepted
+    stats.update(shortcut=kept.get("shortcut", False), length_before_shortcut=kept.get("length_before"))
+    msg = (f"found by the randomized planner: {stats['charts']} charts, {stats['nodes']} nodes, "
+           f"{stats['samples']} samples" + (", shortcut on M" if stats["shortcut"] else ""))
+    return _common.result(man, pts, x_s=x_s, message=msg, n_charts=stats["charts"], t0=t0, params=params,
+                          stats=stats)
+
+
+def _rng(seed) -> np.random.Generator:
+    if isinstance(seed, np.random.Generator):
+        return seed
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise QueryError(f"option seed must be an integer >= 0 or a numpy Generator, got {seed!r}")
+    return np.random.default_rng(int(seed))
