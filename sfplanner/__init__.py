@@ -11,7 +11,7 @@ Typical use::
     sf.export_html(mech, res, "path.html")
 """
 from .atlas import Atlas
-from .errors import MechanismError, NumericalError, QueryError, SfPlannerError
+from .errors import InternalError, MechanismError, NumericalError, QueryError, SfPlannerError
 from .manifold import Manifold
 from .mechanism.implicit import ImplicitMechanism
 from .mechanism.pinocchio_model import Mechanism, MechanismWarning, load_mechanism
@@ -35,7 +35,7 @@ def __dir__() -> list[str]:
     return sorted(set(globals()) | set(_VIZ))
 
 __all__ = [
-    "Atlas", "AtlasOptions", "ImplicitMechanism", "Manifold", "Mechanism", "MechanismError",
+    "Atlas", "AtlasOptions", "ImplicitMechanism", "InternalError", "Manifold", "Mechanism", "MechanismError",
     "MechanismWarning", "NumericalError", "PlanResult", "QueryError", "QueryOptions", "SfPlannerError",
     "build_atlas", "export_html", "load_mechanism", "plan", "plot_atlas", "plot_workspace", "show",
     "verify_path",

@@ -21,3 +21,9 @@ class QueryError(SfPlannerError, ValueError):
 
 class NumericalError(SfPlannerError, FloatingPointError):
     """A user function returned NaN/inf or a numerical method broke down."""
+
+
+class InternalError(SfPlannerError, RuntimeError):
+    """The planner broke its own contract (e.g. a path it was about to return as found failed the
+    planner's final check): a bug in sfplanner, never a property of the query.  Please report it
+    with the query that raised it."""

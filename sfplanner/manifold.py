@@ -122,6 +122,7 @@ class Manifold:
         self._into = getattr(mech, "evaluate_into", None)
         self._into_params = np.ascontiguousarray(getattr(mech, "evaluate_params", np.zeros(0)), dtype=float)
         self._into_out = (np.zeros(self.ne), np.zeros((self.ne, self.nq)), np.zeros((self.ne, self.nq, self.nq)))
+        self._det_scratch = (np.zeros(self.ne), np.zeros((self.ne, self.nq)), np.zeros((self.ne, self.nq, self.nq)))
         self._order = 2 if self.avoid else 1  # derivatives of Phi that F_x needs
         self._fixed_rows = self.ne + np.arange(self.nfix)
         self._any_periodic = bool(self.is_periodic.any())
@@ -181,6 +182,115 @@ class Manifold:
         if not math.isfinite(det):
             raise self._eval_error(NONFINITE, np.asarray(q, dtype=float))
         return det
+
+    def det_y_many(self, Q: np.ndarray) -> np.ndarray:
+        """det(Phi_y) at each row of Q (m, nq) -> (m,); NaN where it is not finite."""
+        return self.residual_and_det_many(Q)[1]
+
+    def residual_and_det_many(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(max |Phi|, det(Phi_y)) at each row of Q (m, nq), each (m,), from one evaluation of the
+        mechanism per row (NaN where a value is not finite)."""
+        Q = np.ascontiguousarray(Q, dtype=float).reshape(-1, self.nq)
+        m, ne, nq = Q.shape[0], self.ne, self.nq
+        P = np.empty((m, ne))
+        Js = np.empty((m, ne, nq))
+        if self._into is not None:
+            phi, J, H = self._det_scratch
+            into, params = self._into, self._into_params
+            for i in range(m):
+                into(Q[i], params, phi, J, H)
+                P[i] = phi
+                Js[i] = J
+        else:
+            for i in range(m):
+                ev = self._mech_eval(Q[i], 1)
+                phi = np.asarray(ev[0], dtype=float).reshape(-1)
+                J = np.asarray(ev[1], dtype=float)
+                if J.shape != (ne, nq) or phi.shape != (ne,):
+                    raise self._eval_error(BAD_SHAPE, Q[i])
+                P[i] = phi
+                Js[i] = J
+        A = Js[:, :, self.y]
+        res = np.abs(P).max(axis=1) if ne else np.zeros(m)
+        res[~np.isfinite(res)] = np.nan
+        if ne == 1:
+            det = A[:, 0, 0].copy()
+        else:
+            ok = np.isfinite(A).all(axis=(1, 2))
+            det = np.full(m, np.nan)
+            if ok.any():
+                det[ok] = np.linalg.det(A[ok])
+        det[~np.isfinite(det)] = np.nan
+        return res, det
+
+    def same_side(self, a: np.ndarray, b: np.ndarray) -> bool:
+        """Whether two points of M lie on the same side of the singularity locus (the same sign
+        of b); always True without avoidance."""
+        return (not self.avoid) or bool(a[-1] * b[-1] > 0.0)
+
+    def det_and_grad_many(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """det(Phi_y) (m,) and its gradient in q (m, nq) at each row of Q (m, nq), from Phi_q and
+        Phi_qq (``d det(A)/dq_k = det(A) tr(A^-1 dA/dq_k)``, ``dA/dq_k = H[:, y, k]``); NaN where not finite."""
+        Q = np.ascontiguousarray(Q, dtype=float).reshape(-1, self.nq)
+        m, ne, nq, y = Q.shape[0], self.ne, self.nq, self.y
+        Js = np.empty((m, ne, nq))
+        Hs = np.empty((m, ne, nq, nq))
+        if self._into is not None:
+            phi, J, H = self._det_scratch
+            into, params = self._into, self._into_params
+            for i in range(m):
+                into(Q[i], params, phi, J, H)
+                Js[i] = J
+                Hs[i] = H
+        else:
+            for i in range(m):
+                ev = self._mech_eval(Q[i], 2)
+                J, H = np.asarray(ev[1], dtype=float), np.asarray(ev[2], dtype=float)
+                if J.shape != (ne, nq) or H.shape != (ne, nq, nq):
+                    raise self._eval_error(BAD_SHAPE, Q[i])
+                Js[i] = J
+                Hs[i] = H
+        A = Js[:, :, y]
+        ok = np.isfinite(A).all(axis=(1, 2)) & np.isfinite(Hs).all(axis=(1, 2, 3))
+        det = np.full(m, np.nan)
+        grad = np.full((m, nq), np.nan)
+        if ok.any():
+            Ak = A[ok]
+            dk = np.linalg.det(Ak)
+            det[ok] = dk
+            with np.errstate(all="ignore"):
+                if ne == 1:
+                    inv = 1.0 / Ak
+                else:
+                    inv = np.linalg.pinv(Ak)  # A is invertible wherever it matters (|det| >= 1/b_max)
+                # tr(A^-1 dA/dq_k) = sum_{a, c} inv[c, a] H[a, y[c], k]
+                grad[ok] = dk[:, None] * np.einsum("mca,mack->mk", inv, Hs[ok][:, :, y, :])
+        return det, grad
+
+    def unsafe_chords(self, X: np.ndarray) -> np.ndarray:
+        """Indices k of the chords X[k] -> X[k + 1] (points of M, (m, nx)) not certified to stay on
+        X[k]'s side of the singularity locus; empty without avoidance.
+
+        A chord is certified when det(Phi_y) has X[k]'s sign at both ends and at its midpoint in q,
+        and its length in q is at most the first-order distance to the locus at both ends,
+        ``|det| / |grad det|`` (so the linear model of det(Phi_y) from either end keeps its sign
+        along the whole chord; see docs/method.md).
+        """
+        X = np.asarray(X, dtype=float)
+        if not self.avoid or X.shape[0] < 2:
+            return np.zeros(0, dtype=int)
+        q = X[:, : self.nq]
+        dq = self.diff(q[1:], q[:-1])
+        n = q.shape[0]
+        det, grad = self.det_and_grad_many(np.concatenate([q, q[:-1] + 0.5 * dq]))
+        dp, dm, gp = det[:n], det[n:], grad[:n]
+        side = np.sign(X[:-1, -1])
+        with np.errstate(all="ignore"):
+            reach = np.abs(dp) / np.sqrt(np.einsum("ij,ij->i", gp, gp))  # inf where grad = 0
+        length = np.sqrt(np.einsum("ij,ij->i", dq, dq))
+        ok = (dp[:-1] * side > 0) & (dp[1:] * side > 0) & (dm * side > 0)
+        ok &= (length <= reach[:-1]) & (length <= reach[1:])
+        return np.nonzero(~ok)[0]
 
     def F(self, x: np.ndarray) -> np.ndarray:
         """F(x), shape (nf,)."""

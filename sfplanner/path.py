@@ -106,6 +106,8 @@ def _project(man: Manifold, atlas: Atlas, chart_id: int, u: np.ndarray, offset: 
     x0 = c.center + c.basis @ u
     x, _ = newton_project(man, x0 + offset, c.basis, tol=min(opt.newton_tol, 1e-12),
                           max_iter=max(opt.newton_max_iter, 30), max_dist=opt.epsilon, origin=x0)
+    if x is not None and not man.same_side(x, c.center):
+        return None  # the other sheet of M: another component
     return x
 
 
@@ -137,7 +139,8 @@ def densify_leg(atlas: Atlas, chart_id: int, u0: np.ndarray, u1: np.ndarray, x0:
     def point(t: float) -> np.ndarray:
         x = _project(man, atlas, chart_id, u0 + t * (u1 - u0), _bend(t, u0, u1, n0, n1))
         if x is None:
-            raise EdgeFailure(edge, "the Newton projection failed along the transition")
+            raise EdgeFailure(edge, "the Newton projection failed (or left the chart's side of the "
+                                    "singularity locus) along the transition")
         if not man.in_domain(x):
             raise EdgeFailure(edge, f"the transition leaves the domain: {man.domain_violation(x)}")
         return x
@@ -160,7 +163,19 @@ def densify_leg(atlas: Atlas, chart_id: int, u0: np.ndarray, u1: np.ndarray, x0:
             raise EdgeFailure(edge, "the projected transition is not continuous")
         tm = 0.5 * (t + tp)
         stack.append((tm, point(tm)))
-    return out_x[:-1]
+    # chords whose midpoint lies across the singularity locus are bisected (points of M on the
+    # chart's side) until none is: the returned polyline keeps the sign of det(Phi_y)
+    while True:
+        bad = man.unsafe_chords(np.asarray(out_x))
+        if bad.size == 0:
+            return out_x[:-1]
+        for k in bad[::-1].tolist():
+            tp, t = out_t[k], out_t[k + 1]
+            if t - tp < depth_cap:
+                raise EdgeFailure(edge, "a chord of the projected transition crosses the singularity locus")
+            tm = 0.5 * (t + tp)
+            out_t.insert(k + 1, tm)
+            out_x.insert(k + 1, point(tm))
 
 
 def _coarse_walk(man: Manifold, xa: np.ndarray, xb: np.ndarray, h: float, *, tol: float, max_iter: int,
@@ -189,7 +204,7 @@ def _coarse_walk(man: Manifold, xa: np.ndarray, xb: np.ndarray, h: float, *, tol
         if vn <= 0.3 * dn:  # xb lies mostly off this tangent plane: no straight walk
             return None
         x, Fx = newton_project(man, p + (h / vn) * v, B, tol=tol, max_iter=max_iter, max_dist=eps)
-        if x is None or not man.in_domain(x):
+        if x is None or not man.in_domain(x) or not man.same_side(x, xa):
             return None
         new_dn = man.distance(xb, x)
         if new_dn > dn - 0.25 * h:
@@ -217,7 +232,7 @@ def _fill(man: Manifold, coarse: list[tuple[np.ndarray, np.ndarray]], step: floa
             x0 = a + t * d
             x, _ = newton_project(man, x0 - (t * (1.0 - t)) * nrm, B, tol=tol, max_iter=max_iter,
                                   max_dist=eps, origin=x0)
-            if x is None or not man.in_domain(x) or man.distance(x, prev) > step:
+            if x is None or not man.in_domain(x) or not man.same_side(x, a) or man.distance(x, prev) > step:
                 return None
             inner.append(x)
             prev = x
@@ -225,6 +240,15 @@ def _fill(man: Manifold, coarse: list[tuple[np.ndarray, np.ndarray]], step: floa
             return None
         out.append(inner)
     return out
+
+
+def _keeps_side(man: Manifold, coarse: list, filled: list[list[np.ndarray]]) -> bool:
+    """Whether every chord of a filled walk is certified to keep the sign of det(Phi_y)
+    (:meth:`Manifold.unsafe_chords`)."""
+    if not man.avoid:
+        return True
+    dense = [coarse[0][0]] + [x for inner, (b, _) in zip(filled, coarse[1:]) for x in inner + [b]]
+    return man.unsafe_chords(np.asarray(dense)).size == 0
 
 
 def walk(man: Manifold, xa: np.ndarray, xb: np.ndarray, step: float, *, tol: float, max_iter: int,
@@ -239,7 +263,7 @@ def walk(man: Manifold, xa: np.ndarray, xb: np.ndarray, step: float, *, tol: flo
     if coarse is None:
         return None
     filled = _fill(man, coarse, step, tol=tol, max_iter=max_iter, eps=eps)
-    if filled is None:
+    if filled is None or not _keeps_side(man, coarse, filled):
         return None
     return [x for inner, (b, _) in zip(filled, coarse[1:]) for x in inner + [b]]
 
@@ -307,7 +331,7 @@ def shortcut_pieces(man: Manifold, nodes: list[np.ndarray], pieces: list, step: 
                         if filled is not None:
                             ends = [c[0] for c in coarse]
                             lens = [_polyline_length(man, [a] + f + [b]) for a, f, b in zip(ends[:-1], filled, ends[1:])]
-                            if sum(lens) < 0.995 * seg:
+                            if sum(lens) < 0.995 * seg and _keeps_side(man, coarse, filled):
                                 X[i + 1:j + 1] = ends[1:]
                                 P[i:j] = filled
                                 L[i:j] = lens
@@ -350,6 +374,62 @@ def assemble(man: Manifold, points: list[np.ndarray], q_start: np.ndarray) -> tu
     q = X[:, : man.nq]
     b = man.b_of(X) if man.avoid else np.full(len(X), np.nan)
     return q, b, length
+
+
+def check_dense_path(man: Manifold, X: np.ndarray, step: float, *, tol: float = 1e-8) -> str | None:
+    """The planner's own check of a dense path X (N, nx) in x before it may say "found"; a
+    sentence naming the first failure, or None.
+
+    Re-evaluates the mechanism at every point (``||Phi|| <= tol``, fixed coordinates, inside D,
+    b consistent with det(Phi_y): ``|b det - 1| <= 1e-6``), checks that det(Phi_y) keeps the
+    start's sign at every point and along every chord (:meth:`Manifold.unsafe_chords`: the sign at its midpoint in q, its length
+    within the first-order distance to the locus at its ends),
+    that ``|b| = 1/|det| <= b_max``, and that consecutive points are at most ``step`` apart.
+    """
+    X = np.asarray(X, dtype=float)
+    if X.ndim != 2 or X.shape[1] != man.nx or X.shape[0] < 1:
+        return f"the path has shape {X.shape}, expected (N >= 1, {man.nx})"
+    if not np.isfinite(X).all():
+        return "the path has non-finite coordinates"
+    q = X[:, : man.nq]
+    res, det = man.residual_and_det_many(q)
+    k = int(np.argmax(np.where(np.isnan(res), np.inf, res)))
+    if not res[k] <= tol:
+        return f"point {k} is off the C-space: max |Phi| = {res[k]:.3g} > {tol:g}"
+    if man.nfix:
+        err = man.diff(q[:, man.fixed_idx], np.broadcast_to(man.fixed_val, (len(q), man.nfix)))
+        if not float(np.max(np.abs(err))) <= tol:
+            return f"a fixed coordinate moved by {float(np.max(np.abs(err))):.3g}"
+    for k in range(len(X)):
+        if not man.in_domain(X[k]):
+            return f"point {k} is outside D: {man.domain_violation(X[k])}"
+    if len(X) > 1:
+        dX = man.diff(X[1:], X[:-1])
+        gaps = np.sqrt(np.einsum("ij,ij->i", dX, dX))
+        k = int(np.argmax(gaps))
+        if gaps[k] > step * (1 + 1e-9) + 1e-12:
+            return f"points {k} and {k + 1} are {gaps[k]:.6g} apart, more than path_step = {step:g}"
+    if not man.avoid:
+        return None
+    side = np.sign(X[0, -1])
+    bad = np.nonzero(~(det * side > 0.0))[0]
+    if bad.size:
+        k = int(bad[0])
+        return f"det(Phi_y) changes sign along the path: {det[0]:.6g} at the start, {det[k]:.6g} at point {k}"
+    cons = np.abs(man.b_of(X) * det - 1.0)
+    k = int(np.argmax(cons))
+    if not cons[k] <= 1e-6:
+        return f"point {k}: b = {float(man.b_of(X[k])):.6g} but 1/det(Phi_y) = {1.0 / det[k]:.6g}"
+    absb = 1.0 / np.abs(det)
+    k = int(np.argmax(absb))
+    if not absb[k] <= man.b_max * (1 + 1e-9):
+        return f"point {k}: |b| = {absb[k]:.6g} exceeds b_max = {man.b_max:g}"
+    bad = man.unsafe_chords(X)
+    if bad.size:
+        k = int(bad[0])
+        return (f"the chord from point {k} to {k + 1} is not certified to keep the sign of det(Phi_y) "
+                "(its midpoint's sign differs, or it is longer than the first-order distance to the locus)")
+    return None
 
 
 def verify_path(mech, path: np.ndarray, *, b_max: float | None = None, fixed: dict | None = None,

@@ -12,10 +12,10 @@ from typing import Callable, Mapping, Sequence
 import numpy as np
 
 from .atlas.atlas import Atlas, BudgetExhausted
-from .errors import QueryError
+from .errors import InternalError, QueryError
 from .manifold import Manifold
 from .options import AtlasOptions, QueryOptions
-from .path import EdgeFailure, PlanResult, assemble, densify_leg, shortcut_pieces
+from .path import EdgeFailure, PlanResult, assemble, check_dense_path, densify_leg, shortcut_pieces
 from .search import astar
 
 #: |det(Phi_y)| below this (relative to the scale of Phi_y) is a singular query.
@@ -68,9 +68,15 @@ def project_query(man: Manifold, q, which: str, snap_tol: float) -> np.ndarray:
     held = [k for k in mech.unactuated.tolist() if k not in fixed]
     nearest = [k for k in range(man.nq) if k not in fixed]
     first_error: QueryError | None = None
+    det_given = man.det_y(q) if man.avoid else 1.0
     for free in (held, nearest):
         qq = _newton_onto_c(mech, q, free)
         if qq is None:
+            continue
+        if man.avoid and man.det_y(qq) * det_given < 0:  # moved across the singularity locus
+            first_error = first_error or QueryError(
+                f"{which}: projecting it onto the C-space moves it across the singularity locus "
+                f"(det(Phi_y) = {det_given:.3g} as given); give a configuration closer to the C-space")
             continue
         try:
             return _lift_checked(man, qq, which)
@@ -180,6 +186,22 @@ def _follow(atlas: Atlas, legs, step: float, smooth: bool) -> list[np.ndarray]:
     return pts
 
 
+def _opposite_sides(man: Manifold, x_s: np.ndarray, x_g: np.ndarray) -> str:
+    """The no_path message when start and goal lie on opposite sides of the singularity locus."""
+    ds, dg = 1.0 / float(man.b_of(x_s)), 1.0 / float(man.b_of(x_g))
+    return (f"no path: det(Phi_y) = {ds:.4g} at the start and {dg:.4g} at the goal; det(Phi_y) is "
+            "continuous, so every path between them crosses the singularity locus det(Phi_y) = 0")
+
+
+def _verified(man: Manifold, pts: list[np.ndarray], step: float, opts: AtlasOptions) -> None:
+    """The final check of a dense path before it is returned as found
+    (:func:`~sfplanner.path.check_dense_path`); a failure is a bug of the planner: InternalError."""
+    why = check_dense_path(man, np.asarray(pts), step, tol=max(1e-8, 100.0 * opts.newton_tol))
+    if why is not None:
+        raise InternalError(f"internal error: the path the planner was about to return as found fails its "
+                            f"final check ({why}); this is a bug of sfplanner, please report it with the query")
+
+
 def _center_legs(atlas: Atlas, chain: list[int]):
     man = atlas.manifold
     legs = []
@@ -262,6 +284,9 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], *, b_max: floa
     if opts.time_limit is not None:
         atlas.deadline = t0 + opts.time_limit
     s = atlas.chart_at(x_s, which="start")
+    if not man.same_side(x_s, x_g):
+        atlas.deadline = atlas.progress = None
+        return _empty(man, "no_path", _opposite_sides(man, x_s, x_g), atlas, t0, params)
     g = atlas.chart_at(x_g, which="goal") if man.distance(x_s, x_g) > 0 else s
     try:
         chain, pts, n_blocked = _search_and_follow(atlas, s, g, step, expand=True,
@@ -285,6 +310,7 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], *, b_max: floa
         return _empty(man, "no_path", msg, atlas, t0, params)
     if len(pts) < 2:  # start and goal in the same chart
         pts = [x_s, x_g]
+    _verified(man, pts, step, opts)
     q, bvals, length = assemble(man, pts, q_s)
     msg = f"found: {len(chain)} charts on the path, {len(atlas)} in the atlas"
     moved = _moved(man, q_start, x_s, "start") + _moved(man, q_goal, x_g, "goal")
@@ -347,6 +373,8 @@ def plan_on_atlas(atlas: Atlas, q_start, q_goal, *, path_step: float | None = No
         return _empty(man, "budget_exhausted", "the goal is not covered by this partial atlas; "
                       "no conclusion: build it with a larger budget", atlas, t0, params)
     (cs, us), (cg, ug) = loc_s, loc_g
+    if not man.same_side(x_s, x_g):
+        return _empty(man, "no_path", _opposite_sides(man, x_s, x_g), atlas, t0, params)
 
     def legs_for(chain):
         zero = np.zeros(man.d)
@@ -362,6 +390,7 @@ def plan_on_atlas(atlas: Atlas, q_start, q_goal, *, path_step: float | None = No
         return _empty(man, "budget_exhausted", "no path in this partial atlas; no conclusion", atlas, t0, params)
     if len(pts) < 2:  # start and goal at the same chart center
         pts = [x_s, x_g]
+    _verified(man, pts, step, opts)
     q, bvals, length = assemble(man, pts, x_s[: man.nq])
     return PlanResult(status="found", path=q, b=bvals, length=length, n_charts=len(atlas),
                       seconds=time.perf_counter() - t0, message=f"found on the atlas: {len(chain)} charts on the path",

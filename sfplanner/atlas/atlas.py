@@ -70,7 +70,7 @@ class Atlas:
         self._C = np.empty((0, manifold.nx))
         self._B = np.empty((0, manifold.nx, manifold.d))
         self.stats = {"newton_failures": 0, "eq11_rejections": 0, "eq12_rejections": 0,
-                      "not_neighbor": 0, "singular_basis": 0}
+                      "not_neighbor": 0, "singular_basis": 0, "sign_rejections": 0}
 
     # -- public read-only views (for plots and users) ---------------------------------
     @property
@@ -130,7 +130,10 @@ class Atlas:
         Every chart whose center lies within 2r (ambient, periodic distance) and whose
         ball overlaps in either tangent space is a candidate; each polytope is cut by
         the other's ball, and the two become neighbours when a cut changed either (the
-        parent always is one).
+        parent always is one).  With singularity avoidance, only charts on the same side of
+        the singularity locus (the same sign of b) are candidates: a chart on the other sheet
+        of M lies in another connected component, it never cuts this one's polytope nor
+        becomes its neighbour.
         """
         man = self.manifold
         r = self.options.r
@@ -139,6 +142,10 @@ class Atlas:
         chart = Chart(center=np.array(x, dtype=float), basis=basis, polytope=Polytope._view(store, store.slot()),
                       in_domain=man.in_domain(x), parent=parent)
         cand = self.index.query_radius(x, 2.0 * r)
+        if man.avoid and cand:
+            side = x[-1]
+            C = self._C
+            cand = [k for k in cand if C[k, -1] * side > 0.0]
         if parent >= 0 and parent not in cand:
             cand.append(parent)
         if j >= self._C.shape[0]:
@@ -227,6 +234,9 @@ class Atlas:
         if x is None:
             self.stats["newton_failures"] += 1
             return None
+        if man.avoid and not x[-1] * chart.center[-1] > 0.0:  # landed on the other sheet of M
+            self.stats["sign_rejections"] += 1
+            return None
         basis = np.empty((man.nx, man.d))
         verdict = _accept(x, x0, Fx, chart.basis, opt.epsilon, basis)  # eqs. 11, 12 and the new basis
         if verdict != _ACCEPTED:
@@ -277,7 +287,7 @@ class Atlas:
                 continue
             xp, _ = newton_project(man, c.center + c.basis @ u, c.basis, tol=opt.newton_tol,
                                    max_iter=opt.newton_max_iter, max_dist=opt.epsilon)
-            if xp is not None and man.distance(xp, x) <= 1e-6:
+            if xp is not None and man.distance(xp, x) <= 1e-6 and (not man.avoid or x[-1] * c.center[-1] > 0.0):
                 return k, u
         return None
 

@@ -1,0 +1,129 @@
+"""Issue 11 item 0: a "found" path never crosses det(Phi_y) = 0 (checked here independently)."""
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
+
+import sfplanner as sf
+from sfplanner.path import check_dense_path
+
+from tests.implicit_models import det_y_sinusoid, make_sinusoid, sinusoid_phi
+
+
+def _on_c(q2, q3):
+    """The sinusoid's C-space point above (q2, q3) (q1 from Phi = 0, written out again)."""
+    return np.array([0.5 * np.cos(0.25 * (q2 * q2 + q3 * q3)), q2, q3])
+
+
+def _independent_check(mech, path, b_max):
+    """Sign of det(Phi_y) from the mechanism's own jacobian (y = q3) at every point and at 3 interior
+    points of every chord, |Phi| at every point, |b| <= b_max, the bounds; raises AssertionError."""
+    path = np.asarray(path)
+    assert len(path) >= 2
+    det = np.array([mech.jacobian(q)[0, 2] for q in path])
+    np.testing.assert_allclose(det, det_y_sinusoid(path), rtol=1e-12, atol=1e-14)
+    side = np.sign(det[0])
+    assert side != 0 and np.all(np.sign(det) == side), f"det changes sign at a path point: {det}"
+    for t in (0.25, 0.5, 0.75):
+        inner = path[:-1] + t * (path[1:] - path[:-1])
+        d = np.array([mech.jacobian(q)[0, 2] for q in inner])
+        bad = np.nonzero(np.sign(d) != side)[0]
+        assert bad.size == 0, f"chord {bad[0]} crosses det = 0 (t = {t}: det {d[bad[0]]:.3g})"
+    assert max(abs(sinusoid_phi(q)[0]) for q in path) <= 1e-8
+    assert np.all(1.0 / np.abs(det) <= b_max * (1 + 1e-9))
+    assert np.all(path >= np.array(mech.lower) - 1e-12) and np.all(path <= np.array(mech.upper) + 1e-12)
+
+
+def test_the_issues_reproduction_is_not_a_false_found():
+    mech = make_sinusoid()
+    q_s, q_g = [0.2906543, 0.9, -4.53], [0.4896052, -4.53, -2.33]
+    res = sf.plan(mech, q_s, q_g, b_max=100, r=0.8)
+    if res.found:
+        _independent_check(mech, res.path, 100)
+        assert sf.verify_path(mech, res.path, b_max=100)["ok"]
+    else:
+        # det(Phi_y) has opposite signs at the two ends: no path exists, and the message says why
+        assert det_y_sinusoid(np.array(q_s))[0] * det_y_sinusoid(np.array(q_g))[0] < 0
+        assert res.status == "no_path" and "crosses the singularity locus" in res.message, res.message
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.floats(-7, 7), st.floats(-7, 7), st.floats(-7, 7), st.floats(-7, 7),
+       st.floats(0.0, 1.0), st.floats(0.3, 2.0))
+def test_no_found_path_ever_crosses_the_singular_circles(a2, a3, b2, b3, log_b, r):
+    mech = make_sinusoid()
+    q_s, q_g = _on_c(a2, a3), _on_c(b2, b3)
+    d_s, d_g = det_y_sinusoid(q_s)[0], det_y_sinusoid(q_g)[0]
+    need = 1.0 / min(abs(d_s), abs(d_g)) if min(abs(d_s), abs(d_g)) > 0 else np.inf
+    if not need < 900:
+        return  # too close to the locus for any b_max <= 1e3
+    b_max = float(need * 1.01 * (1000.0 / (need * 1.01)) ** log_b)  # in [1.01 need, 1e3]
+    res = sf.plan(mech, q_s, q_g, b_max=b_max, r=r, max_charts=3000)
+    assert res.status in ("found", "no_path", "budget_exhausted", "inconclusive")
+    if res.found:
+        _independent_check(mech, res.path, b_max)
+    if d_s * d_g < 0:
+        assert not res.found
+
+
+@pytest.mark.parametrize("r", [20.0, 50.0])
+@pytest.mark.parametrize("q2, q3", [(4.0, -1.0), (4.0, -2.0), (3.8, -1.5)])
+def test_large_charts_do_not_return_chords_across_the_locus(q2, q3, r):
+    # start and goal in the ring 4 pi < rho^2 < 8 pi (q3 < 0, det > 0); the straight chord between them
+    # passes through the disk rho^2 < 4 pi, where det < 0.  With path_step = r / 4 longer than the chord,
+    # a 2-point path would jump over the circle (it did, at r = 50): densify, or do not find
+    mech = make_sinusoid()
+    q_s, q_g = _on_c(q2, q3), _on_c(-q2, q3)
+    mid = 0.5 * (q_s + q_g)
+    assert det_y_sinusoid(q_s)[0] > 0 and det_y_sinusoid(q_g)[0] > 0 and det_y_sinusoid(mid)[0] < 0
+    res = sf.plan(mech, q_s, q_g, b_max=200, r=r)
+    if res.found:
+        _independent_check(mech, res.path, 200)
+    else:
+        assert res.status in ("no_path", "inconclusive"), res.message
+
+
+def test_a_chord_that_jumps_over_a_singular_circle_is_not_certified():
+    mech = make_sinusoid()
+    man = sf.Manifold(mech, b_max=100)
+    # same sign of det at both ends (rings 1 and 3 of rho^2 / 4 pi, q3 < 0: sin > 0 in both), a
+    # ring of the other sign between them
+    a, b = man.lift(_on_c(0.0, -3.0)), man.lift(_on_c(0.0, -5.8))
+    assert a[-1] * b[-1] > 0
+    assert man.unsafe_chords(np.array([a, b])).tolist() == [0]
+    why = check_dense_path(man, np.array([a, b]), step=10.0)
+    assert why is not None and "chord from point 0 to 1" in why
+    # a short chord inside one ring is certified
+    c = man.lift(_on_c(0.0, -3.05))
+    assert man.unsafe_chords(np.array([a, c])).size == 0
+    assert check_dense_path(man, np.array([a, c]), step=1.0) is None
+
+
+def test_a_path_that_fails_the_final_check_is_an_internal_error_not_a_result(monkeypatch):
+    import sfplanner.planner as planner
+
+    mech = make_sinusoid()
+    q_s, q_g = _on_c(4.33, -0.38), _on_c(-4.33, -0.38)
+
+    def broken_follow(atlas, legs, step, smooth):  # a planner bug: the endpoints joined by one chord
+        return [legs[0][3], legs[-1][4]]
+
+    monkeypatch.setattr(planner, "_follow", broken_follow)
+    with pytest.raises(sf.InternalError, match="fails its final check"):
+        sf.plan(mech, q_s, q_g, b_max=12)
+
+
+def test_charts_on_the_other_side_of_the_locus_never_cut_or_neighbour_each_other():
+    mech = make_sinusoid()
+    man = sf.Manifold(mech, b_max=1000)
+    atlas = sf.Atlas(man, sf.AtlasOptions(b_max=1000, r=0.8))
+    # two points 0.1 apart in q across the singular line q3 = 0: within 2r in x (b / b_scale is small)
+    a, b = man.lift(_on_c(4.0, 0.05)), man.lift(_on_c(4.0, -0.05))
+    assert a[-1] * b[-1] < 0 and man.distance(a, b) < 2 * 0.8
+    i = atlas.chart_at(a)
+    before = atlas.polytope_vertices(i)
+    j = atlas.chart_at(b)
+    assert atlas.neighbors(i).tolist() == [] and atlas.neighbors(j).tolist() == []
+    np.testing.assert_array_equal(atlas.polytope_vertices(i), before)
+    # a chart on the same side, as near, is coordinated
+    k = atlas.chart_at(man.lift(_on_c(4.0, 0.15)))
+    assert atlas.neighbors(k).tolist() == [i]
