@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Callable, Sequence
+from typing import Callable, NamedTuple, Sequence
 
 import numpy as np
 
@@ -97,3 +97,69 @@ def newton(evaluate: Evaluate, q: np.ndarray, held: np.ndarray, *, tol: float,
             dq *= 0.5 / step
         q[free] += dq
     return q, res, False
+
+
+#: Random starts of the assembly at load time when no home is given.
+ASSEMBLY_STARTS = 8
+#: Perturbations of an assembled home (radians/metres, uniform in +-this) used for the local rank.
+HOME_PERTURBATION = 0.05
+HOME_PERTURBATIONS = 3
+#: Newton tolerance (max |Phi|) and iteration cap of the assembly at load time.
+ASSEMBLY_TOL = 1e-10
+ASSEMBLY_MAX_ITER = 60
+
+
+def assembled_samples(evaluate: Evaluate, nq: int, sample: Callable[[np.random.Generator], np.ndarray],
+                      rng: np.random.Generator, home_guess: np.ndarray | None,
+                      periodic: np.ndarray) -> list[np.ndarray]:
+    """Configurations on Phi = 0 for taking the rank of Phi_q where the loops are closed.
+
+    With ``home_guess``: Newton (nothing held) from it, then from HOME_PERTURBATIONS perturbations
+    of the assembled home (the rank near home).  Without: from ASSEMBLY_STARTS samples of D.
+    Returns the converged configurations (possibly none).
+    """
+    held = np.zeros(nq, dtype=bool)
+    out: list[np.ndarray] = []
+    if home_guess is not None:
+        q, _, ok = newton(evaluate, np.array(home_guess, dtype=float), held, tol=ASSEMBLY_TOL,
+                          max_iter=ASSEMBLY_MAX_ITER)
+        if not ok:
+            return out
+        out.append(q.copy())
+        starts = [q + rng.uniform(-HOME_PERTURBATION, HOME_PERTURBATION, nq) for _ in range(HOME_PERTURBATIONS)]
+    else:
+        starts = [sample(rng) for _ in range(ASSEMBLY_STARTS)]
+    for q0 in starts:
+        q, _, ok = newton(evaluate, q0, held, tol=ASSEMBLY_TOL, max_iter=ASSEMBLY_MAX_ITER)
+        if ok:
+            out.append(q.copy())
+    return out
+
+
+#: Restarts (random values of the free coordinates in D) when complete() is asked for a working mode.
+MODE_ATTEMPTS = 32
+
+
+def into_domain(q: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+                periodic: np.ndarray) -> tuple[np.ndarray, list[int]]:
+    """Shift periodic coordinates by multiples of 2 pi into [lower, upper] where they are outside;
+    returns the new q and the indices still outside D."""
+    q = np.array(q, dtype=float)
+    for k in periodic:
+        if q[k] < lower[k] or q[k] > upper[k]:
+            base = lower[k] if np.isfinite(lower[k]) else upper[k] - TWO_PI
+            if np.isfinite(base):
+                q[k] = base + (q[k] - base) % TWO_PI
+    outside = [k for k in range(q.size) if not lower[k] <= q[k] <= upper[k]]
+    return q, outside
+
+
+class Assembly(NamedTuple):
+    """An assembled configuration and what it is: ``q`` (nq,), ``mode`` = sign of det(Phi_y)
+    (+1, -1, or 0 on a forward singularity), ``det_phi_y``, and ``outside`` = names of the
+    coordinates outside the domain D (empty if inside)."""
+
+    q: np.ndarray
+    mode: int
+    det_phi_y: float
+    outside: tuple[str, ...]

@@ -8,10 +8,11 @@ angle.  :class:`JointLayout` holds the names, kinds, bounds and periodic coordin
 """
 from __future__ import annotations
 
+import fnmatch
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
@@ -39,6 +40,33 @@ _UNSUPPORTED_HINT = {
     "JointModelSphericalZYX": "model a spherical joint as three revolute joints with concurrent axes",
     "JointModelTranslation": "model it as three prismatic joints",
 }
+
+
+def resolve_bounds(bounds: Mapping[str, tuple[float, float]], names: Sequence[str],
+                   source: str | Path) -> dict[int, tuple[float, float]]:
+    """YAML ``bounds`` -> {coordinate index: (lower, upper)}.
+
+    A key is a joint name or a shell-style pattern (``*``, ``?``, ``[...]``, matched with
+    :func:`fnmatch.fnmatchcase`); a name beats a pattern, and an earlier pattern beats a later
+    one.  A name or pattern that matches no joint is an error naming it.
+    """
+    out: dict[int, tuple[float, float]] = {}
+    patterns = [(k, v) for k, v in bounds.items() if any(ch in k for ch in "*?[")]
+    for key, val in bounds.items():
+        if key in dict(patterns):
+            continue
+        if key not in names:
+            raise error(source, f"bounds.{key}", f"unknown joint {key!r}; {closest(key, names)}",
+                        "use a joint name of the model (see Mechanism.names), or a pattern such as 'slider*'")
+        out[names.index(key)] = (float(val[0]), float(val[1]))
+    for key, val in patterns:
+        hits = [i for i, n in enumerate(names) if fnmatch.fnmatchcase(n, key)]
+        if not hits:
+            raise error(source, f"bounds.{key}", f"pattern {key!r} matches no joint; known: {list(names)[:12]}",
+                        "fix the pattern or remove it")
+        for i in hits:
+            out.setdefault(i, (float(val[0]), float(val[1])))
+    return out
 
 
 def joint_kind(model: Any, j: int, source: str | Path, fieldname: str) -> str:
@@ -83,8 +111,11 @@ class JointLayout:
 
     @classmethod
     def from_model(cls, model: Any, source: str | Path,
-                   bounds: Mapping[str, tuple[float, float]] | None = None) -> "JointLayout":
-        """Read the joints of ``model`` (velocity order), their limits, and the ``bounds`` overrides."""
+                   bounds: Mapping[str, tuple[float, float]] | None = None, *,
+                   validate: bool = True) -> "JointLayout":
+        """Read the joints of ``model`` (velocity order), their limits, and the ``bounds`` overrides.
+
+        ``validate=False`` skips the checks of the ranges (for the coordinate map alone)."""
         src = str(source)
         joints = sorted(range(1, model.njoints), key=lambda j: model.joints[j].idx_v)
         names, kinds, lo, hi = [], [], [], []
@@ -106,24 +137,29 @@ class JointLayout:
             raise MechanismError(f"{src}: the model has no movable joints. Fix: give a model with "
                                  "revolute, continuous or prismatic joints")
         names_t = tuple(names)
-        for jname, (a, b) in (bounds or {}).items():
-            if jname not in names_t:
-                raise error(src, f"bounds.{jname}", f"unknown joint {jname!r}; {closest(jname, names_t)}",
-                            "use a joint name of the model (see Mechanism.names)")
-            k = names_t.index(jname)
-            lo[k], hi[k] = float(a), float(b)
+        given = resolve_bounds(bounds or {}, names_t, src)
+        unset = [k for k in range(len(names)) if k not in given and lo[k] == hi[k]]
+        bad_prismatic = [names[k] for k in unset if kinds[k] == "prismatic"]
+        if bad_prismatic and validate:
+            raise error(src, "bounds", f"prismatic joint(s) {bad_prismatic} have no usable limit (the model's "
+                        f"range is [{lo[unset[0]]}, {hi[unset[0]]}], e.g. a URDF <limit> without lower/upper)",
+                        "give each a range in metres under 'bounds' (e.g. bounds: {" + f"{bad_prismatic[0]}"
+                        ": [-0.1, 0.1]}), or one range for several with a wildcard (bounds: {'*': [-0.1, 0.1]})")
+        for k in unset:  # a revolute joint with no usable limit is a full turn: periodic, like continuous
+            lo[k], hi[k] = -math.inf, math.inf
+        for k, (a, b) in given.items():
+            lo[k], hi[k] = a, b
         lower = np.array(lo, dtype=float)
         upper = np.array(hi, dtype=float)
         nq = len(names)
         span = upper - lower
         periodic = [k for k in range(nq)
-                    if kinds[k] != "prismatic" and (kinds[k] == "continuous" and not np.isfinite(span[k])
-                                                    or span[k] >= PERIODIC_SPAN)]
+                    if kinds[k] != "prismatic" and (not np.isfinite(span[k]) or span[k] >= PERIODIC_SPAN)]
         bad = [names[k] for k in range(nq) if not lower[k] < upper[k]]
-        if bad:
-            k = names.index(bad[0])
-            raise error(src, f"bounds.{bad[0]}", f"joint {bad[0]!r} has an empty range [{lower[k]}, {upper[k]}]",
-                        "widen its URDF limits or override them under 'bounds'")
+        if bad and validate:
+            ranges = {names[k]: [float(lower[k]), float(upper[k])] for k in range(nq) if names[k] in bad}
+            raise error(src, f"bounds.{bad[0]}", f"joint(s) {bad} have an empty range {ranges}",
+                        "widen their limits in the model file or override them under 'bounds'")
         if model.nv != nq:
             raise MechanismError(f"{src}: Pinocchio model has nv = {model.nv} but {nq} joints were read")
         idx_q = np.array([model.joints[j].idx_q for j in joints])

@@ -9,6 +9,7 @@ MJCF ``<connect>``/``<weld>`` equalities become loops between added anchor frame
 """
 from __future__ import annotations
 
+import logging
 import math
 import warnings
 from pathlib import Path
@@ -18,19 +19,17 @@ import numpy as np
 
 from ..errors import MechanismError
 from .joints import body_name, check_joint_types, joint_frame
-from .pinocchio_model import Mechanism
+from .pinocchio_model import Mechanism, MechanismWarning
 from .shapes import simple_shapes
 from .spec import COMPONENTS, LoopSpec, MechanismSpec, closest, error, read_spec
-
-
-class MechanismWarning(UserWarning):
-    """Something was loaded in a degraded way (e.g. meshes missing); the mechanism is usable."""
 
 
 def _first_line(exc: BaseException) -> str:
     lines = [ln.strip() for ln in str(exc).splitlines() if ln.strip()]
     msg = [ln for ln in lines if ln.lower().startswith("message:")]
     return (msg[0][len("message:"):].strip() if msg else (lines[0] if lines else type(exc).__name__))
+
+log = logging.getLogger("sfplanner.mechanism")
 
 
 class _CaptureStderr:
@@ -163,6 +162,63 @@ def _fix_mjcf_joint_offsets(pin: Any, model: Any, constraints: Sequence[Any], xm
     return fixed
 
 
+#: Largest change (radians/metres) of a locked value that the assembly makes without an error.
+LOCK_ADJUST_TOL = 1e-3
+
+
+def _assemble_locked(pin: Any, model: Any, loops: Sequence[LoopSpec], spec: MechanismSpec,
+                     q_ref: np.ndarray) -> dict[str, float]:
+    """The values of the ``locked`` joints, assembled with the rest of the full model.
+
+    Newton onto the loop equations of the full model from ``q_ref`` with ``home`` and the locked
+    values applied, holding the locked joints that have a value (a ``null`` one is solved for) and
+    moving every other joint.  If that fails (the held values leave a loop open), Newton moves
+    the locked joints too; changes up to LOCK_ADJUST_TOL are accepted (logged), larger ones are a
+    :class:`MechanismError` giving the nearest assembled values.
+    """
+    from . import assembly
+    from .joints import JointLayout
+    from .loops import LoopSet, resolve_loops
+
+    src = spec.source
+    layout = JointLayout.from_model(model, src, validate=False)
+    try:
+        loopset = LoopSet(resolve_loops(model, loops, src))
+    except MechanismError:
+        return {k: float(v) for k, v in spec.locked.items() if v is not None}  # the Mechanism reports it
+    data = model.createData()
+
+    def evaluate(q: np.ndarray, order: int = 1) -> tuple[np.ndarray, ...]:
+        return loopset.evaluate_at(pin, model, data, layout.to_pinocchio(q), order, spec.phi_scale)
+
+    q0 = layout.from_pinocchio(np.asarray(q_ref, dtype=float))
+    for k, v in spec.home.items():
+        if k in layout.names:
+            q0[layout.names.index(k)] = v
+    held = np.zeros(layout.nq, dtype=bool)
+    idx = {k: layout.names.index(k) for k in spec.locked}
+    for k, v in spec.locked.items():
+        if v is not None:
+            q0[idx[k]] = v
+            held[idx[k]] = True
+    tol, it = assembly.ASSEMBLY_TOL, assembly.ASSEMBLY_MAX_ITER
+    q, res, ok = assembly.newton(evaluate, q0.copy(), held, tol=tol, max_iter=it)
+    if not ok:
+        worst = loopset.rows[int(np.argmax(np.abs(evaluate(q, 0)[0])))]
+        q2, _, ok2 = assembly.newton(evaluate, q0.copy(), np.zeros_like(held), tol=tol, max_iter=it)
+        moved = {k: float(q2[i] - q0[i]) for k, i in idx.items() if held[i]}
+        if not ok2 or max((abs(v) for v in moved.values()), default=0.0) > LOCK_ADJUST_TOL:
+            near = (f"; the nearest assembly found has {({k: round(float(q2[i]), 6) for k, i in idx.items()})}"
+                    if ok2 else "")
+            raise error(src, "locked", f"the locked values leave the loops open (max |Phi| = {res:.3g}, worst "
+                        f"row {worst}, with {({k: v for k, v in spec.locked.items() if v is not None})} held){near}",
+                        "use locked values of an assembled configuration, or write null for the locked joints "
+                        "that should follow the others (they are then solved for)")
+        log.info("%s: locked values adjusted to close the loops: %s", src, moved)
+        q = q2
+    return {k: float(q[i]) for k, i in idx.items()}
+
+
 def load_mechanism(path: str | Path) -> Mechanism:
     """Load a mechanism from its YAML description (see docs/yaml.md)."""
     import pinocchio as pin
@@ -238,11 +294,13 @@ def load_mechanism(path: str | Path) -> Mechanism:
     # Locked joints: Pinocchio's reduced model.
     home: Mapping[str, float] | np.ndarray | None = dict(spec.home) if spec.home else None
     if spec.locked:
-        ids = []
-        for jn, val in spec.locked.items():
+        for jn in spec.locked:
             if not model.existJointName(jn):
                 raise error(src, f"locked.{jn}", f"unknown joint {jn!r}; {closest(jn, list(model.names)[1:])}",
                             "use joint names of the model")
+        locked = _assemble_locked(pin, model, loops, spec, q_ref)
+        ids = []
+        for jn, val in locked.items():
             j = int(model.getJointId(jn))
             jm = model.joints[j]
             if jm.nq == 2:
@@ -253,10 +311,15 @@ def load_mechanism(path: str | Path) -> Mechanism:
         keep_q = [k for j in range(1, model.njoints) if j not in ids
                   for k in range(model.joints[j].idx_q, model.joints[j].idx_q + model.joints[j].nq)]
         q_ref_reduced = q_ref[keep_q]
-        if visual is not None:
-            model, visual = pin.buildReducedModel(model, visual, ids, q_ref)
-        else:
-            model = pin.buildReducedModel(model, ids, q_ref)
+        try:
+            if visual is not None:
+                model, visual = pin.buildReducedModel(model, visual, ids, q_ref)
+            else:
+                model = pin.buildReducedModel(model, ids, q_ref)
+        except Exception as exc:  # Pinocchio's ValueError/RuntimeError with C++ context
+            raise error(src, "locked", f"Pinocchio could not lock {list(locked)}: {_first_line(exc)}",
+                        "check the locked joint names (a body and a joint with the same name confuse "
+                        "Pinocchio's reduced model: rename one in the model file)") from None
         q_ref = q_ref_reduced
     home_pin = q_ref if spec.kind == "mjcf" and home is None else None
     return Mechanism(model, loops, spec.actuated, source=src, bounds=dict(spec.bounds), visual_model=visual,

@@ -133,6 +133,32 @@ class LoopSet:
                 kept.append(Loop(lp.name, lp.frames, lp.frame_ids, comps, lp.field, lp.from_mjcf))
         return LoopSet(kept)
 
+    def evaluate_at(self, pin: Any, model: Any, data: Any, qp: np.ndarray, order: int,
+                    scale: float) -> tuple[np.ndarray, ...]:
+        """One kinematics pass of ``model`` at the Pinocchio configuration ``qp``, then :meth:`evaluate`."""
+        if order == 0:
+            pin.forwardKinematics(model, data, qp)
+        else:
+            pin.computeJointJacobians(model, data, qp)
+            if order >= 2:
+                pin.computeJointKinematicHessians(model, data)
+        fids = self.frame_ids
+        placements = [pin.updateFramePlacement(model, data, f) for f in fids]
+        LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        nv = model.nv
+
+        def frame_jacobians() -> np.ndarray:
+            return np.array([pin.getFrameJacobian(model, data, f, LWA) for f in fids])  # (nf, 6, nv)
+
+        def frame_hessians() -> np.ndarray:
+            # Pinocchio 4.1.0 hands back Eigen's column-major (6, nv, nv) buffer seen with C strides:
+            # its C-order memory is the F-order tensor, i.e. the C-order (nv, nv, 6) one.
+            # Hraw[f, k, j, a] = dJ_f[a, j]/dq_k.
+            return np.array([pin.getFrameKinematicHessian(model, data, f, LWA)
+                             for f in fids]).reshape(len(fids), nv, nv, 6)
+
+        return self.evaluate(pin, placements, frame_jacobians, frame_hessians, order, scale)
+
     def evaluate(self, pin: Any, placements: Sequence[Any], Jf: Any, Hraw: Any, order: int,
                  scale: float) -> tuple[np.ndarray, ...]:
         """``(phi,)``, ``(phi, J)`` or ``(phi, J, H)`` from the frames' kinematics.

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import logging
 import math
+import warnings
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
@@ -34,6 +35,10 @@ from .so3 import _jlog3_coeffs, jlog3, jlog3_derivative  # noqa: F401  (re-expor
 from .spec import LoopSpec, closest, error
 
 log = logging.getLogger("sfplanner.mechanism")
+
+
+class MechanismWarning(UserWarning):
+    """Something was loaded in a degraded way (e.g. meshes missing); the mechanism is usable."""
 
 ZERO_ROW_TOL = assembly.ZERO_ROW_TOL
 
@@ -84,13 +89,14 @@ class Mechanism:
         self.upper = self._joints.upper
         self.periodic = self._joints.periodic
         self._set_loops(LoopSet(resolve_loops(model, loops, self.source, mjcf_loops)))
-        self._check_rows(seed)
-        self._set_actuation(actuated)
         self.home: np.ndarray | None = None
         if home_pinocchio is not None:
             home = self.from_pinocchio(home_pinocchio)
-        if home is not None and len(home):
-            self.home = self._assemble_home(home)
+        q0 = self._home_guess(home) if home is not None and len(home) else None
+        self._check_rows(seed, q0)
+        self._set_actuation(actuated)
+        if q0 is not None:
+            self.home = self._assemble_home(q0)
 
     # -- setup steps -------------------------------------------------------------------------------
     def _set_loops(self, loopset: LoopSet) -> None:
@@ -101,41 +107,58 @@ class Mechanism:
         self.rows: tuple[str, ...] = loopset.rows
         self._frame_ids = loopset.frame_ids
 
-    def _check_rows(self, seed: int) -> None:
-        """Redundant (identically zero) rows, dependent rows and the mobility, at random samples of D."""
+    def _check_rows(self, seed: int, home_guess: np.ndarray | None) -> None:
+        """Redundant rows and the mobility: the rank of Phi_q where the loops are closed.
+
+        Rows identically zero at random samples of D (value and gradient) are dropped.  Then
+        configurations are assembled (Newton from ``home_guess`` and perturbations of it, or from
+        random samples of D without a home) and the rows left out of a basis of the row space of
+        Phi_q at the assembled configuration of highest rank are dropped too.  Both kinds are
+        listed in :attr:`redundant_rows`; the mobility is ``nq`` minus the rank.
+        """
         src = self.source
         rng = np.random.default_rng(seed)
         samples = [self._random_q(rng) for _ in range(4)]
         vals = np.array([self.evaluate(q, 1)[0] for q in samples])
         jacs = np.array([self.evaluate(q, 1)[1] for q in samples])
         drop = assembly.identically_zero_rows(vals, jacs, self._row_info, self.loops_resolved, src)
-        self.redundant_rows: tuple[str, ...] = ()
+        redundant = [f"{n}.{c}" for n, cs in drop.items() for c in cs]
         if drop:
-            urdf_loops = [lp for lp in self.loops_resolved if lp.name in drop and not lp.from_mjcf]
-            if urdf_loops:
-                lp = urdf_loops[0]
-                keep = [c for c in lp.components if c not in drop[lp.name]]
-                raise error(src, f"{lp.field}.constrain",
-                            f"loop {lp.name!r}: component(s) {drop[lp.name]} of frames {list(lp.frames)} are "
-                            "identically zero (a redundant row: the loop is planar)",
-                            f"use constrain: [{', '.join(keep)}]" if keep else "remove the loop")
-            self.redundant_rows = tuple(f"{n}.{c}" for n, cs in drop.items() for c in cs)
-            log.info("%s: dropping identically-zero loop rows %s", src, list(self.redundant_rows))
             self._set_loops(self._loopset.without(drop))
-            jacs = np.array([self.evaluate(q, 1)[1] for q in samples])
+        self._full_loopset = self._loopset
+        assembled = assembly.assembled_samples(self.evaluate, self.nq, self._random_q, rng, home_guess,
+                                               self.periodic)
+        if not assembled:
+            warnings.warn(f"{src}: no assembled configuration found (Newton onto Phi = 0 from "
+                          + ("the home configuration" if home_guess is not None
+                             else f"{assembly.ASSEMBLY_STARTS} random configurations in D")
+                          + " did not converge): the rank of Phi_q, hence the redundant rows and the mobility, "
+                          "are taken at random configurations, where the loops are open, and may be wrong. "
+                          "Fix: give 'home' values close to an assembled configuration", MechanismWarning,
+                          stacklevel=3)
+            assembled = samples
+        jacs_a = [self.jacobian(q) for q in assembled]
+        ranks = [assembly.numerical_rank(J) for J in jacs_a]
+        r = max(ranks)
+        if r < self._loopset.ne:
+            dep = assembly.dependent_rows(jacs_a[int(np.argmax(ranks))], r)
+            dep_drop: dict[str, list[str]] = {}
+            for i in dep:
+                li, comp = self._row_info[i]
+                dep_drop.setdefault(self.loops_resolved[li].name, []).append(comp)
+            redundant += [self.rows[i] for i in dep]
+            self._set_loops(self._loopset.without(dep_drop))
+        self.redundant_rows: tuple[str, ...] = tuple(redundant)
+        if redundant:
+            log.info("%s: dropping redundant loop rows %s (rank %d of Phi_q at assembled configurations)",
+                     src, redundant, r)
+        #: Configurations where the rank was taken: assembled ones (Phi = 0) unless none was found.
+        self.assembled_samples = np.array(assembled)
         self.ne = len(self._row_info)
         if self.ne >= self.nq:
-            raise MechanismError(f"{src}: field 'loops': {self.ne} loop equations for {self.nq} joints leave no "
-                                 "mobility. Fix: constrain fewer components (e.g. [x, y] for planar loops)")
-        ranks = [assembly.numerical_rank(J) for J in jacs]
-        if max(ranks) < self.ne:
-            dep = assembly.dependent_rows(jacs[int(np.argmax(ranks))], max(ranks))
-            lp = self.loops_resolved[self._row_info[dep[0]][0]]
-            raise error(src, f"{lp.field}.constrain",
-                        f"the loop equations are dependent: Phi_q has rank {max(ranks)} < {self.ne} at every "
-                        f"sampled configuration; rows {[self.rows[i] for i in dep]} are combinations of the others",
-                        f"remove component(s) {[self._row_info[i][1] for i in dep]} from the constrain list "
-                        f"of loop {lp.name!r}")
+            raise MechanismError(f"{src}: field 'loops': the loop equations have rank {self.ne} for {self.nq} "
+                                 "joints, which leaves no mobility. Fix: check the loops (a loop closed twice, "
+                                 "or constraints on a structure) and the joints of the model")
         self.mobility = self.nq - self.ne
 
     def _set_actuation(self, actuated: Sequence[str]) -> None:
@@ -149,7 +172,9 @@ class Mechanism:
         if len(act) != d:
             raise error(src, "actuated",
                         f"{len(act)} actuated joint(s) {list(actuated)} but the mobility is {d} "
-                        f"({self.nq} joints - {self.ne} independent loop equations)",
+                        f"({self.nq} joints - {self.ne} independent loop equations"
+                        + (f"; redundant rows dropped: {list(self.redundant_rows)}" if self.redundant_rows else "")
+                        + ")",
                         f"name exactly {d} actuated joint(s), one per degree of freedom (only non-redundant "
                         "actuation is supported)")
         self.actuated = np.array(act, dtype=int)
@@ -157,7 +182,7 @@ class Mechanism:
         mask[self.actuated] = False
         self.unactuated = np.nonzero(mask)[0]
 
-    def _assemble_home(self, home: Mapping[str, float] | np.ndarray) -> np.ndarray:
+    def _home_guess(self, home: Mapping[str, float] | np.ndarray) -> np.ndarray:
         src = self.source
         if isinstance(home, Mapping):
             q0 = self._default_guess()
@@ -168,11 +193,23 @@ class Mechanism:
                 q0[self.names.index(k)] = float(v)
         else:
             q0 = np.asarray(home, dtype=float).copy()
+        return q0
+
+    def _assemble_home(self, q0: np.ndarray) -> np.ndarray:
+        src = self.source
         try:
-            qh = self.complete(guess=q0)
+            qh = self.assemble(guess=q0).q
         except MechanismError as exc:
             raise error(src, "home", f"no assembly found near the home configuration ({exc})",
                         "give home values closer to an assembled configuration") from None
+        outside = [k for k in range(self.nq) if not self.lower[k] <= qh[k] <= self.upper[k]]
+        if outside:
+            bad = {self.names[i]: (round(float(qh[i]), 6), [float(self.lower[i]), float(self.upper[i])])
+                   for i in outside}
+            raise error(src, f"home.{self.names[outside[0]]}", f"the assembled home configuration is outside the "
+                        f"domain D: {bad} (value, [lower, upper])",
+                        "give home values inside the joint limits (Newton keeps the branch of the guess), or "
+                        "widen the limits under 'bounds'")
         J = self.jacobian(qh)
         r = assembly.numerical_rank(J)
         if r < self.ne:
@@ -181,6 +218,12 @@ class Mechanism:
                         f"rows {[self.rows[i] for i in dep]} are dependent there",
                         "move home away from this C-space singularity, or drop those components from "
                         "constrain")
+        if assembly.numerical_rank(J[:, self.unactuated]) < self.ne:
+            raise error(src, "home", f"the home configuration is a forward singularity: det(Phi_y) = "
+                        f"{np.linalg.det(J[:, self.unactuated]):.3g} (Phi_y rank deficient, actuated "
+                        f"{[self.names[i] for i in self.actuated]})",
+                        "move home off the singularity (the planner starts and ends where det(Phi_y) != 0), or "
+                        "actuate other joints")
         return qh
 
     def _random_q(self, rng: np.random.Generator) -> np.ndarray:
@@ -220,27 +263,13 @@ class Mechanism:
             from ..errors import NumericalError
 
             raise NumericalError(f"{self.source}: non-finite configuration q = {np.asarray(q)}")
-        if order == 0:
-            pin.forwardKinematics(m, d, qp)
-        else:
-            pin.computeJointJacobians(m, d, qp)
-            if order >= 2:
-                pin.computeJointKinematicHessians(m, d)
-        fids = self._frame_ids
-        placements = [pin.updateFramePlacement(m, d, f) for f in fids]
-        LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-        nv = self.nq
+        return self._loopset.evaluate_at(pin, m, d, qp, order, self.phi_scale)
 
-        def frame_jacobians() -> np.ndarray:
-            return np.array([pin.getFrameJacobian(m, d, f, LWA) for f in fids])  # (nf, 6, nv)
-
-        def frame_hessians() -> np.ndarray:
-            # Pinocchio 4.1.0 hands back Eigen's column-major (6, nv, nv) buffer seen with C strides:
-            # its C-order memory is the F-order tensor, i.e. the C-order (nv, nv, 6) one.
-            # Hraw[f, k, j, a] = dJ_f[a, j]/dq_k.
-            return np.array([pin.getFrameKinematicHessian(m, d, f, LWA) for f in fids]).reshape(len(fids), nv, nv, 6)
-
-        return self._loopset.evaluate(pin, placements, frame_jacobians, frame_hessians, order, self.phi_scale)
+    def closure_residual(self, q: np.ndarray) -> np.ndarray:
+        """Every loop row as written, including the redundant rows dropped from Phi (an independent
+        check that ``q`` closes the loops; identically zero rows are left out)."""
+        return self._full_loopset.evaluate_at(self._pin, self.pin_model, self._data, self.to_pinocchio(q), 0,
+                                              self.phi_scale)[0]
 
     def phi(self, q: np.ndarray) -> np.ndarray:
         """Loop-closure residual Phi(q), shape (ne,)."""
@@ -269,32 +298,53 @@ class Mechanism:
             raise MechanismError(f"{self.source}: {what}: index {key!r} out of range 0..{self.nq - 1}")
         return k
 
-    def complete(
+    def working_mode(self, q: np.ndarray) -> int:
+        """The working mode at ``q``: the sign of det(Phi_y) (+1 or -1; 0 on a forward singularity,
+        i.e. where Phi_y has numerical rank below ``ne``)."""
+        Jy = self.jacobian(q)[:, self.unactuated]
+        if assembly.numerical_rank(Jy) < self.ne:
+            return 0
+        return int(np.sign(np.linalg.det(Jy)))
+
+    def _guess(self, guess: np.ndarray | Mapping[str | int, float] | None) -> np.ndarray:
+        base = self.home.copy() if getattr(self, "home", None) is not None else self._default_guess()
+        if guess is None:
+            return base
+        if isinstance(guess, Mapping):
+            for k, v in guess.items():
+                base[self._index(k, "complete(guess=...)")] = float(v)
+            return base
+        q = np.array(guess, dtype=float).reshape(-1)
+        if q.shape != (self.nq,):
+            raise MechanismError(f"{self.source}: complete(guess=...) must have {self.nq} entries "
+                                 f"({list(self.names)}), got {q.size}")
+        return q
+
+    def assemble(
         self,
         fixed: Mapping[str | int, float] | None = None,
         guess: np.ndarray | Mapping[str | int, float] | None = None,
         *,
+        mode: int | None = None,
         tol: float = 1e-10,
         max_iter: int = 60,
-    ) -> np.ndarray:
-        """Newton onto Phi(q) = 0 with the coordinates in ``fixed`` held at their values.
+        seed: int = 0,
+    ) -> assembly.Assembly:
+        """Newton onto Phi(q) = 0 with the coordinates in ``fixed`` held; returns an
+        :class:`~.assembly.Assembly` (q, its working mode, det(Phi_y), coordinates outside D).
 
-        ``guess`` (an array, or a mapping name -> value completed with :attr:`home` or zeros) picks
-        the branch (working/assembly mode); each step is the minimum-norm correction of the free
-        coordinates.  Raises :class:`MechanismError` if it does not converge.
+        ``guess`` (an array, or a mapping name -> value completed with :attr:`home` or the
+        default guess) picks the branch; each step is the minimum-norm correction of the free
+        coordinates.  Periodic coordinates are brought into D by multiples of 2 pi.  With ``mode``
+        (+1 or -1, the sign of det(Phi_y)), an assembly in another mode or outside D is retried
+        from up to MODE_ATTEMPTS random values of the free coordinates in D (seeded by ``seed``);
+        a :class:`MechanismError` says which modes were found if none matches.  Raises
+        :class:`MechanismError` if Newton does not converge.
         """
-        base = self.home.copy() if getattr(self, "home", None) is not None else self._default_guess()
-        if guess is None:
-            q = base
-        elif isinstance(guess, Mapping):
-            q = base
-            for k, v in guess.items():
-                q[self._index(k, "complete(guess=...)")] = float(v)
-        else:
-            q = np.array(guess, dtype=float).reshape(-1)
-            if q.shape != (self.nq,):
-                raise MechanismError(f"{self.source}: complete(guess=...) must have {self.nq} entries "
-                                     f"({list(self.names)}), got {q.size}")
+        if mode is not None and mode not in (1, -1):
+            raise MechanismError(f"{self.source}: complete(mode=...): expected +1 or -1 (the sign of "
+                                 f"det(Phi_y)), got {mode!r}")
+        q = self._guess(guess)
         held = np.zeros(self.nq, dtype=bool)
         for k, v in (fixed or {}).items():
             i = self._index(k, "complete(fixed=...)")
@@ -304,15 +354,65 @@ class Mechanism:
             raise MechanismError(f"{self.source}: complete(): guess/fixed contain non-finite values")
         if held.all():
             raise MechanismError(f"{self.source}: complete(): every coordinate is fixed; nothing to solve")
+        start = q.copy()
         q, res, ok = assembly.newton(self.evaluate, q, held, tol=tol, max_iter=max_iter)
-        if ok:
-            return q
-        worst = self.rows[int(np.argmax(np.abs(self.phi(q))))]
-        held_names = {self.names[i]: float(q[i]) for i in np.nonzero(held)[0]}
-        raise MechanismError(
-            f"{self.source}: complete(): Newton did not converge in {max_iter} iterations (max |Phi| = {res:.3g}, "
-            f"worst row {worst}) with fixed {held_names}. Fix: the fixed values may be unreachable; give a guess "
-            "closer to an assembled configuration (e.g. from a pose helper) or fix fewer coordinates")
+        if not ok:
+            worst = self.rows[int(np.argmax(np.abs(self.phi(q))))]
+            held_names = {self.names[i]: float(q[i]) for i in np.nonzero(held)[0]}
+            raise MechanismError(
+                f"{self.source}: complete(): Newton did not converge in {max_iter} iterations (max |Phi| = "
+                f"{res:.3g}, worst row {worst}) with fixed {held_names}. Fix: the fixed values may be unreachable; "
+                "give a guess closer to an assembled configuration (e.g. from a pose helper) or fix fewer "
+                "coordinates")
+        found = self._classify(q)
+        if mode is None or (found.mode == mode and not found.outside):
+            return found
+        seen = {(found.mode, bool(found.outside))}
+        rng = np.random.default_rng(seed)
+        for _ in range(assembly.MODE_ATTEMPTS):
+            q = start.copy()
+            q[~held] = self._random_q(rng)[~held]
+            q, _, ok = assembly.newton(self.evaluate, q, held, tol=tol, max_iter=max_iter)
+            if ok:
+                other = self._classify(q)
+                if other.mode == mode and not other.outside:
+                    return other
+                seen.add((other.mode, bool(other.outside)))
+        modes = sorted(f"{m:+d}" + (" (outside D)" if out else "") for m, out in seen)
+        raise MechanismError(f"{self.source}: complete(mode={mode:+d}): no assembly in D with sign(det(Phi_y)) = "
+                             f"{mode:+d} found from the guess and {assembly.MODE_ATTEMPTS} random restarts (found: "
+                             f"{', '.join(modes)}). Fix: give a guess in that working mode, or other fixed values")
+
+    def _classify(self, q: np.ndarray) -> assembly.Assembly:
+        q, outside = assembly.into_domain(q, self.lower, self.upper, self.periodic)
+        Jy = self.jacobian(q)[:, self.unactuated]
+        det = float(np.linalg.det(Jy))
+        m = 0 if assembly.numerical_rank(Jy) < self.ne else int(np.sign(det))
+        return assembly.Assembly(q, m, det, tuple(self.names[k] for k in outside))
+
+    def complete(
+        self,
+        fixed: Mapping[str | int, float] | None = None,
+        guess: np.ndarray | Mapping[str | int, float] | None = None,
+        *,
+        mode: int | None = None,
+        tol: float = 1e-10,
+        max_iter: int = 60,
+    ) -> np.ndarray:
+        """:meth:`assemble` returning only q (nq,); warns (:class:`MechanismWarning`) when q is
+        outside D or on a forward singularity.  The working mode found is
+        :meth:`working_mode` (q); ask for one with ``mode``."""
+        a = self.assemble(fixed, guess, mode=mode, tol=tol, max_iter=max_iter)
+        if a.outside:
+            k = [self.names.index(n) for n in a.outside]
+            warnings.warn(f"{self.source}: complete(): the assembled configuration is outside the domain D in "
+                          f"{ {self.names[i]: (float(a.q[i]), [float(self.lower[i]), float(self.upper[i])]) for i in k} } "
+                          "(value, [lower, upper]). Fix: give a guess inside D, or widen 'bounds'",
+                          MechanismWarning, stacklevel=2)
+        if a.mode == 0:
+            warnings.warn(f"{self.source}: complete(): the assembled configuration is on a forward singularity "
+                          f"(det(Phi_y) = {a.det_phi_y:.3g}, Phi_y rank deficient)", MechanismWarning, stacklevel=2)
+        return a.q
 
     def frame_positions(self, q: np.ndarray) -> dict[str, np.ndarray]:
         """World position (xyz) of every frame of the model at ``q`` (for plots and checks)."""
@@ -336,8 +436,8 @@ class Mechanism:
 
 
 def __getattr__(name: str) -> Any:
-    """``load_mechanism`` and ``MechanismWarning`` moved to :mod:`.loader`; still importable from here."""
-    if name in ("load_mechanism", "MechanismWarning"):
+    """``load_mechanism`` moved to :mod:`.loader`; still importable from here."""
+    if name == "load_mechanism":
         from . import loader
 
         return getattr(loader, name)

@@ -8,7 +8,7 @@ A mechanism file looks like::
       - {name: leg1, frames: [leg1_tip, platform_B1], constrain: [x, y]}
     bounds: {theta: [-3.1416, 3.1416]}   # optional overrides of the model's joint limits
     defaults: {b_max: 3.333, r: 0.2, epsilon: 0.25}   # optional planner defaults
-    locked: {left_driver_joint: 0.0}     # optional: joints frozen (Pinocchio reduced model)
+    locked: {left_driver_joint: 0.0}     # optional: joints frozen (Pinocchio reduced model); null: solved
     home: {A1: 0.5}                       # optional: a configuration near an assembly
     phi_scale: 1000                       # optional: unit of the translational rows of Phi
 
@@ -83,7 +83,7 @@ class MechanismSpec:
     loops: tuple[LoopSpec, ...]
     bounds: Mapping[str, tuple[float, float]] = field(default_factory=dict)
     defaults: Mapping[str, float] = field(default_factory=dict)
-    locked: Mapping[str, float] = field(default_factory=dict)
+    locked: Mapping[str, float | None] = field(default_factory=dict)  # None: solved for
     home: Mapping[str, float] = field(default_factory=dict)
     phi_scale: float = 1.0
 
@@ -254,7 +254,8 @@ def parse_spec(data: Any, source: Path) -> MechanismSpec:
             raise error(source, fld, f"must be positive, got {v}", "give a positive value")
         defaults[k] = v
 
-    locked = {k: _number(v, source, f"locked.{k}") for k, v in _name_map(data.get("locked"), source, "locked").items()}
+    locked = {k: None if v is None else _number(v, source, f"locked.{k}")
+              for k, v in _name_map(data.get("locked"), source, "locked").items()}
     home = {k: _number(v, source, f"home.{k}") for k, v in _name_map(data.get("home"), source, "home").items()}
     for k in locked:
         if k in act_set:

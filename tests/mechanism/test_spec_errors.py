@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import warnings
 
+import numpy as np
 import pytest
 
 import sfplanner as sf
@@ -108,17 +109,31 @@ def test_urdf_without_loops(tmp_path):
     expect_error(tmp_path, rrr_yaml(loops=""), "loops")
 
 
-def test_redundant_row_of_a_planar_loop_is_detected(tmp_path):
-    """'position' on a planar loop: the z row is identically zero; the fix says constrain: [x, y]."""
-    msg = expect_error(tmp_path, rrr_yaml(loops=RRR_LOOPS.replace("leg2_tip, platform_B2], constrain: [x, y]",
-                                                                  "leg2_tip, platform_B2], constrain: position")),
-                       "loops[1].constrain", "'leg2'", "'z'")
-    assert "constrain: [x, y]" in msg
+def test_redundant_row_of_a_planar_loop_is_dropped(tmp_path):
+    """'position' on a planar loop: the z row is identically zero; it is dropped and reported (URDF as MJCF)."""
+    path = tmp_path / "mech.yaml"
+    path.write_text(rrr_yaml(loops=RRR_LOOPS.replace("leg2_tip, platform_B2], constrain: [x, y]",
+                                                     "leg2_tip, platform_B2], constrain: position")))
+    mech = load_mechanism(path)
+    assert mech.redundant_rows == ("leg2.z",)
+    assert mech.ne == 6 and mech.mobility == 3 and "leg2.z" not in mech.rows
+    ref = load_mechanism(URDF / "3rrr.yaml")
+    q = ref.home
+    np.testing.assert_array_equal(mech.phi(q), ref.phi(q))
 
 
-def test_dependent_rows_are_detected(tmp_path):
+def test_dependent_rows_are_dropped_at_an_assembled_configuration(tmp_path):
+    """A loop row repeated (again.x = -leg1.x) is dependent where the loops close: dropped, the mobility is 3."""
     loops = RRR_LOOPS + "  - {name: again, frames: [platform_B1, leg1_tip], constrain: [x]}\n"
-    msg = expect_error(tmp_path, rrr_yaml(actuated="[A1, A2]", loops=loops), "loops[3].constrain", "dependent", "rank 6")
+    path = tmp_path / "mech.yaml"
+    path.write_text(rrr_yaml(loops=loops, extra="home: {A1: -2.764905, C1: 2.592077, A2: 2.297619, C2: 2.351393, "
+                             "A3: -2.672652, C3: 1.661809, x: 0.4, y: -0.6, theta: 0.0}\n"))
+    mech = load_mechanism(path)
+    assert mech.mobility == 3 and mech.ne == 6
+    assert len(mech.redundant_rows) == 1 and mech.redundant_rows[0] in ("leg1.x", "again.x")
+    # the actuator count is compared with the rank, and the message lists the dropped row
+    msg = expect_error(tmp_path, rrr_yaml(actuated="[A1, A2]", loops=loops), "actuated", "mobility is 3",
+                       "redundant rows dropped")
     assert "leg1.x" in msg or "again.x" in msg
 
 
@@ -189,11 +204,53 @@ def test_locked_errors(tmp_path):
 
 @needs_shared
 def test_locked_values_that_open_a_loop(tmp_path):
-    """Locking the left finger away from an assembly leaves its loop constant and non-zero."""
+    """Locking the left finger far from an assembly: the error gives the nearest assembled values."""
     text = (f"mjcf: {ROBOTIQ_XML}\nactuated: [right_driver_joint, right_spring_link_joint]\n"
             "locked: {left_driver_joint: 0.5, left_coupler_joint: 0.0, left_spring_link_joint: 0.0, "
             "left_follower_joint: 0.0}\n")
-    expect_error(tmp_path, text, "mjcf <equality> #0 (left_follower-left_coupler)", "never close", "locked")
+    expect_error(tmp_path, text, "locked", "loops open", "left_follower-left_coupler", "nearest assembly", "null")
+
+
+@needs_shared
+def test_locked_values_are_assembled_with_the_rest(tmp_path):
+    """null locked values are solved for; values off by less than LOCK_ADJUST_TOL are closed by Newton."""
+    import pinocchio as pin
+
+    base = f"mjcf: {ROBOTIQ_XML}\nactuated: [right_driver_joint, right_spring_link_joint]\n"
+    (tmp_path / "a.yaml").write_text(base + "locked: {left_driver_joint: 0.5, left_coupler_joint: null, "
+                                     "left_spring_link_joint: 0.45, left_follower_joint: null}\n")
+    (tmp_path / "b.yaml").write_text(base + "locked: {left_driver_joint: 0.0, left_coupler_joint: 0.0004, "
+                                     "left_spring_link_joint: 0.0, left_follower_joint: -0.0003}\n")
+    for name in ("a.yaml", "b.yaml"):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            mech = load_mechanism(tmp_path / name)
+        assert mech.mobility == 2
+        # the left loop is closed in the reduced model: its anchors coincide (recomputed here)
+        q = mech.home
+        data = mech.pin_model.createData()
+        pin.forwardKinematics(mech.pin_model, data, mech.to_pinocchio(q))
+        pin.updateFramePlacements(mech.pin_model, data)
+        fa = mech.pin_model.getFrameId("left_follower-left_coupler_anchor1")
+        fb = mech.pin_model.getFrameId("left_follower-left_coupler_anchor2")
+        gap = data.oMf[fa].translation - data.oMf[fb].translation
+        assert np.linalg.norm(gap) < 1e-9, gap
+
+
+def test_locked_joint_of_a_urdf_five_bar(tmp_path):
+    """Lock one base joint of the five-bar at a value: the rest assembles, mobility 1."""
+    (tmp_path / "m.yaml").write_text(f"urdf: {URDF / 'fivebar.urdf'}\nactuated: [A1]\n"
+                                     "loops: [{name: tips, frames: [leg1_tip, leg2_tip], constrain: [x, y]}]\n"
+                                     "locked: {A2: 1.9}\nhome: {A1: 1.2, C1: -0.9, C2: 0.9}\n")
+    mech = load_mechanism(tmp_path / "m.yaml")
+    assert mech.names == ("A1", "C1", "C2") and mech.mobility == 1
+    assert np.abs(mech.phi(mech.home)).max() < 1e-9
+
+
+def test_locked_null_is_accepted_only_as_null(tmp_path):
+    expect_error(tmp_path, f"urdf: {URDF / 'fivebar.urdf'}\nactuated: [A1]\n"
+                 "loops: [{name: tips, frames: [leg1_tip, leg2_tip], constrain: [x, y]}]\nlocked: {A2: one}\n",
+                 "locked.A2", "'one'")
 
 
 @needs_shared

@@ -1,0 +1,128 @@
+"""Bounds defaults, the rank at assembled configurations, home checks and complete(mode=...)."""
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+import sfplanner as sf
+from sfplanner.mechanism import load_mechanism, threerrr
+
+from .conftest import URDF
+from .test_spec_errors import expect_error
+
+FOURBAR = (URDF / "fourbar.urdf").read_text()
+FOURBAR_LOOP = "loops: [{name: loop, frames: [coupler_tip, rocker_tip], constrain: [x, y]}]\n"
+
+
+def write_fourbar(tmp_path, urdf_text, yaml_extra="", actuated="[crank]"):
+    (tmp_path / "m.urdf").write_text(urdf_text)
+    (tmp_path / "m.yaml").write_text(f"urdf: m.urdf\nactuated: {actuated}\n{FOURBAR_LOOP}{yaml_extra}")
+    return tmp_path / "m.yaml"
+
+
+def with_limits(text, joint, kind, limit='<limit effort="1" velocity="1"/>'):
+    return text.replace(f'<joint name="{joint}" type="continuous">', f'<joint name="{joint}" type="{kind}">', 1
+                        ).replace(f'<parent link="base"/><child link="{joint}_link"/>',
+                                  f'<parent link="base"/><child link="{joint}_link"/>{limit}', 1)
+
+
+def test_revolute_without_usable_limits_is_periodic(tmp_path):
+    """A URDF <limit> without lower/upper reads [0, 0]: a revolute joint then turns fully (periodic)."""
+    path = write_fourbar(tmp_path, with_limits(FOURBAR, "rocker", "revolute"),
+                         "home: {crank: 1.0, coupler: -1.0, rocker: 1.5}\n")
+    mech = load_mechanism(path)
+    k = mech.names.index("rocker")
+    assert k in mech.periodic and mech.lower[k] == -np.inf and mech.upper[k] == np.inf
+    assert np.abs(mech.phi(mech.home)).max() < 1e-9
+
+
+def test_prismatic_joints_without_limits_are_listed_at_once(tmp_path):
+    text = FOURBAR.replace('<joint name="rocker" type="continuous">', '<joint name="rocker" type="prismatic">')
+    text = text.replace('<joint name="coupler" type="continuous">', '<joint name="coupler" type="prismatic">')
+    lim = '<limit effort="1" velocity="1"/>'
+    text = text.replace('<axis xyz="0 0 1"/>\n  </joint>\n  <joint name="coupler_tip_joint"',
+                        f'<axis xyz="0 0 1"/>{lim}\n  </joint>\n  <joint name="coupler_tip_joint"')
+    text = text.replace('<origin xyz="1.0 0 0.1" rpy="0 0 0"/>\n    <axis xyz="0 0 1"/>',
+                        f'<origin xyz="1.0 0 0.1" rpy="0 0 0"/>\n    <axis xyz="1 0 0"/>{lim}')
+    (tmp_path / "m.urdf").write_text(text)
+    msg = expect_error(tmp_path, f"urdf: m.urdf\nactuated: [crank]\n{FOURBAR_LOOP}", "bounds", "'coupler'", "'rocker'",
+                       "no usable limit", "'*'")
+    assert "metres" in msg
+
+
+def test_bounds_wildcard_and_names(tmp_path):
+    path = write_fourbar(tmp_path, FOURBAR, "bounds: {'*': [-3.0, 3.0], crank: [-1.0, 2.0]}\n"
+                         "home: {crank: 1.0, coupler: -1.0, rocker: 1.5}\n")
+    mech = load_mechanism(path)
+    np.testing.assert_array_equal(mech.lower, [-1.0, -3.0, -3.0])
+    np.testing.assert_array_equal(mech.upper, [2.0, 3.0, 3.0])
+    assert mech.periodic.size == 0
+    expect_error(tmp_path, f"urdf: m.urdf\nactuated: [crank]\n{FOURBAR_LOOP}bounds: {{'slider*': [0, 1]}}\n",
+                 "bounds.slider*", "matches no joint")
+
+
+def test_home_outside_the_domain(tmp_path):
+    """Newton keeps home's branch; an assembled home outside D is refused, naming the joint and its range."""
+    path = write_fourbar(tmp_path, FOURBAR, "bounds: {rocker: [-1.0, 1.0]}\nhome: {crank: 1.0, coupler: -1.0, "
+                         "rocker: 1.5}\n")
+    with pytest.raises(sf.MechanismError) as info:
+        load_mechanism(path)
+    msg = str(info.value)
+    assert "'home.rocker'" in msg and "outside the domain D" in msg and "Fix:" in msg
+
+
+def test_home_on_a_forward_singularity(tmp_path):
+    """The five-bar with its two distal links aligned (C2 = 0 at the mirror pose) has det(Phi_y) = 0."""
+    text = (URDF / "fivebar.yaml").read_text().replace("urdf: fivebar.urdf", f"urdf: {URDF / 'fivebar.urdf'}")
+    mech = load_mechanism(URDF / "fivebar.yaml")
+    from scipy.optimize import least_squares
+
+    # a point of Phi = 0, det(Phi_y) = 0 near home (Gauss-Newton on the square-free system)
+    sol = least_squares(lambda q: np.append(mech.phi(q), mech.det_phi_y(q)), mech.home + 0.3, xtol=1e-15,
+                        ftol=1e-15, gtol=1e-15)
+    lo = sol.x
+    assert np.abs(mech.phi(lo)).max() < 1e-10 and abs(mech.det_phi_y(lo)) < 1e-10
+    sing = dict(zip(mech.names, lo))
+    home = "home: {" + ", ".join(f"{k}: {v:.15f}" for k, v in sing.items()) + "}\n"
+    text = "\n".join(ln for ln in text.splitlines() if not ln.startswith("home:")) + "\n" + home
+    msg = expect_error(tmp_path, text, "home", "forward singularity")
+    assert "det(Phi_y)" in msg
+
+
+def test_complete_in_a_requested_working_mode(rrr):
+    fixed = {"A1": -2.764905, "A2": 2.297619, "A3": -2.672652}
+    for mode in (1, -1):
+        a = rrr.assemble(fixed=fixed, guess=rrr.home, mode=mode)
+        assert a.mode == mode == rrr.working_mode(a.q) and not a.outside
+        assert np.sign(rrr.det_phi_y(a.q)) == mode and np.abs(rrr.phi(a.q)).max() < 1e-10
+        for k, v in fixed.items():
+            assert a.q[rrr.names.index(k)] == v
+        inside = (rrr.lower <= a.q) & (a.q <= rrr.upper)
+        assert inside.all()
+    with pytest.raises(sf.MechanismError, match="expected \\+1 or -1"):
+        rrr.complete(fixed=fixed, mode=2)
+
+
+def test_complete_warns_outside_the_domain(tmp_path):
+    path = write_fourbar(tmp_path, FOURBAR, "bounds: {rocker: [0.0, 3.0]}\nhome: {crank: 1.0, coupler: -1.0, "
+                         "rocker: 1.5}\n")
+    mech = load_mechanism(path)
+    # the other branch of the four-bar at crank = 1 has the rocker below 0
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        q = mech.complete(fixed={"crank": 1.0}, guess={"coupler": -2.0, "rocker": -1.0})
+    k = mech.names.index("rocker")
+    if mech.lower[k] <= q[k] <= mech.upper[k]:
+        pytest.fail(f"expected the guess to lead outside D, got rocker = {q[k]}")
+    msgs = [str(w.message) for w in caught if issubclass(w.category, sf.MechanismWarning)]
+    assert any("outside the domain D" in m and "rocker" in m for m in msgs), msgs
+
+
+def test_rank_is_taken_where_the_loops_close(rrr):
+    """The 3-RRR's loops: every assembled sample closes the loops and Phi_q has full rank there."""
+    for q in rrr.assembled_samples:
+        assert np.abs(rrr.phi(q)).max() < 1e-9
+    assert max(np.linalg.matrix_rank(rrr.jacobian(q)) for q in rrr.assembled_samples) == rrr.ne == 6
+    assert threerrr.working_mode(rrr.home, rrr) == (1, 1, 1)
