@@ -8,12 +8,9 @@ center lies within 2r: each polytope is cut by the other's ball.
 """
 from __future__ import annotations
 
-import json
 import math
 import os
-import tempfile
 import time
-from pathlib import Path
 
 import numpy as np
 
@@ -25,9 +22,6 @@ from .polytope import CHANGED, REL_TOL, UNCHANGED, Polytope, PolytopeStore, _add
 from .._dense import lu_det, lu_factor
 from .._jit import njit
 from .spatial_index import PointIndex
-
-FORMAT = "sfplanner-atlas"
-FORMAT_VERSION = 1
 
 
 class BudgetExhausted(SfPlannerError):
@@ -291,154 +285,24 @@ class Atlas:
                 return k, u
         return None
 
-    # -- persistence ---------------------------------------------------------------------
+    # -- persistence (sfplanner.atlas.storage: the format and every check) ----------------
     def save(self, path: str | os.PathLike) -> None:
-        """Write the atlas to ``path`` (a versioned .npz file), atomically."""
-        path = Path(path)
-        man = self.manifold
-        mech = man.mech
-        nv = [c.polytope.n_vertices() for c in self.charts]
-        verts = np.concatenate([c.polytope.vertices for c in self.charts]) if self.charts else np.zeros((0, man.d))
-        words = max([c.polytope.masks.shape[1] for c in self.charts], default=1)
-        masks = np.zeros((len(verts), words), dtype=np.uint64)
-        row = 0
-        normals, offsets, owners, nfaces = [], [], [], []
-        for c in self.charts:
-            p = c.polytope
-            masks[row:row + p.n_vertices(), : p.masks.shape[1]] = p.masks
-            row += p.n_vertices()
-            normals.extend(p.normals)
-            offsets.extend(p.offsets)
-            owners.extend(p.owners)
-            nfaces.append(len(p.offsets))
-        nb = [c.neighbors for c in self.charts]
-        meta = {
-            "format": FORMAT, "version": FORMAT_VERSION,
-            "options": {k: getattr(self.options, k) for k in self.options.__dataclass_fields__},
-            "fixed": {str(int(k)): float(v) for k, v in zip(man.fixed_idx, man.fixed_val)},
-            "names": list(mech.names), "nq": man.nq, "ne": man.ne, "d": man.d,
-            "complete": self.complete, "n_failed_expansions": self.n_failed_expansions,
-            "status": self.status, "message": self.message,
-            "mechanism_source": str(getattr(mech, "source", "") or ""),
-            # the same file seen from the atlas's folder: found again when both are moved together
-            "mechanism_source_relative": _relative_to(getattr(mech, "source", None), path.parent),
-        }
-        probe = self.charts[0].center[: man.nq] if self.charts else np.zeros(man.nq)
-        arrays = dict(
-            meta=np.array(json.dumps(meta)),
-            centers=self.centers, bases=np.array([c.basis for c in self.charts]).reshape(-1, man.nx, man.d),
-            in_domain=self.in_domain, failed=np.array([c.failed for c in self.charts], dtype=bool),
-            parent=np.array([c.parent for c in self.charts], dtype=int),
-            n_vertices=np.array(nv, dtype=int), vertices=verts,
-            vertex_masks=masks,
-            normals=np.array(normals).reshape(-1, man.d), offsets=np.array(offsets), owners=np.array(owners, dtype=int),
-            n_faces=np.array(nfaces, dtype=int),
-            neighbors=np.array([k for row in nb for k in row], dtype=int),
-            n_neighbors=np.array([len(row) for row in nb], dtype=int),
-            probe_q=probe, probe_phi=np.asarray(mech.phi(probe), dtype=float),
-        )
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=str(path.parent))
-        try:
-            with os.fdopen(fd, "wb") as fh:
-                np.savez_compressed(fh, **arrays)
-            os.replace(tmp, path)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-            raise
+        """Write the atlas to ``path`` (a versioned .npz file with a checksum), atomically."""
+        from .storage import save_atlas
+
+        save_atlas(self, path)
 
     @classmethod
     def load(cls, path: str | os.PathLike, mechanism=None) -> "Atlas":
-        """Read an atlas written by :meth:`save`.
+        """Read an atlas written by :meth:`save`, or raise QueryError naming what is wrong (see
+        :mod:`sfplanner.atlas.storage`: sizes, dtypes, shapes, ranges, checksum, the mechanism).
 
         ``mechanism`` is needed for atlases of mechanisms given as Python functions;
         for one loaded from a YAML file the file's recorded source is loaded again.
         """
-        path = Path(path)
-        if not path.is_file():
-            raise QueryError(f"atlas file {str(path)!r} does not exist")
-        try:
-            with np.load(path, allow_pickle=False) as npz:  # read every array once (an NpzFile
-                data = {k: npz[k] for k in npz.files}    # decompresses on each item access)
-            meta = json.loads(str(data["meta"]))
-        except Exception as exc:
-            raise QueryError(f"{path}: not an sfplanner atlas file ({exc})") from None
-        if meta.get("format") != FORMAT:
-            raise QueryError(f"{path}: not an sfplanner atlas file (format {meta.get('format')!r})")
-        if meta.get("version") != FORMAT_VERSION:
-            raise QueryError(f"{path}: atlas format version {meta.get('version')} is not supported "
-                             f"(this sfplanner reads version {FORMAT_VERSION}); rebuild the atlas")
-        required = {"centers", "bases", "in_domain", "failed", "parent", "n_vertices", "vertices", "vertex_masks",
-                    "normals", "offsets", "owners", "n_faces", "neighbors", "n_neighbors", "probe_q", "probe_phi"}
-        if not required <= set(data):
-            raise QueryError(f"{path}: the atlas file is incomplete (missing {sorted(required - set(data))})")
-        if mechanism is None:
-            src = meta.get("mechanism_source")
-            if not src:
-                raise QueryError(f"{path}: this atlas was built on a mechanism given as Python functions; "
-                                 "pass it: Atlas.load(path, mechanism=mech)")
-            from .. import load_mechanism  # the URDF layer, only when asked for
-            rel = meta.get("mechanism_source_relative")
-            candidates = [Path(src)] + ([path.parent / rel] if rel else [])
-            found = next((c for c in candidates if c.is_file()), None)
-            if found is None:
-                raise QueryError(f"{path}: the atlas's mechanism file is not found (tried "
-                                 f"{', '.join(repr(str(c)) for c in candidates)}); pass it: "
-                                 "Atlas.load(path, mechanism=sf.load_mechanism(...))")
-            mechanism = load_mechanism(found)
-        if list(mechanism.names) != meta["names"]:
-            raise QueryError(f"{path}: the atlas is for coordinates {meta['names']}, the mechanism has {list(mechanism.names)}")
-        probe_phi = np.asarray(mechanism.phi(data["probe_q"]), dtype=float)
-        if probe_phi.shape != data["probe_phi"].shape or not np.allclose(probe_phi, data["probe_phi"], atol=1e-9, rtol=1e-9):
-            raise QueryError(f"{path}: the mechanism's equations differ from the ones the atlas was built on")
-        # files written before b_scale existed were built in the paper's x = [q, b]
-        opts = AtlasOptions(**{"b_scale": 1.0, **meta["options"]})
-        fixed = {int(k): v for k, v in meta["fixed"].items()}
-        man = Manifold(mechanism, b_max=opts.b_max, avoid_singularities=opts.avoid_singularities, fixed=fixed,
-                       b_scale=opts.b_scale)
-        atlas = cls(man, opts)
-        atlas.complete = bool(meta["complete"])
-        # files written before the status was saved: complete, else partial
-        atlas.status = str(meta.get("status") or ("complete" if atlas.complete else "partial"))
-        atlas.message = str(meta.get("message") or atlas.status)
-        atlas.n_failed_expansions = int(meta["n_failed_expansions"])
-        d, r = man.d, opts.r
-        vi = ni = fo = 0
-        masks = data["vertex_masks"]
-        normals, offsets, owners = data["normals"], data["offsets"], data["owners"]
-        nbrs = data["neighbors"]
-        for i in range(data["centers"].shape[0]):
-            nv = int(data["n_vertices"][i])
-            nfc = int(data["n_faces"][i])
-            poly = Polytope.from_data(d, r, data["vertices"][vi:vi + nv], masks[vi:vi + nv],
-                                      normals[fo:fo + nfc], offsets[fo:fo + nfc], owners[fo:fo + nfc],
-                                      store=atlas.polytopes)
-            fo += nfc
-            vi += nv
-            nn = int(data["n_neighbors"][i])
-            chart = Chart(center=data["centers"][i].copy(), basis=data["bases"][i].copy(), polytope=poly,
-                          in_domain=bool(data["in_domain"][i]), parent=int(data["parent"][i]),
-                          neighbors=nbrs[ni:ni + nn].tolist(), failed=bool(data["failed"][i]))
-            ni += nn
-            if i >= atlas._C.shape[0]:
-                atlas._grow()
-            atlas._C[i] = chart.center
-            atlas._B[i] = chart.basis
-            atlas.charts.append(chart)
-            atlas.index.add(chart.center)
-            atlas.n_in_domain += chart.in_domain
-        return atlas
+        from .storage import load_atlas
 
-
-def _relative_to(source, folder: Path) -> str:
-    """``source`` relative to ``folder`` ('' when there is none or no relative path exists)."""
-    if not source or not Path(source).is_file():
-        return ""
-    try:
-        return os.path.relpath(Path(source).resolve(), Path(folder).resolve())
-    except ValueError:  # another drive (Windows)
-        return ""
+        return load_atlas(cls, path, mechanism)
 
 
 _ACCEPTED, _EQ11, _SINGULAR, _EQ12 = 0, 1, 2, 3
