@@ -43,3 +43,99 @@ def torus(R1: float = 0.8, R2: float = 0.5) -> sf.ImplicitMechanism:
         return np.array([[f * q[0], f * q[1], 2 * q[2]]])
 
     return sf.ImplicitMechanism(phi, [0, 1], [-2, -2, -2], [2, 2, 2], jacobian=jac, names=["x", "y", "z"])
+
+
+# -- the 3-RRR of Sec. IV-B (paper eq. 13, coordinates of eq. 14) as a user would write it -------------
+_RRR_A = np.array([[0.0, 0.0], [2.35, 0.0], [1.175, 2.035]])
+_RRR_B = np.array([[0.0, 0.0], [1.2, 0.0], [0.6, 0.6 * np.sqrt(3.0)]])
+_RRR_L1, _RRR_L2 = 1.0, 1.35
+RRR_NAMES = ["x", "y", "theta", "phi11", "phi21", "phi31", "phi12", "phi22", "phi32"]
+RRR_LOWER = [-2.5, -2.5, -3.1416] + [-np.inf] * 6
+RRR_UPPER = [4.5, 4.5, 3.1416] + [np.inf] * 6
+
+
+def rrr_phi(q):
+    """Eq. 13 in NumPy: a_i + l1 u(phi_i1) + l2 u(phi_i2) - R(theta) b_i - p, (x, y) per leg."""
+    c, s = np.cos(q[2]), np.sin(q[2])
+    rows = []
+    for i in range(3):
+        bx, by = _RRR_B[i]
+        rows.append(_RRR_A[i, 0] + _RRR_L1 * np.cos(q[3 + i]) + _RRR_L2 * np.cos(q[6 + i]) - (c * bx - s * by) - q[0])
+        rows.append(_RRR_A[i, 1] + _RRR_L1 * np.sin(q[3 + i]) + _RRR_L2 * np.sin(q[6 + i]) - (s * bx + c * by) - q[1])
+    return np.array(rows)
+
+
+def rrr_jac(q):
+    """d(eq. 13)/dq, (6, 9)."""
+    c, s = np.cos(q[2]), np.sin(q[2])
+    J = np.zeros((6, 9))
+    for i in range(3):
+        bx, by = _RRR_B[i]
+        J[2 * i, 0] = J[2 * i + 1, 1] = -1.0
+        J[2 * i, 2], J[2 * i + 1, 2] = s * bx + c * by, -(c * bx - s * by)
+        J[2 * i, 3 + i], J[2 * i + 1, 3 + i] = -_RRR_L1 * np.sin(q[3 + i]), _RRR_L1 * np.cos(q[3 + i])
+        J[2 * i, 6 + i], J[2 * i + 1, 6 + i] = -_RRR_L2 * np.sin(q[6 + i]), _RRR_L2 * np.cos(q[6 + i])
+    return J
+
+
+def rrr_hess(q):
+    """Second derivatives of eq. 13, (6, 9, 9)."""
+    c, s = np.cos(q[2]), np.sin(q[2])
+    H = np.zeros((6, 9, 9))
+    for i in range(3):
+        bx, by = _RRR_B[i]
+        H[2 * i, 2, 2], H[2 * i + 1, 2, 2] = c * bx - s * by, s * bx + c * by
+        a, b = 3 + i, 6 + i
+        H[2 * i, a, a], H[2 * i + 1, a, a] = -_RRR_L1 * np.cos(q[a]), -_RRR_L1 * np.sin(q[a])
+        H[2 * i, b, b], H[2 * i + 1, b, b] = -_RRR_L2 * np.cos(q[b]), -_RRR_L2 * np.sin(q[b])
+    return H
+
+
+def rrr_sympy():
+    """Eq. 13 as SymPy expressions: (exprs, symbols)."""
+    import sympy as sp
+
+    q = sp.symbols(" ".join(RRR_NAMES))
+    x, y, th = q[:3]
+    exprs = []
+    for i in range(3):
+        bx, by = (sp.nsimplify(v) for v in _RRR_B[i])
+        ax, ay = (sp.nsimplify(v) for v in _RRR_A[i])
+        l1, l2 = sp.Integer(1), sp.Rational(135, 100)
+        exprs.append(ax + l1 * sp.cos(q[3 + i]) + l2 * sp.cos(q[6 + i]) - (sp.cos(th) * bx - sp.sin(th) * by) - x)
+        exprs.append(ay + l1 * sp.sin(q[3 + i]) + l2 * sp.sin(q[6 + i]) - (sp.sin(th) * bx + sp.cos(th) * by) - y)
+    return exprs, list(q)
+
+
+def rrr_variants():
+    """The 3-RRR given each way a user may: {name: mechanism}."""
+    kw = dict(names=RRR_NAMES, periodic=list(range(2, 9)))
+    act = ["phi11", "phi21", "phi31"]
+    exprs, syms = rrr_sympy()
+    from sfplanner.mechanism import threerrr
+
+    return {
+        "phi": sf.ImplicitMechanism(rrr_phi, act, RRR_LOWER, RRR_UPPER, **kw),
+        "phi+J": sf.ImplicitMechanism(rrr_phi, act, RRR_LOWER, RRR_UPPER, jacobian=rrr_jac, **kw),
+        "phi+J+H": sf.ImplicitMechanism(rrr_phi, act, RRR_LOWER, RRR_UPPER, jacobian=rrr_jac, hessian=rrr_hess, **kw),
+        "sympy": sf.ImplicitMechanism.from_sympy(exprs, syms, act, RRR_LOWER, RRR_UPPER, periodic=syms[2:]),
+        "hand-fused": threerrr.paper_mechanism(),
+    }
+
+
+def sinusoid_variants():
+    """The sinusoid of Sec. IV-A given each way a user may: {name: mechanism}."""
+    import sympy as sp
+
+    m = sinusoid()
+    box = dict(names=list(m.names))
+    jac, hess = m._jac, m._hess
+    q1, q2, q3 = sp.symbols("q1 q2 q3")
+    return {
+        "phi": sf.ImplicitMechanism(sinusoid_phi, [0, 1], m.lower, m.upper, **box),
+        "phi+J": sf.ImplicitMechanism(sinusoid_phi, [0, 1], m.lower, m.upper, jacobian=jac, **box),
+        "phi+J+H": sf.ImplicitMechanism(sinusoid_phi, [0, 1], m.lower, m.upper, jacobian=jac, hessian=hess, **box),
+        "sympy": sf.ImplicitMechanism.from_sympy([q1 - sp.Rational(1, 2) * sp.cos((q2 ** 2 + q3 ** 2) / 4)],
+                                                 [q1, q2, q3], [q1, q2], m.lower, m.upper),
+        "hand-fused": m,
+    }

@@ -401,6 +401,14 @@ class ImplicitMechanism:
             except _Undefined:
                 continue  # a function failed or was not finite near this probe point: check at the others
 
+    @classmethod
+    def from_sympy(cls, exprs, symbols, actuated, lower, upper, **options) -> "ImplicitMechanism":
+        """Phi written with SymPy symbols -> exact J and H, one compiled ``evaluate_into`` kernel
+        (keywords ``params``, ``names``, ``periodic``; see :func:`sfplanner.mechanism.symbolic.from_sympy`)."""
+        from .symbolic import from_sympy
+
+        return from_sympy(exprs, symbols, actuated, lower, upper, **options)
+
     # -- helpers -----------------------------------------------------------------
     def indices(self, items: Iterable[int | str], what: str) -> np.ndarray:
         """Map coordinate indices or names to an int array, with a clear error."""
