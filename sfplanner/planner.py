@@ -273,9 +273,8 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], *, b_max: floa
         params.update(planner=planner, seed=seed)
         from .planners import anytime, rrt
 
-        if man.avoid and np.sign(x_s[-1]) != np.sign(x_g[-1]):
-            return _empty(man, "no_path", "no path: det(Phi_y) has opposite signs at the start and the goal, and "
-                          "no path on M changes it (det(Phi_y) b = 1 along it)", Atlas(man, opts), t0, params)
+        if not man.same_side(x_s, x_g):
+            return _empty(man, "no_path", _opposite_sides(man, x_s, x_g), Atlas(man, opts), t0, params)
         run = rrt.plan_rrt if planner == "rrt" else anytime.plan_anytime
         return run(man, opts, x_s, x_g, q_start=q_start, q_goal=q_goal, step=step, smooth=bool(smooth),
                    seed=seed, t0=t0, params=params, progress=progress)

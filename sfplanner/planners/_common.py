@@ -6,42 +6,63 @@ import time
 
 import numpy as np
 
+from ..atlas.chart import newton_project
 from ..manifold import Manifold
-from ..path import PlanResult, assemble, shortcut, verify_path
+from ..path import PlanResult, assemble, check_dense_path, shortcut, verify_path
 
 
-def path_problems(man: Manifold, pts: list[np.ndarray], x_s: np.ndarray, x_g: np.ndarray, step: float) -> list[str]:
+def path_problems(man: Manifold, pts: list[np.ndarray], x_s: np.ndarray, x_g: np.ndarray, step: float,
+                  tol: float = 1e-8) -> list[str]:
     """Why a dense path in x-space is not acceptable (empty: it is).
 
-    The mechanism's own phi and jacobian at every point (:func:`~sfplanner.path.verify_path`:
-    |Phi| <= 1e-7, the sign of det(Phi_y) constant, |b| <= b_max, fixed coordinates held), every
-    point inside D, b = 1/det(Phi_y) where b is a coordinate, consecutive points at most
-    ``step`` apart, the ends at the start and the goal (modulo 2 pi).
+    The engine's final check (:func:`~sfplanner.path.check_dense_path`: |Phi|, fixed coordinates,
+    inside D, b = 1/det(Phi_y), the sign of det(Phi_y) at every point and along every chord,
+    |b| <= b_max, gaps <= ``step``), a second opinion from the mechanism alone
+    (:func:`~sfplanner.path.verify_path`), and the ends at the start and the goal (modulo 2 pi).
     """
-    out: list[str] = []
     if len(pts) < 2:
         return ["fewer than two points"]
     X = np.asarray(pts, dtype=float)
-    q = X[:, : man.nq]
+    out: list[str] = []
+    why = check_dense_path(man, X, step, tol=tol)
+    if why is not None:
+        out.append(why)
     fixed = {int(k): float(v) for k, v in zip(man.fixed_idx, man.fixed_val)}
-    rep = verify_path(man.mech, q, b_max=man.b_max if man.avoid else None, fixed=fixed)
+    rep = verify_path(man.mech, X[:, : man.nq], b_max=man.b_max if man.avoid else None, fixed=fixed)
     if not rep["ok"]:
         out.append(f"verify_path: {rep}")
-    bad = [k for k in range(len(X)) if not man.in_domain(X[k])]
-    if bad:
-        out.append(f"{len(bad)} points outside D, first: {man.domain_violation(X[bad[0]])}")
-    if man.avoid:
-        y = man.y
-        det = np.array([np.linalg.det(np.asarray(man.mech.jacobian(x[: man.nq]))[:, y]) for x in X])
-        err = float(np.max(np.abs(man.b_of(X) * det - 1.0)))
-        if not err <= 1e-6:
-            out.append(f"b * det(Phi_y) - 1 reaches {err:.3g}")
-    gaps = np.linalg.norm(man.diff(X[1:], X[:-1]), axis=1)
-    if not float(gaps.max()) <= step * (1 + 1e-9):
-        out.append(f"a gap of {float(gaps.max()):.3g} > path_step = {step:.3g}")
     if man.distance(X[0], x_s) > 1e-9 or man.distance(X[-1], x_g) > 1e-9:
         out.append("the path does not end at the start and the goal")
     return out
+
+
+def certify_chords(man: Manifold, pts: list[np.ndarray], *, tol: float, max_iter: int, eps: float,
+                   depth: int = 6) -> list[np.ndarray] | None:
+    """``pts`` with every chord certified to keep the sign of det(Phi_y)
+    (:meth:`~sfplanner.manifold.Manifold.unsafe_chords`): an uncertified chord is split at its
+    midpoint projected onto M (eq. 9, in the tangent space of its first point), which must be inside
+    D with b of the start's sign; at most ``depth`` rounds.  None when that fails."""
+    X = list(pts)
+    for _ in range(depth + 1):
+        bad = set(man.unsafe_chords(np.asarray(X)).tolist()) if man.avoid else set()
+        if not bad:
+            return X
+        out = [X[0]]
+        for k in range(len(X) - 1):
+            a, b = X[k], X[k + 1]
+            if k in bad:
+                _, Fx = man.F_and_jacobian(a)
+                B = man.tangent_basis(Fx)
+                if B is None:
+                    return None
+                mid = a + 0.5 * man.diff(b, a)
+                m, _ = newton_project(man, mid, B, tol=tol, max_iter=max_iter, max_dist=eps)
+                if m is None or not man.in_domain(m) or not man.same_side(m, a):
+                    return None
+                out.append(m)
+            out.append(b)
+        X = out
+    return None
 
 
 def finish(man: Manifold, pts: list[np.ndarray], *, x_s: np.ndarray, x_g: np.ndarray, step: float, r: float,
@@ -50,6 +71,12 @@ def finish(man: Manifold, pts: list[np.ndarray], *, x_s: np.ndarray, x_g: np.nda
     :func:`path_problems`; the shortcut one when it passes, else the given one when it passes,
     else None.  Returns (points, info) with info ``{"shortcut", "length_before", "problems"}``."""
     info: dict = {"shortcut": False, "length_before": _length(man, pts), "problems": []}
+    certified = certify_chords(man, pts, tol=1e-12, max_iter=30, eps=epsilon)
+    if certified is None:
+        info["problems"].append("a chord could not be certified to keep the sign of det(Phi_y)")
+        return None, info
+    info["chords_split"] = len(certified) - len(pts)
+    pts = certified
     candidates = []
     if smooth and len(pts) > 2:
         short = shortcut(man, list(pts), step, tol=1e-12, max_iter=30, eps=epsilon,

@@ -164,7 +164,7 @@ def test_opposite_signs_of_det_are_a_proof_for_the_new_planners(sinusoid):
     goal = np.array([0.5 * np.cos(0.25 * 4.33 ** 2 + 0.25 * 0.38 ** 2), 4.33, 0.38])  # q3 -> -q3: det flips
     for planner in ("rrt", "anytime"):
         res = sf.plan(sinusoid, Q_S, goal, b_max=B_MAX, r=0.25, planner=planner)
-        assert res.status == "no_path" and "opposite signs" in res.message
+        assert res.status == "no_path" and "crosses the singularity locus" in res.message
 
 
 @pytest.mark.parametrize("kwargs, match", [
