@@ -357,7 +357,8 @@ def _summary(args, res) -> None:
     say(args, res.message)
     if res.found:
         say(args, f"  {len(res.path)} points, length {res.length:.4g} (x-space), {res.n_charts} charts, "
-                  f"{res.seconds:.3f} s")
+                  f"{res.seconds:.3f} s" + (f" (+ {res.compile_seconds:.1f} s compiling kernels, first run only)"
+                                           if res.compile_seconds > 0 else ""))
 
 
 def cmd_plan(args) -> int:

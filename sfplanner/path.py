@@ -39,7 +39,8 @@ class PlanResult:
     length:
         Euclidean length of the path in x-space (:attr:`x`: x = [q, b / b_scale] when avoiding).
     n_charts, seconds, message:
-        Charts in the atlas, wall time of the query, and a sentence on the outcome.
+        Charts in the atlas, wall time of the query (without compile time), and a sentence on
+        the outcome.
     names:
         Coordinate names, in q order.
     atlas:
@@ -51,6 +52,9 @@ class PlanResult:
     stats:
         Planner-specific counts (the randomized planner's samples, nodes, rejections; the
         anytime planner's ``bound`` and its history); empty for the A*.
+    compile_seconds:
+        Wall time spent compiling kernels during the query (numba, first run of an install
+        with ``SFPLANNER_JIT=compile``; see :mod:`sfplanner._jit`), not counted in ``seconds``.
     """
 
     status: str
@@ -65,6 +69,7 @@ class PlanResult:
     chart_path: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
     parameters: dict[str, Any] = field(default_factory=dict)
     stats: dict[str, Any] = field(default_factory=dict)
+    compile_seconds: float = 0.0
 
     @property
     def found(self) -> bool:
@@ -86,6 +91,7 @@ class PlanResult:
             "path": self.path.tolist(),
             "b": [None if not math.isfinite(v) else float(v) for v in self.b],
             "length": float(self.length), "charts": int(self.n_charts), "seconds": float(self.seconds),
+            "compile_seconds": float(self.compile_seconds),
             "parameters": dict(self.parameters), "stats": dict(self.stats),
         }
 

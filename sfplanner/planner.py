@@ -12,6 +12,7 @@ from typing import Callable, Mapping, Sequence
 import numpy as np
 
 from .atlas.atlas import Atlas, BudgetExhausted
+from ._jit import excluding_compile_time
 from .errors import InternalError, QueryError
 from .manifold import Manifold
 from .options import AtlasOptions, QueryOptions
@@ -227,6 +228,7 @@ def _search_and_follow(atlas, s, g, step, *, expand, legs_for, weight=1.0, smoot
     raise QueryError(f"gave up after {MAX_REPLANS} unusable transitions; try a smaller r")
 
 
+@excluding_compile_time
 def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], *, b_max: float | None = None,
          r: float = 0.25, epsilon: float = 0.25, avoid_singularities: bool = True,
          fixed: Mapping[int | str, float] | None = None, max_charts: int = 200_000,
@@ -322,6 +324,7 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], *, b_max: floa
                       atlas=atlas, chart_path=np.asarray(chain, dtype=int), parameters=params)
 
 
+@excluding_compile_time
 def build_atlas(mech, q_start: Sequence[float], *, b_max: float | None = None, r: float = 0.25,
                 epsilon: float = 0.25, avoid_singularities: bool = True,
                 fixed: Mapping[int | str, float] | None = None, max_charts: int = 200_000,
@@ -348,6 +351,7 @@ def build_atlas(mech, q_start: Sequence[float], *, b_max: float | None = None, r
     return atlas
 
 
+@excluding_compile_time
 def plan_on_atlas(atlas: Atlas, q_start, q_goal, *, path_step: float | None = None,
                   snap_tol: float = 1e-2, smooth: bool = True, heuristic_weight: float = 1.0) -> PlanResult:
     """Answer a query on an existing atlas without changing it (no rebuild)."""

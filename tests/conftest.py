@@ -1,9 +1,15 @@
 """Fixtures: the paper's mechanisms written as implicit equations."""
 from __future__ import annotations
 
-import pytest
+import os
 
-import sfplanner as sf
+# The suite runs the kernels compiled (cached on disk), also on a fresh clone: the default
+# 'auto' would run a cold cache's first process uncompiled (see sfplanner/_jit.py).
+os.environ.setdefault("SFPLANNER_JIT", "compile")
+
+import pytest  # noqa: E402
+
+import sfplanner as sf  # noqa: E402
 
 from tests.implicit_models import Q_G, Q_S, make_sinusoid
 

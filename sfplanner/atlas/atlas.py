@@ -50,6 +50,8 @@ class Atlas:
         self.status = "partial"
         self.message = "partial: grown by a query, not exhaustive"
         self.seconds = math.nan
+        #: Wall time spent compiling kernels during the build (not counted in :attr:`seconds`).
+        self.compile_seconds = 0.0
         self.n_failed_expansions = 0
         self.deadline: float | None = None
         #: Optional callable taking a dict {"charts", "frontier", "seconds"}; called

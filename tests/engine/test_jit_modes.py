@@ -1,0 +1,99 @@
+"""How the kernels run (sfplanner/_jit.py): compiled when the cache is warm, uncompiled with a
+background warm-up when it is cold, and compile time reported apart from planning time."""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sfplanner import _jit
+from sfplanner.path import PlanResult
+
+ROOT = Path(__file__).resolve().parents[2]
+PROBE = ("import sys, sfplanner as sf\n"
+         "from sfplanner import _jit, paper\n"
+         "from sfplanner.atlas import polytope\n"
+         "print(_jit.MODE, hasattr(polytope._equal_ball_cut, 'py_func'))\n")
+
+
+def _probe(cache: Path, mode: str = "auto"):
+    env = dict(os.environ, SFPLANNER_JIT=mode, NUMBA_CACHE_DIR=str(cache), PYTHONPATH=str(ROOT))
+    env.pop("NUMBA_DISABLE_JIT", None)
+    return subprocess.run([sys.executable, "-c", PROBE], env=env, cwd=ROOT, capture_output=True, text=True,
+                          timeout=120)
+
+
+def test_a_warm_cache_runs_compiled(tmp_path):
+    (tmp_path / f"sfplanner-kernels-{_jit.cache_key()}.ok").write_text("warm")
+    r = _probe(tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split() == ["compile", "True"] and "background" not in r.stderr
+
+
+def test_a_cold_cache_runs_uncompiled_while_a_warm_up_compiles(tmp_path):
+    r = _probe(tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split() == ["python", "False"]
+    assert "compiling kernels in the background, first run only" in r.stderr
+    lock = tmp_path / f"sfplanner-kernels-{_jit.cache_key()}.lock"
+    assert lock.is_file()
+    pid = int(lock.read_text())
+    try:
+        # a second process meanwhile does not start another warm-up
+        again = _probe(tmp_path)
+        assert again.stdout.split() == ["python", "False"] and "still being compiled" in again.stderr
+        assert int(lock.read_text()) == pid
+    finally:
+        try:
+            os.kill(pid, signal.SIGTERM)  # the warm-up this test started (a full one takes a minute)
+        except ProcessLookupError:
+            pass
+    deadline = time.time() + 30
+    while time.time() < deadline:
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            break
+        time.sleep(0.1)
+
+
+def test_modes_can_be_forced(tmp_path):
+    r = _probe(tmp_path, "python")
+    assert r.stdout.split() == ["python", "False"] and "background" not in r.stderr
+    assert not list(tmp_path.iterdir())  # no warm-up started
+    (tmp_path / f"sfplanner-kernels-{_jit.cache_key()}.lock").write_text("0")  # as if one ran: none starts
+    r = _probe(tmp_path, "nonsense")
+    assert "SFPLANNER_JIT='nonsense' is not one of auto, compile, python" in r.stderr
+
+
+def test_compile_time_is_reported_apart():
+    def fake_plan(compile_for: float) -> PlanResult:
+        _jit._compiled[0] += compile_for  # as the numba listener does during a compilation
+        return PlanResult(status="no_path", path=np.zeros((0, 3)), b=np.zeros(0), length=np.nan,
+                          n_charts=1, seconds=3.0, message="")
+
+    timed = _jit.excluding_compile_time(fake_plan)
+    res = timed(2.0)
+    assert res.seconds == pytest.approx(1.0) and res.compile_seconds == pytest.approx(2.0)
+    assert res.to_dict()["compile_seconds"] == pytest.approx(2.0)
+    res = timed(0.0)
+    assert res.seconds == 3.0 and res.compile_seconds == 0.0
+
+
+@pytest.mark.skipif(_jit.MODE != "compile", reason="the suite runs with SFPLANNER_JIT=compile (tests/conftest.py)")
+def test_the_listener_counts_a_real_compilation():
+    import numba
+
+    @numba.njit  # not cached: compiles here
+    def add(a, b):
+        return a + b * 2.0
+
+    c0 = _jit.compile_seconds()
+    assert add(1.0, 2.0) == 5.0
+    assert _jit.compile_seconds() > c0
