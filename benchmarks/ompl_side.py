@@ -58,7 +58,8 @@ def goal_copy(man, x_s: np.ndarray, x_g: np.ndarray, variant: str, turns=None) -
 
 
 def run_one(query_name: str, config: str, goal_variant: str, seed: int, budget: float,
-            simplify_budget: float, turns=None) -> dict:
+            simplify_budget: float, turns=None, query=None) -> dict:
+    """One OMPL run on the named query (or on ``query``, a :class:`problems.Query`, when given)."""
     from ompl import base as ob, geometric as og, util as ou
 
     from . import problems
@@ -66,7 +67,7 @@ def run_one(query_name: str, config: str, goal_variant: str, seed: int, budget: 
 
     ou.setLogLevel(ou.LOG_NONE)
     ou.RNG.setSeed(int(seed))
-    q = problems.get([query_name])[0]
+    q = query if query is not None else problems.get([query_name])[0]
     man = q.manifold()
     x_s, x_g = q.endpoints(man)
     x_g = goal_copy(man, x_s, x_g, goal_variant, turns)

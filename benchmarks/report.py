@@ -343,6 +343,46 @@ def weighted_section(wd: dict, q: dict | None) -> list[str]:
     return L
 
 
+def derivatives_section(dd: dict) -> list[str]:
+    """benchmarks.derivatives: the same mechanism given five ways, hand-fused the baseline of the run."""
+    m = dd["machine"]
+    L = ["## Ways of giving the equations: phi only, phi + J, phi + J + H, SymPy, hand-fused (one run)", "",
+         f"`{dd.get('command', 'python -m benchmarks.derivatives')}`, {m['date_utc']}, commit `{m.get('git_commit')}`"
+         f"{' (uncommitted changes)' if m.get('git_dirty') else ''}, load average at start "
+         f"{', '.join(f'{v:.1f}' for v in m.get('load_average_at_start', []))}; {dd['repeats']} rounds (each variant "
+         "once per round, after one untimed warm-up), median **process** time (the machine is shared); every path "
+         "through the same independent check. Per chart = time / charts; the ratio is to hand-fused in the same "
+         "run; the targets are issue 11's. phi, J, H are NumPy functions (tests/implicit_models.py), SymPy is "
+         "`ImplicitMechanism.from_sympy` (generated numba kernel), hand-fused the package's numba kernel.", "",
+         "| query | given | derivatives (J; H) | status | charts | s | us / chart | per chart / hand-fused | target | "
+         "length | check | build s |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for name, entry in dd["queries"].items():
+        for r in entry["rows"]:
+            der = r.get("derivatives") or {}
+            tgt = r.get("target")
+            ratio = r["per_chart_vs_hand_fused"]
+            tcell = "-" if tgt is None else f"{tgt:g}x ({'met' if ratio <= tgt else 'missed'})"
+            L.append(f"| {name} | {r['variant']} | {der.get('jacobian', '-')}; {der.get('hessian', '-')} | "
+                     f"{r['status']} | {r['charts']} | {_f(r['cpu_seconds_median'])} | {r['us_per_chart']:.0f} | "
+                     f"{ratio:.2f} | {tcell} | {_f(r.get('length'))} | "
+                     f"{'ok' if r.get('check_ok') else 'FAILED'} | {_f(r['build_seconds'], 2)} |")
+    L += [""]
+    if dd.get("ompl_note"):
+        L += [f"OMPL: {dd['ompl_note']}", ""]
+    else:
+        L += ["OMPL's AtlasStateSpace + RRTConnect in the same run, on the same Manifold (F = [Phi; fixed; det b - 1] "
+              "and F_x from the mechanism's callbacks: phi + J as Python functions, or the hand-fused kernel), "
+              "the goal copy sfplanner's path reaches ('winding'), median wall s of the verified runs:", "",
+              "| query | given | goal | verified / runs | median s | charts | length |", "|---|---|---|---|---|---|---|"]
+        for name, entry in dd["queries"].items():
+            for o in entry.get("ompl", []):
+                L.append(f"| {name} | {o['variant']} | {o.get('goal', '-')} | {o['found_verified']}/{o['runs']} | "
+                         f"{_f(o['seconds_median'])} | {o['charts_median'] if o['charts_median'] is not None else '-'} | "
+                         f"{_f(o['length_median'])} |")
+        L += [""]
+    return L
+
+
 def formulation_section(fd: dict) -> list[str]:
     """The sinusoid in the paper's formulation and in the authors' input file's (b scaled to [-1, 1])."""
     m = fd["machine"]
@@ -410,6 +450,9 @@ def write(doc: Path, out: Path, tag: str = "") -> None:
     fd = _load(out, "formulation", "")
     if fd:
         L += formulation_section(fd)
+    dd = _load(out, "derivatives", tag)
+    if dd:
+        L += derivatives_section(dd)
     L.append(FACTS)
     doc.parent.mkdir(parents=True, exist_ok=True)
     doc.write_text("\n".join(L))

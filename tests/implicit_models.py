@@ -107,35 +107,54 @@ def rrr_sympy():
     return exprs, list(q)
 
 
-def rrr_variants():
-    """The 3-RRR given each way a user may: {name: mechanism}."""
+def rrr_builders():
+    """The 3-RRR given each way a user may: {name: () -> mechanism}."""
     kw = dict(names=RRR_NAMES, periodic=list(range(2, 9)))
     act = ["phi11", "phi21", "phi31"]
-    exprs, syms = rrr_sympy()
     from sfplanner.mechanism import threerrr
 
+    def sympy_form():
+        exprs, syms = rrr_sympy()
+        return sf.ImplicitMechanism.from_sympy(exprs, syms, act, RRR_LOWER, RRR_UPPER, periodic=syms[2:])
+
     return {
-        "phi": sf.ImplicitMechanism(rrr_phi, act, RRR_LOWER, RRR_UPPER, **kw),
-        "phi+J": sf.ImplicitMechanism(rrr_phi, act, RRR_LOWER, RRR_UPPER, jacobian=rrr_jac, **kw),
-        "phi+J+H": sf.ImplicitMechanism(rrr_phi, act, RRR_LOWER, RRR_UPPER, jacobian=rrr_jac, hessian=rrr_hess, **kw),
-        "sympy": sf.ImplicitMechanism.from_sympy(exprs, syms, act, RRR_LOWER, RRR_UPPER, periodic=syms[2:]),
-        "hand-fused": threerrr.paper_mechanism(),
+        "phi": lambda: sf.ImplicitMechanism(rrr_phi, act, RRR_LOWER, RRR_UPPER, **kw),
+        "phi+J": lambda: sf.ImplicitMechanism(rrr_phi, act, RRR_LOWER, RRR_UPPER, jacobian=rrr_jac, **kw),
+        "phi+J+H": lambda: sf.ImplicitMechanism(rrr_phi, act, RRR_LOWER, RRR_UPPER, jacobian=rrr_jac,
+                                                hessian=rrr_hess, **kw),
+        "sympy": sympy_form,
+        "hand-fused": threerrr.paper_mechanism,
     }
 
 
-def sinusoid_variants():
-    """The sinusoid of Sec. IV-A given each way a user may: {name: mechanism}."""
-    import sympy as sp
-
+def sinusoid_builders():
+    """The sinusoid of Sec. IV-A given each way a user may: {name: () -> mechanism}."""
     m = sinusoid()
     box = dict(names=list(m.names))
     jac, hess = m._jac, m._hess
-    q1, q2, q3 = sp.symbols("q1 q2 q3")
+
+    def sympy_form():
+        import sympy as sp
+
+        q1, q2, q3 = sp.symbols("q1 q2 q3")
+        return sf.ImplicitMechanism.from_sympy([q1 - sp.Rational(1, 2) * sp.cos((q2 ** 2 + q3 ** 2) / 4)],
+                                               [q1, q2, q3], [q1, q2], m.lower, m.upper)
+
     return {
-        "phi": sf.ImplicitMechanism(sinusoid_phi, [0, 1], m.lower, m.upper, **box),
-        "phi+J": sf.ImplicitMechanism(sinusoid_phi, [0, 1], m.lower, m.upper, jacobian=jac, **box),
-        "phi+J+H": sf.ImplicitMechanism(sinusoid_phi, [0, 1], m.lower, m.upper, jacobian=jac, hessian=hess, **box),
-        "sympy": sf.ImplicitMechanism.from_sympy([q1 - sp.Rational(1, 2) * sp.cos((q2 ** 2 + q3 ** 2) / 4)],
-                                                 [q1, q2, q3], [q1, q2], m.lower, m.upper),
-        "hand-fused": m,
+        "phi": lambda: sf.ImplicitMechanism(sinusoid_phi, [0, 1], m.lower, m.upper, **box),
+        "phi+J": lambda: sf.ImplicitMechanism(sinusoid_phi, [0, 1], m.lower, m.upper, jacobian=jac, **box),
+        "phi+J+H": lambda: sf.ImplicitMechanism(sinusoid_phi, [0, 1], m.lower, m.upper, jacobian=jac,
+                                                hessian=hess, **box),
+        "sympy": sympy_form,
+        "hand-fused": sinusoid,
     }
+
+
+def rrr_variants():
+    """{name: mechanism} of :func:`rrr_builders`."""
+    return {k: f() for k, f in rrr_builders().items()}
+
+
+def sinusoid_variants():
+    """{name: mechanism} of :func:`sinusoid_builders`."""
+    return {k: f() for k, f in sinusoid_builders().items()}

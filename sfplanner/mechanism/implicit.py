@@ -13,7 +13,7 @@ from typing import Callable, Iterable, Sequence
 import numpy as np
 
 from ..errors import MechanismError, NumericalError
-from .derivatives import (ComplexStep, batched_output, complex_output, first_mismatch, hessian_from_jacobian,
+from .derivatives import (ComplexStep, DetDerivatives, batched_output, complex_output, first_mismatch, hessian_from_jacobian,
                           richardson, second_differences, tolerance)
 
 ArrayFn = Callable[[np.ndarray], np.ndarray]
@@ -298,7 +298,7 @@ class ImplicitMechanism:
         ne, nq, y = self.ne, self.nq, self.unactuated
         every = np.arange(nq)
         q0 = probes[0]
-        self._hess_y = None  # (q) -> H exact on H[:, y, :] and H[:, :, y] only, when cheaper than H
+        self._det = None  # (q) -> (J, H exact on H[:, y, :]), when H is computed here
         cs = None
         if self._jac is not None:
             jac_src, jdesc = self._jac, "given"
@@ -320,22 +320,23 @@ class ImplicitMechanism:
         elif jdesc.startswith("Richardson"):
             phi = self._phi
             self._hess_src = lambda q: second_differences(phi, q, ne, every)
-            self._hess_y = lambda q: second_differences(phi, q, ne, y)
+            self._det = DetDerivatives(nq, ne, y, phi=phi)
             hdesc = "Richardson-extrapolated second differences of phi"
         else:
             complex_jac = self._jac is not None and self._complex_jacobian(probes)
             at = cs.jacobians_at if cs is not None else None
             self._hess_src = lambda q: hessian_from_jacobian(jac_src, q, ne, every, complex_jac, at)
-            self._hess_y = lambda q: hessian_from_jacobian(jac_src, q, ne, y, complex_jac, at)
+            self._det = DetDerivatives(nq, ne, y, jac=self._jac, complex_jac=complex_jac, cs=cs)
             hdesc = ("complex step of the Jacobian" if complex_jac
                      else "central differences of the exact Jacobian (step eps^(1/3))")
         #: How the Jacobian and the Hessian are obtained: "given", "fused" (from evaluate /
         #: evaluate_into), or the automatic method (see :mod:`sfplanner.mechanism.derivatives`).
         self.derivatives = {"jacobian": jdesc, "hessian": hdesc}
         #: ``(q) -> (phi, J, H)`` whose H is exact on the entries the derivative of det(Phi_y)
-        #: reads (H[:, y, :], and H[:, :, y]) and 0 elsewhere: cheaper than the full H when it is
-        #: computed (ne directions instead of nq); None when H is given. The engine prefers it.
-        self.evaluate_for_det = self._evaluate_for_det if self._hess_y is not None else None
+        #: reads, H[:, y, :] = d Phi_y / dq (y = :attr:`unactuated`), and 0 elsewhere: cheaper than
+        #: the full H when it is computed (ne directions instead of nq); None when H is given or
+        #: fused. The engine prefers it for order 2.
+        self.evaluate_for_det = self._evaluate_for_det if self._det is not None else None
 
     def _complex_step(self, probes: list[np.ndarray]) -> ComplexStep | None:
         """A complex-step Jacobian of phi, if phi takes complex input and agrees with differences."""
@@ -462,7 +463,8 @@ class ImplicitMechanism:
         return phi, J, self._hess_src(q)
 
     def _evaluate_for_det(self, q: np.ndarray) -> tuple[np.ndarray, ...]:
-        return self._phi(q), self._jac_src(q), self._hess_y(q)
+        J, H = self._det(q)
+        return self._phi(q), J, H
 
     def _evaluate_from_into(self, q: np.ndarray, order: int = 2) -> tuple[np.ndarray, ...]:
         """``evaluate`` through ``evaluate_into``, into fresh arrays."""

@@ -323,7 +323,7 @@ def test_phi_that_refuses_complex_input_gets_high_order_differences():
     for q in (np.array([0.1, 4.0, -0.4]), np.array([-0.3, -2.5, 3.1])):
         np.testing.assert_allclose(m.jacobian(q), _sin_jac(q), rtol=1e-10, atol=1e-12)
         np.testing.assert_allclose(m.hessian(q), _sin_hess(q), rtol=1e-7, atol=1e-9)
-        # the engine's cheaper form: exact where det(Phi_y)'s derivative reads (column y = q3)
+        # the engine's cheaper form: exact where det(Phi_y)'s derivative reads (H[:, y, :], y = [q3])
         phi_v, J, Hy = m.evaluate_for_det(q)
-        np.testing.assert_allclose(Hy[:, :, 2], _sin_hess(q)[:, :, 2], rtol=1e-7, atol=1e-9)
+        np.testing.assert_allclose(J, _sin_jac(q), rtol=1e-10, atol=1e-12)
         np.testing.assert_allclose(Hy[:, 2, :], _sin_hess(q)[:, 2, :], rtol=1e-7, atol=1e-9)
