@@ -210,7 +210,7 @@ def say(args, text: str) -> None:
 
 # -- commands --------------------------------------------------------------------------
 def _common_options(p: argparse.ArgumentParser) -> None:
-    from .options import AtlasOptions
+    from .options import AtlasOptions as A
 
     p.add_argument("--fix", action="append", default=[], metavar="NAME=VALUE",
                    help="hold a coordinate at a value (repeatable), e.g. --fix theta=0")
@@ -218,11 +218,11 @@ def _common_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--b-scale", type=float,
                    help="the atlas works in x = [q, b / b_scale]; b_max gives the last coordinate the range "
                         "[-1, 1]; 1 is the paper's x = [q, b] (default: the YAML's defaults.b_scale, else b_max)")
-    p.add_argument("--r", type=float, help="chart radius (default: the YAML's defaults.r, else 0.25)")
-    p.add_argument("--eps", type=float, help="epsilon of eqs. (11)-(12) (default: YAML, else 0.25)")
+    p.add_argument("--r", type=float, help=f"chart radius (default: the YAML's defaults.r, else {A.r})")
+    p.add_argument("--eps", type=float, help=f"epsilon of eqs. (11)-(12) (default: YAML, else {A.epsilon})")
     p.add_argument("--no-avoid", action="store_true", help="plan on the C-space, crossing singularities")
-    p.add_argument("--max-charts", type=int, help=f"chart budget (default {AtlasOptions.max_charts})")
-    p.add_argument("--time-limit", type=float, help="time budget in seconds (default: none)")
+    p.add_argument("--max-charts", type=int, help=f"chart budget (default: YAML, else {A.max_charts})")
+    p.add_argument("--time-limit", type=float, help="time budget in seconds (default: YAML, else none)")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress display and no summary")
 
 
@@ -245,24 +245,28 @@ def _is_builtin(spec: str) -> bool:
     return spec in ("sinusoid", "builtin:sinusoid")
 
 
-def _atlas_kwargs(args, mech) -> dict:
-    defaults = dict(getattr(mech, "defaults", {}) or {})
-    fixed = _fixed(args, mech)
-    b_max = args.b_max if args.b_max is not None else defaults.get("b_max")
-    if b_max is None and not args.no_avoid:
+def _options(args, mech):
+    """(AtlasOptions, QueryOptions) from the mechanism's defaults (YAML ``defaults:``) overridden by
+    the options given here, through the same functions as the Python API
+    (:func:`sfplanner.options.atlas_options` / :func:`~sfplanner.options.query_options`); the
+    library's defaults fill in the rest."""
+    from .options import atlas_options, query_options, split_defaults
+
+    atlas_d, query_d = split_defaults(getattr(mech, "defaults", None))
+    given = dict(b_max=args.b_max, b_scale=args.b_scale, r=args.r, epsilon=args.eps,
+                 max_charts=args.max_charts, time_limit=args.time_limit,
+                 avoid_singularities=False if args.no_avoid else None)
+    atlas_d.update({k: v for k, v in given.items() if v is not None})
+    if atlas_d.get("b_max") is None and not args.no_avoid:
         if _is_builtin(args.mechanism):
             from .paper import SINUSOID_QUERY
 
             raise CliError(f"--b-max is required: the built-in {args.mechanism} has no default clearance "
                            f"(the paper's Sec. IV-A query uses --b-max {SINUSOID_QUERY['b_max']:g})")
         raise CliError(f"--b-max is required: {args.mechanism} has no defaults.b_max")
-    kw = dict(b_max=b_max, r=args.r if args.r is not None else defaults.get("r", 0.25),
-              epsilon=args.eps if args.eps is not None else defaults.get("epsilon", 0.25),
-              avoid_singularities=not args.no_avoid, fixed=fixed or None, time_limit=args.time_limit,
-              b_scale=args.b_scale if args.b_scale is not None else defaults.get("b_scale"))
-    if args.max_charts is not None:
-        kw["max_charts"] = args.max_charts
-    return kw
+    given = dict(path_step=getattr(args, "path_step", None), heuristic_weight=getattr(args, "weight", None))
+    query_d.update({k: v for k, v in given.items() if v is not None})
+    return atlas_options(None, **atlas_d), query_options(None, **query_d)
 
 
 #: Options of ``plan`` that a saved atlas fixes (its build's); given with ``--atlas`` they are refused.
@@ -375,15 +379,21 @@ def cmd_plan(args) -> int:
         fixed = {mech.names[k]: float(v) for k, v in zip(atlas.manifold.fixed_idx, atlas.manifold.fixed_val)}
         q_s = parse_configuration(args.start, mech, "--start", fixed)
         q_g = parse_configuration(args.goal, mech, "--goal", fixed)
-        res = atlas.plan(q_s, q_g, path_step=args.path_step, heuristic_weight=args.weight)
+        from .options import query_options, split_defaults
+
+        query_d = split_defaults(getattr(mech, "defaults", None))[1]
+        given = dict(path_step=args.path_step, heuristic_weight=args.weight)
+        query_d.update({k: v for k, v in given.items() if v is not None})
+        res = atlas.plan(q_s, q_g, query_options(None, **query_d))
     else:
-        kw = _atlas_kwargs(args, mech)
-        _check_mech_args(args, mech, list(mech.names) + (["b"] if kw["avoid_singularities"] else []))
-        q_s = parse_configuration(args.start, mech, "--start", kw["fixed"] or {})
-        q_g = parse_configuration(args.goal, mech, "--goal", kw["fixed"] or {})
+        fixed = _fixed(args, mech)
+        opts, query = _options(args, mech)
+        _check_mech_args(args, mech, list(mech.names) + (["b"] if opts.avoid_singularities else []))
+        q_s = parse_configuration(args.start, mech, "--start", fixed)
+        q_g = parse_configuration(args.goal, mech, "--goal", fixed)
         try:
-            res = plan(mech, q_s, q_g, path_step=args.path_step, heuristic_weight=args.weight, progress=prog,
-                       planner=args.planner, seed=args.seed, **kw)
+            res = plan(mech, q_s, q_g, opts, query, fixed=fixed or None, progress=prog,
+                       planner=args.planner, seed=args.seed)
         finally:
             prog.done()
     _summary(args, res)
@@ -396,11 +406,12 @@ def cmd_atlas(args) -> int:
 
     _check_output(args.output, "--output")
     mech = load_mech(args.mechanism)
-    kw = _atlas_kwargs(args, mech)
-    q_s = parse_configuration(args.start, mech, "--start", kw["fixed"] or {})
+    fixed = _fixed(args, mech)
+    opts, query = _options(args, mech)
+    q_s = parse_configuration(args.start, mech, "--start", fixed)
     prog = Progress(args.quiet)
     try:
-        atlas = build_atlas(mech, q_s, progress=prog, **kw)
+        atlas = build_atlas(mech, q_s, opts, query, fixed=fixed or None, progress=prog)
     finally:
         prog.done()
     atlas.save(args.output)
@@ -436,6 +447,7 @@ def cmd_demo(args) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
+    from .options import QueryOptions
     from .demos import DEMOS
 
     parser = _Parser(prog="sfplanner", description="Singularity-free path planning for closed-chain "
@@ -453,9 +465,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--start", required=True, help="start configuration (file, name=value,..., or v0,v1,...)")
     p.add_argument("--goal", required=True, help="goal configuration (same forms as --start)")
     _common_options(p)
-    p.add_argument("--path-step", type=float, help="largest step between path points (default r/4)")
-    p.add_argument("--weight", type=float, default=1.0,
-                   help="A* heuristic weight: 1 = the paper's A* (default); e.g. 1.5 = far fewer charts")
+    p.add_argument("--path-step", type=float,
+                   help="largest step between path points (default: the YAML's defaults.path_step, else r/4)")
+    p.add_argument("--weight", type=float,
+                   help=f"A* heuristic weight: {QueryOptions.heuristic_weight:g} = the paper's A* (default); "
+                        "e.g. 1.5 = far fewer charts")
     p.add_argument("--planner", default="astar", choices=PLANNERS,
                    help="astar: the paper's A* (default; optimal on the chart graph, proves 'no path'); rrt: "
                    "bidirectional randomized atlas planner (a first path fast, never 'no path'); anytime: "

@@ -139,3 +139,56 @@ class QueryOptions:
                 continue
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
                 raise QueryError(f"option {name} must be a finite number > 0, got {value!r}")
+
+
+# -- one path from an options object, a mechanism's defaults and keyword overrides -------------
+ATLAS_FIELDS = tuple(AtlasOptions.__dataclass_fields__)
+QUERY_FIELDS = tuple(QueryOptions.__dataclass_fields__)
+
+
+def atlas_options(options: AtlasOptions | None = None, **overrides) -> AtlasOptions:
+    """``options`` (or the defaults above) with the ``overrides`` that are not None.
+
+    Every :class:`AtlasOptions` field can be overridden; None means "not given" (so a keyword
+    cannot reset ``time_limit`` or ``b_max`` to None: pass an options object for that).
+    """
+    given = {k: v for k, v in overrides.items() if v is not None}
+    for k in ("max_charts", "newton_max_iter"):  # 2e5 or 200000.0 (e.g. from YAML) is an integer
+        if isinstance(given.get(k), float) and given[k].is_integer():
+            given[k] = int(given[k])
+    unknown = sorted(set(given) - set(ATLAS_FIELDS))
+    if unknown:
+        raise QueryError(f"unknown atlas option(s) {unknown}; known: {list(ATLAS_FIELDS)}")
+    if options is None:
+        return AtlasOptions(**given)
+    if not isinstance(options, AtlasOptions):
+        raise QueryError(f"options must be an sf.AtlasOptions, got {type(options).__name__}")
+    return options.with_(**given) if given else options
+
+
+def query_options(query: QueryOptions | None = None, **overrides) -> QueryOptions:
+    """``query`` (or the defaults above) with the ``overrides`` that are not None."""
+    given = {k: v for k, v in overrides.items() if v is not None}
+    unknown = sorted(set(given) - set(QUERY_FIELDS))
+    if unknown:
+        raise QueryError(f"unknown query option(s) {unknown}; known: {list(QUERY_FIELDS)}")
+    if query is None:
+        return QueryOptions(**given)
+    if not isinstance(query, QueryOptions):
+        raise QueryError(f"query must be an sf.QueryOptions, got {type(query).__name__}")
+    return replace(query, **given) if given else query
+
+
+def split_defaults(defaults: dict | None) -> tuple[dict, dict]:
+    """A mechanism's ``defaults`` (YAML ``defaults:``, see docs/yaml.md) as (atlas, query) overrides
+    for :func:`atlas_options` / :func:`query_options`; ``max_charts`` as an integer."""
+    atlas: dict = {}
+    query: dict = {}
+    for k, v in dict(defaults or {}).items():
+        if k in ATLAS_FIELDS:
+            atlas[k] = v
+        elif k in QUERY_FIELDS:
+            query[k] = v
+        else:
+            raise QueryError(f"unknown planner default {k!r}; known: {list(ATLAS_FIELDS + QUERY_FIELDS)}")
+    return atlas, query

@@ -15,7 +15,7 @@ from .atlas.atlas import Atlas, BudgetExhausted
 from ._jit import excluding_compile_time
 from .errors import InternalError, QueryError
 from .manifold import Manifold
-from .options import AtlasOptions, QueryOptions
+from .options import AtlasOptions, QueryOptions, atlas_options, query_options
 from .path import EdgeFailure, PlanResult, assemble, check_dense_path, densify_leg, shortcut_pieces
 from .search import astar
 
@@ -134,11 +134,6 @@ def _check_planner(planner) -> str:
     return planner
 
 
-def _options(b_max, r, epsilon, avoid_singularities, max_charts, time_limit, b_scale=None) -> AtlasOptions:
-    return AtlasOptions(b_max=b_max, r=r, epsilon=epsilon, avoid_singularities=avoid_singularities,
-                        max_charts=max_charts, time_limit=time_limit, b_scale=b_scale)
-
-
 def _manifold(mech, opts: AtlasOptions, fixed) -> Manifold:
     return Manifold(mech, b_max=opts.b_max, avoid_singularities=opts.avoid_singularities, fixed=fixed,
                     b_scale=opts.b_scale)
@@ -229,17 +224,20 @@ def _search_and_follow(atlas, s, g, step, *, expand, legs_for, weight=1.0, smoot
 
 
 @excluding_compile_time
-def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], *, b_max: float | None = None,
-         r: float = 0.25, epsilon: float = 0.25, avoid_singularities: bool = True,
-         fixed: Mapping[int | str, float] | None = None, max_charts: int = 200_000,
+def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], options: AtlasOptions | None = None,
+         query: QueryOptions | None = None, *, b_max: float | None = None, r: float | None = None,
+         epsilon: float | None = None, avoid_singularities: bool | None = None,
+         fixed: Mapping[int | str, float] | None = None, max_charts: int | None = None,
          time_limit: float | None = None, path_step: float | None = None,
-         snap_tol: float = 1e-2, smooth: bool = True, heuristic_weight: float = 1.0,
-         b_scale: float | None = None, progress: Callable[[dict], None] | None = None,
-         planner: str = "astar", seed: int = 0) -> PlanResult:
+         snap_tol: float | None = None, smooth: bool = True, heuristic_weight: float | None = None,
+         b_scale: float | None = None, alpha_shrink: float | None = None, min_alpha: float | None = None,
+         newton_tol: float | None = None, newton_max_iter: int | None = None,
+         progress: Callable[[dict], None] | None = None, planner: str = "astar", seed: int = 0) -> PlanResult:
     """Plan a singularity-free path from q_start to q_goal (paper Algorithm 1).
 
-    Parameters are those of :class:`~sfplanner.options.AtlasOptions` and
-    :class:`~sfplanner.options.QueryOptions`; ``fixed`` maps coordinate names or
+    ``options`` (:class:`~sfplanner.options.AtlasOptions`) and ``query``
+    (:class:`~sfplanner.options.QueryOptions`) hold the parameters, with their defaults; each
+    keyword of the same name that is not None overrides the field (every field has one).  ``fixed`` maps coordinate names or
     indices to values held constant (extra equations ``q_k - value = 0``, not part of
     Phi_y).  ``heuristic_weight`` > 1 runs weighted A* (see
     :class:`~sfplanner.options.QueryOptions`).  ``b_scale`` weighs b in the metric of x = [q, b / b_scale]
@@ -262,8 +260,10 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], *, b_max: floa
     from .planners.rrt import _rng
 
     _rng(seed)  # validated for every planner
-    opts = _options(b_max, r, epsilon, avoid_singularities, max_charts, time_limit, b_scale)
-    qopts = QueryOptions(path_step=path_step, snap_tol=snap_tol, heuristic_weight=heuristic_weight)
+    opts = atlas_options(options, b_max=b_max, r=r, epsilon=epsilon, avoid_singularities=avoid_singularities,
+                         max_charts=max_charts, time_limit=time_limit, b_scale=b_scale, alpha_shrink=alpha_shrink,
+                         min_alpha=min_alpha, newton_tol=newton_tol, newton_max_iter=newton_max_iter)
+    qopts = query_options(query, path_step=path_step, snap_tol=snap_tol, heuristic_weight=heuristic_weight)
     man = _manifold(mech, opts, fixed)
     step = qopts.path_step if qopts.path_step is not None else opts.r / 4
     params = _params(opts, man, step)
@@ -325,20 +325,27 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], *, b_max: floa
 
 
 @excluding_compile_time
-def build_atlas(mech, q_start: Sequence[float], *, b_max: float | None = None, r: float = 0.25,
-                epsilon: float = 0.25, avoid_singularities: bool = True,
-                fixed: Mapping[int | str, float] | None = None, max_charts: int = 200_000,
-                time_limit: float | None = None, snap_tol: float = 1e-2, b_scale: float | None = None,
+def build_atlas(mech, q_start: Sequence[float], options: AtlasOptions | None = None,
+                query: QueryOptions | None = None, *, b_max: float | None = None, r: float | None = None,
+                epsilon: float | None = None, avoid_singularities: bool | None = None,
+                fixed: Mapping[int | str, float] | None = None, max_charts: int | None = None,
+                time_limit: float | None = None, snap_tol: float | None = None, b_scale: float | None = None,
+                alpha_shrink: float | None = None, min_alpha: float | None = None,
+                newton_tol: float | None = None, newton_max_iter: int | None = None,
                 progress: Callable[[dict], None] | None = None) -> Atlas:
     """The exhaustive atlas of the component of M that contains q_start.
 
     ``atlas.complete`` is True when every chart was closed (the component is covered);
     False, with ``atlas.status == "budget_exhausted"``, when the budget ran out first.
+    ``options``, ``query`` and the keyword overrides as in :func:`plan` (of ``query``, only
+    ``snap_tol`` matters here).
     """
     t0 = time.perf_counter()
-    opts = _options(b_max, r, epsilon, avoid_singularities, max_charts, time_limit, b_scale)
+    opts = atlas_options(options, b_max=b_max, r=r, epsilon=epsilon, avoid_singularities=avoid_singularities,
+                         max_charts=max_charts, time_limit=time_limit, b_scale=b_scale, alpha_shrink=alpha_shrink,
+                         min_alpha=min_alpha, newton_tol=newton_tol, newton_max_iter=newton_max_iter)
     man = _manifold(mech, opts, fixed)
-    x_s = project_query(man, q_start, "start", QueryOptions(snap_tol=snap_tol).snap_tol)
+    x_s = project_query(man, q_start, "start", query_options(query, snap_tol=snap_tol).snap_tol)
     atlas = Atlas(man, opts)
     atlas.progress = progress
     if opts.time_limit is not None:
@@ -352,13 +359,15 @@ def build_atlas(mech, q_start: Sequence[float], *, b_max: float | None = None, r
 
 
 @excluding_compile_time
-def plan_on_atlas(atlas: Atlas, q_start, q_goal, *, path_step: float | None = None,
-                  snap_tol: float = 1e-2, smooth: bool = True, heuristic_weight: float = 1.0) -> PlanResult:
-    """Answer a query on an existing atlas without changing it (no rebuild)."""
+def plan_on_atlas(atlas: Atlas, q_start, q_goal, query: QueryOptions | None = None, *,
+                  path_step: float | None = None, snap_tol: float | None = None, smooth: bool = True,
+                  heuristic_weight: float | None = None) -> PlanResult:
+    """Answer a query on an existing atlas without changing it (no rebuild); ``query`` and the
+    keyword overrides as in :func:`plan` (the atlas's own options fix the rest)."""
     t0 = time.perf_counter()
     man = atlas.manifold
     opts = atlas.options
-    qopts = QueryOptions(path_step=path_step, snap_tol=snap_tol, heuristic_weight=heuristic_weight)
+    qopts = query_options(query, path_step=path_step, snap_tol=snap_tol, heuristic_weight=heuristic_weight)
     step = qopts.path_step if qopts.path_step is not None else opts.r / 4
     params = _params(opts, man, step)
     params.update(heuristic_weight=qopts.heuristic_weight, smooth=bool(smooth))
@@ -401,10 +410,11 @@ def plan_on_atlas(atlas: Atlas, q_start, q_goal, *, path_step: float | None = No
                       parameters=params)
 
 
-def _atlas_plan(self: Atlas, q_start, q_goal, *, path_step: float | None = None, snap_tol: float = 1e-2,
-                smooth: bool = True, heuristic_weight: float = 1.0) -> PlanResult:
+def _atlas_plan(self: Atlas, q_start, q_goal, query: QueryOptions | None = None, *,
+                path_step: float | None = None, snap_tol: float | None = None, smooth: bool = True,
+                heuristic_weight: float | None = None) -> PlanResult:
     """Answer a query on this atlas (no rebuild); see :func:`plan_on_atlas`."""
-    return plan_on_atlas(self, q_start, q_goal, path_step=path_step, snap_tol=snap_tol, smooth=smooth,
+    return plan_on_atlas(self, q_start, q_goal, query, path_step=path_step, snap_tol=snap_tol, smooth=smooth,
                          heuristic_weight=heuristic_weight)
 
 
