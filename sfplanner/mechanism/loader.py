@@ -19,6 +19,7 @@ import numpy as np
 
 from ..errors import MechanismError
 from .joints import body_name, check_joint_types, joint_frame
+from .loops import add_anchor_frames
 from .pinocchio_model import Mechanism, MechanismWarning
 from .shapes import simple_shapes
 from .spec import COMPONENTS, LoopSpec, MechanismSpec, closest, error, read_spec
@@ -288,6 +289,7 @@ def load_mechanism(path: str | Path) -> Mechanism:
                         f"(MJCF loops: {list(by_name)})", "give frames: [frame_a, frame_b] or an MJCF loop name")
         else:
             loops.append(lp)
+    loops = add_anchor_frames(pin, model, loops, src)  # before locking: the anchors move with their links
     restricted = {lp.name for lp in spec.loops}
     auto_drop = [lp.name for lp in mjcf_loops if lp.name not in restricted]
 

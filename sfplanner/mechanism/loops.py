@@ -1,11 +1,19 @@
 """Loop closures: which frames, which components, and their rows of Phi, Phi_q and the Hessian.
 
-A loop names two frames ``a``, ``b`` of the Pinocchio model and a subset of the components
-``x, y, z`` (the translation difference ``p_a - p_b`` in world axes) and ``rx, ry, rz``
-(``log3(R_a^T R_b)``, the relative rotation vector).  :class:`LoopSet` lays out the rows of
-every loop and evaluates them from the frame placements, the frame Jacobians
-(``LOCAL_WORLD_ALIGNED``, (nf, 6, nv)) and the kinematic Hessians.  A new loop kind is added
-here: its components, its rows and their first and second derivatives.
+A loop names two frames ``a``, ``b`` of the Pinocchio model (optionally with anchor offsets,
+which become added frames, :func:`add_anchor_frames`) and either
+
+* a subset of ``x, y, z``: the translation difference ``d = p_a - p_b``, in world axes
+  (``axes = -1``) or in the axes of frame a or b (``R_f^T d``, ``axes = 0 / 1``), and of
+  ``rx, ry, rz``: ``log3(R_a^T R_b)``, the relative rotation vector (its coordinates are the
+  same in the axes of a and of b); point (``position``), ``pose`` and ``orientation`` loops;
+* or ``d``: a constant distance ``L`` between the two points, the row ``(|d|^2 - L^2) / (2 L)``
+  (smooth everywhere, ``|d| - L`` to first order at closure).
+
+:class:`LoopSet` lays out the rows of every loop and evaluates them, with exact first and
+second derivatives, from the frame placements, the frame Jacobians (``LOCAL_WORLD_ALIGNED``,
+(nf, 6, nv)) and the kinematic Hessians.  A new loop kind is added here: its components, its
+rows and their first and second derivatives.
 """
 from __future__ import annotations
 
@@ -18,7 +26,7 @@ import numpy as np
 from .._jit import njit
 from ..errors import MechanismError
 from .so3 import jlog3, jlog3_derivative
-from .spec import COMPONENTS, LoopSpec, closest, error
+from .spec import COMPONENTS, DISTANCE, LoopSpec, closest, error
 
 
 @dataclass(frozen=True)
@@ -31,12 +39,53 @@ class Loop:
     components: tuple[str, ...]
     field: str
     from_mjcf: bool
+    #: Axes of the translation rows: -1 world, 0 / 1 those of the first / second frame.
+    axes: int = -1
+    #: The length of a distance loop (component ``d``), metres.
+    distance: float | None = None
+
+
+def add_anchor_frames(pin: Any, model: Any, loops: Sequence[LoopSpec], source: str | Path) -> list[LoopSpec]:
+    """Loops with ``offsets`` -> the same loops between added frames ``<loop>_anchor1/2`` (OP_FRAME).
+
+    Each added frame sits at the offset (metres) in the axes of its loop frame and moves with it;
+    a zero offset keeps the frame itself.  The others are returned unchanged.
+    """
+    out: list[LoopSpec] = []
+    names = [f.name for f in model.frames]
+    for lp in loops:
+        if lp.offsets is None or lp.frames is None:
+            out.append(lp)
+            continue
+        frames = list(lp.frames)
+        for k, (fname, off) in enumerate(zip(lp.frames, lp.offsets)):
+            if not any(off):
+                continue
+            if not model.existFrame(fname):
+                raise error(source, f"{lp.field}.frames", f"loop {lp.name!r}: unknown frame {fname!r}; "
+                            f"{closest(fname, names)}", "name a link (or fixed-joint child link) of the model")
+            new = f"{lp.name}_anchor{k + 1}"
+            if model.existFrame(new):
+                raise error(source, f"{lp.field}.name", f"loop {lp.name!r}: the model already has a frame {new!r} "
+                            "(the name of this loop's anchor)", "rename the loop")
+            fid = int(model.getFrameId(fname))
+            f = model.frames[fid]
+            M = f.placement * pin.SE3(np.eye(3), np.array(off, dtype=float))
+            model.addFrame(pin.Frame(new, int(f.parentJoint), fid, M, pin.FrameType.OP_FRAME))
+            frames[k] = new
+        out.append(LoopSpec(lp.name, (frames[0], frames[1]), lp.constrain, lp.field, lp.axes, None, lp.distance))
+    return out
 
 
 def resolve_loops(model: Any, loops: Sequence[LoopSpec], source: str | Path,
                   mjcf_loops: Sequence[str] = ()) -> list[Loop]:
-    """Frame names of ``loops`` -> frame ids of ``model``; errors name the loop's YAML field."""
+    """Frame names of ``loops`` -> frame ids of ``model``; errors name the loop's YAML field.
+
+    Loops with anchor offsets get their anchor frames added to ``model`` (create its data after)."""
+    import pinocchio as pin
+
     src = str(source)
+    loops = add_anchor_frames(pin, model, loops, src)
     frame_names = [f.name for f in model.frames]
     auto = set(mjcf_loops)
     resolved: list[Loop] = []
@@ -48,7 +97,8 @@ def resolve_loops(model: Any, loops: Sequence[LoopSpec], source: str | Path,
                 raise error(src, f"{lp.field}.frames", f"loop {lp.name!r}: unknown frame {fname!r}; "
                             f"{closest(fname, frame_names)}", "name a link (or fixed-joint child link) of the model")
             ids.append(int(model.getFrameId(fname)))
-        resolved.append(Loop(lp.name, lp.frames, (ids[0], ids[1]), lp.constrain, lp.field, lp.name in auto))
+        resolved.append(Loop(lp.name, lp.frames, (ids[0], ids[1]), lp.constrain, lp.field, lp.name in auto,
+                             lp.axes, lp.distance))
     if not resolved:
         raise MechanismError(f"{src}: field 'loops': no loop closures: this is an open chain. Fix: add "
                              "loops (YAML 'loops:' or MJCF <equality><connect>)")
@@ -107,8 +157,25 @@ class LoopSet:
         # Translational rows: (slot_a, slot_b, axis); rotational loops: (slot_a, slot_b, axes, rows).
         tr_a, tr_b, tr_c, tr_rows = [], [], [], []
         rot: list[tuple[int, int, list[int], list[int]]] = []
+        #: Translation rows in a loop frame's axes: (slot_a, slot_b, slot_axes, axes, rows).
+        self._local: list[tuple[int, int, int, list[int], list[int]]] = []
+        #: Distance rows: (slot_a, slot_b, length, row).
+        self._dist: list[tuple[int, int, float, int]] = []
+        for li, lp in enumerate(loops):
+            rows = [i for i, (lj, c) in enumerate(info) if lj == li]
+            sa, sb = slot[lp.frame_ids[0]], slot[lp.frame_ids[1]]
+            if DISTANCE in lp.components:
+                assert lp.distance is not None and lp.components == (DISTANCE,)
+                self._dist.append((sa, sb, float(lp.distance), rows[0]))
+            elif lp.axes >= 0:
+                ax = [COMPONENTS.index(c) for c in lp.components if COMPONENTS.index(c) < 3]
+                tr = [i for i in rows if COMPONENTS.index(info[i][1]) < 3]
+                if ax:
+                    self._local.append((sa, sb, (sa, sb)[lp.axes], ax, tr))
         for i, (li, c) in enumerate(info):
             lp = loops[li]
+            if c == DISTANCE or lp.axes >= 0:
+                continue
             k = COMPONENTS.index(c)
             if k < 3:
                 tr_a.append(slot[lp.frame_ids[0]])
@@ -116,6 +183,8 @@ class LoopSet:
                 tr_c.append(k)
                 tr_rows.append(i)
         for li, lp in enumerate(loops):
+            if DISTANCE in lp.components:
+                continue
             axes = [COMPONENTS.index(c) - 3 for c in lp.components if COMPONENTS.index(c) >= 3]
             if axes:
                 rows = [i for i, (lj, c) in enumerate(info) if lj == li and COMPONENTS.index(c) >= 3]
@@ -130,7 +199,8 @@ class LoopSet:
         for lp in self.loops:
             comps = tuple(c for c in lp.components if c not in drop.get(lp.name, []))
             if comps:
-                kept.append(Loop(lp.name, lp.frames, lp.frame_ids, comps, lp.field, lp.from_mjcf))
+                kept.append(Loop(lp.name, lp.frames, lp.frame_ids, comps, lp.field, lp.from_mjcf, lp.axes,
+                                 lp.distance))
         return LoopSet(kept)
 
     def evaluate_at(self, pin: Any, model: Any, data: Any, qp: np.ndarray, order: int,
@@ -181,6 +251,11 @@ class LoopSet:
             theta = pin.log3(Ra.T @ Rb)
             phi[rows] = theta[axes]
             rot_data.append((theta, Rb))
+        for sa, sb, sf, ax, rows in self._local:
+            phi[rows] = sc * (placements[sf].rotation.T @ (pos[sa] - pos[sb]))[ax]
+        for sa, sb, L, row in self._dist:
+            dv = pos[sa] - pos[sb]
+            phi[row] = sc * (dv @ dv - L * L) / (2.0 * L)
         if order == 0:
             return (phi,)
         jf = Jf()
@@ -196,13 +271,38 @@ class LoopSet:
             JR = AB @ W
             J[rows] = JR[axes]
             rot_jac.append((A, AB, W, JR))
+        local_jac = []
+        for sa, sb, sf, ax, rows in self._local:
+            R = placements[sf].rotation
+            dv = pos[sa] - pos[sb]
+            Jd = jf[sa, :3] - jf[sb, :3]  # (3, nv)
+            w = jf[sf, 3:]
+            u = Jd + np.cross(dv[:, None], w, axis=0)  # d/dq_j (R^T d) = R^T (Jd_j - w_j x d)
+            J[rows] = sc * (R.T @ u)[ax]
+            local_jac.append((R, dv, Jd, w, u))
+        for sa, sb, L, row in self._dist:
+            dv = pos[sa] - pos[sb]
+            J[row] = sc * (dv @ (jf[sa, :3] - jf[sb, :3])) / L
         if order == 1:
             return phi, J
         hraw = Hraw()
         H = np.empty((ne, nv, nv))
         _translation_rows_jh(pos, jf, hraw, ta, tb, tc, trows, sc, phi, J, H)
-        if self._rot:
+        if self._rot or self._local or self._dist:
             Hf = hraw.transpose(0, 3, 2, 1)  # Hf[f, a, j, k] = dJ_f[a, j]/dq_k
+        for (sa, sb, sf, ax, rows), (R, dv, Jd, w, u) in zip(self._local, local_jac):
+            Hd = Hf[sa, :3] - Hf[sb, :3]  # (3, nv, nv)
+            Hw = Hf[sf, 3:]
+            T = (Hd.transpose(1, 2, 0)                                # [j, k, :]
+                 - np.cross(w.T[None, :, :], u.T[:, None, :])         # - w_k x u_j
+                 - np.cross(Hw.transpose(1, 2, 0), dv)                # - (dw_j/dq_k) x d
+                 - np.cross(w.T[:, None, :], Jd.T[None, :, :]))       # - w_j x Jd_k
+            H[rows] = sc * np.einsum("ba,jkb->ajk", R, T)[ax]
+        for sa, sb, L, row in self._dist:
+            dv = pos[sa] - pos[sb]
+            Jd = jf[sa, :3] - jf[sb, :3]
+            Hd = Hf[sa, :3] - Hf[sb, :3]
+            H[row] = sc * (Jd.T @ Jd + np.einsum("a,ajk->jk", dv, Hd)) / L
         for (sa, sb, axes, rows), (theta, Rb), (A, AB, W, JR) in zip(self._rot, rot_data, rot_jac):
             dA = np.einsum("mab,mk->kab", jlog3_derivative(theta), JR)
             BW = Rb.T @ W

@@ -79,7 +79,6 @@ class Mechanism:
         self.defaults: dict[str, float] = dict(defaults or {})
         #: Factor on the translational rows of Phi (their length unit; rotation rows are radians).
         self.phi_scale = float(phi_scale)
-        self._data = model.createData()
 
         self._joints = JointLayout.from_model(model, self.source, bounds)
         self.nq = self._joints.nq
@@ -89,6 +88,7 @@ class Mechanism:
         self.upper = self._joints.upper
         self.periodic = self._joints.periodic
         self._set_loops(LoopSet(resolve_loops(model, loops, self.source, mjcf_loops)))
+        self._data = model.createData()  # after the loops: they may add anchor frames to the model
         self.home: np.ndarray | None = None
         if home_pinocchio is not None:
             home = self.from_pinocchio(home_pinocchio)

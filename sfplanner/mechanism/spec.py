@@ -28,14 +28,20 @@ from ..errors import MechanismError
 
 #: Constraint components in canonical order: translation then rotation (world axes).
 COMPONENTS: tuple[str, ...] = ("x", "y", "z", "rx", "ry", "rz")
+#: The component of a constant-distance loop (``constrain: distance``).
+DISTANCE = "d"
 #: Shorthands accepted by ``constrain``.
 SHORTHANDS: dict[str, tuple[str, ...]] = {
     "position": ("x", "y", "z"),
+    "point": ("x", "y", "z"),
     "pose": COMPONENTS,
     "orientation": ("rx", "ry", "rz"),
+    "distance": (DISTANCE,),
 }
+#: ``axes`` of a loop: world axes, or those of its first or second frame.
+WORLD = "world"
 TOP_LEVEL_KEYS = ("urdf", "mjcf", "actuated", "loops", "bounds", "defaults", "locked", "home", "phi_scale")
-LOOP_KEYS = ("name", "frames", "constrain")
+LOOP_KEYS = ("name", "frames", "constrain", "axes", "offsets", "distance")
 #: Most entries of ``actuated`` and of ``loops`` (a mechanism has tens of joints; the bound keeps
 #: every later check of a list linear in a small number).
 MAX_ENTRIES = 1000
@@ -70,6 +76,12 @@ class LoopSpec:
     frames: tuple[str, str] | None
     constrain: tuple[str, ...] | None
     field: str  # where it came from, for messages ("loops[1]" or "mjcf connect #0")
+    #: Axes of the translational components: -1 world, 0 / 1 the first / second frame's.
+    axes: int = -1
+    #: Anchor offsets (metres) in each frame, or None for the frame origins.
+    offsets: tuple[tuple[float, float, float], tuple[float, float, float]] | None = None
+    #: The constant distance (metres) of a ``distance`` loop.
+    distance: float | None = None
 
 
 @dataclass(frozen=True)
@@ -89,14 +101,15 @@ class MechanismSpec:
 
 
 def parse_constrain(value: Any, source: Path | str, fieldname: str) -> tuple[str, ...]:
-    """``position`` | ``pose`` | ``orientation`` | a list of components -> canonical tuple."""
+    """``position`` (``point``) | ``pose`` | ``orientation`` | ``distance`` | a list of components ->
+    canonical tuple."""
     if isinstance(value, str):
         if value in SHORTHANDS:
             return SHORTHANDS[value]
         if value in COMPONENTS:
             return (value,)
         raise error(source, fieldname, f"unknown constraint {preview(value)}",
-                    "use 'position', 'pose', 'orientation' or a list drawn from "
+                    "use 'position' (or 'point'), 'pose', 'orientation', 'distance' or a list drawn from "
                     f"{list(COMPONENTS)}")
     if not isinstance(value, (list, tuple)) or not value:
         raise error(source, fieldname, f"expected a non-empty list of components, got {preview(value)}",
@@ -232,7 +245,51 @@ def parse_spec(data: Any, source: Path) -> MechanismSpec:
         if frames is None and constrain is None:
             raise error(source, fld, f"loop {preview(name)} has neither frames nor constrain",
                         "to restrict an MJCF connect give 'constrain'; to add a loop give 'frames'")
-        loops.append(LoopSpec(name=name, frames=frames, constrain=constrain, field=fld))
+        extra = [k for k in ("axes", "offsets", "distance") if k in lp]
+        if frames is None and extra:
+            raise error(source, f"{fld}.{extra[0]}", f"loop {preview(name)} restricts an MJCF loop, which keeps its "
+                        f"own anchors and axes", f"remove {extra[0]!r}, or give 'frames' and a new name to add "
+                        "a loop")
+        axes = -1
+        if "axes" in lp:
+            ax = lp["axes"]
+            choices = [WORLD] + list(frames or ())
+            if not isinstance(ax, str) or ax not in choices:
+                raise error(source, f"{fld}.axes", f"loop {preview(name)}: axes {preview(ax)} is not one of "
+                            f"{choices}", "write axes: world, or the name of one of the loop's two frames (its "
+                            "translation components are then in that frame's axes)")
+            axes = choices.index(ax) - 1
+        offsets = None
+        if "offsets" in lp:
+            off = lp["offsets"]
+            if (not isinstance(off, (list, tuple)) or len(off) != 2
+                    or not all(isinstance(o, (list, tuple)) and len(o) == 3 for o in off)):
+                raise error(source, f"{fld}.offsets", f"loop {preview(name)}: expected two [x, y, z] offsets, got "
+                            f"{preview(off)}", "write offsets: [[x, y, z], [x, y, z]] (metres, each in its "
+                            "frame's axes; [0, 0, 0] for a frame origin)")
+            o = [tuple(_number(v, source, f"{fld}.offsets") for v in oo) for oo in off]
+            if not all(math.isfinite(v) for oo in o for v in oo):
+                raise error(source, f"{fld}.offsets", f"loop {preview(name)}: offsets must be finite",
+                            "give finite offsets in metres")
+            offsets = ((o[0][0], o[0][1], o[0][2]), (o[1][0], o[1][1], o[1][2]))
+        distance = None
+        is_dist = constrain is not None and DISTANCE in constrain
+        if is_dist and constrain != (DISTANCE,):
+            raise error(source, f"{fld}.constrain", f"loop {preview(name)}: 'distance' cannot be combined with "
+                        "other components", "write constrain: distance, and another loop for other components")
+        if "distance" in lp:
+            if not is_dist:
+                raise error(source, f"{fld}.distance", f"loop {preview(name)}: 'distance' is given but the loop "
+                            "does not constrain a distance", "add constrain: distance, or remove 'distance'")
+            distance = _number(lp["distance"], source, f"{fld}.distance")
+            if not (distance > 0 and math.isfinite(distance)):
+                raise error(source, f"{fld}.distance", f"loop {preview(name)}: must be a positive length, got "
+                            f"{distance}", "give the constant distance between the two points in metres")
+        elif is_dist:
+            raise error(source, f"{fld}.distance", f"loop {preview(name)}: a distance loop needs its length",
+                        "give distance: <metres> (the rod length between the two points)")
+        loops.append(LoopSpec(name=name, frames=frames, constrain=constrain, field=fld, axes=axes,
+                              offsets=offsets, distance=distance))
 
     bounds: dict[str, tuple[float, float]] = {}
     for jn, val in _name_map(data.get("bounds"), source, "bounds").items():

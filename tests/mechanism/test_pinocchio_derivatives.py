@@ -122,3 +122,65 @@ def test_rotation_rows_are_exact(tmp_path):
         np.testing.assert_allclose(J, fd_jacobian(mech.phi, q), atol=1e-7)
         np.testing.assert_allclose(H, fd_jacobian(mech.jacobian, q), atol=1e-6)
         np.testing.assert_allclose(H, H.transpose(0, 2, 1), atol=1e-10)
+
+
+MIXED_LOOPS = """  - {name: leg1, frames: [leg1_tip, platform_P1], constrain: position, axes: leg1_tip,
+     offsets: [[0.01, 0.02, -0.03], [0.0, 0.0, 0.05]]}
+  - {name: leg2, frames: [leg2_tip, platform_P2], constrain: [x, z, rx, ry], axes: platform_P2}
+  - {name: leg3, frames: [leg3_tip, platform_P3], constrain: distance, distance: 0.1,
+     offsets: [[0.0, 0.03, 0.0], [0.02, 0.0, 0.0]]}
+"""
+
+
+def _anchor(data, model, frame, offset):
+    M = data.oMf[model.getFrameId(frame)]
+    return M.translation + M.rotation @ np.asarray(offset), M.rotation
+
+
+def test_local_axes_offsets_and_distance_rows_are_exact(tmp_path):
+    """Loops in a frame's axes, with anchor offsets, and a constant distance: Phi recomputed here from
+    Pinocchio's frame placements; J and H vs finite differences."""
+    from .conftest import URDF, load_quiet
+
+    y = tmp_path / "delta_mixed.yaml"
+    y.write_text(f"urdf: {URDF / 'delta.urdf'}\nactuated: [motor1, motor2, motor3, x]\nloops:\n" + MIXED_LOOPS)
+    mech = load_quiet(y)
+    assert mech.rows == ("leg1.x", "leg1.y", "leg1.z", "leg2.x", "leg2.z", "leg2.rx", "leg2.ry", "leg3.d")
+    m = mech.pin_model
+    for seed in range(4):
+        q = random_q(mech, 40 + seed)
+        phi, J, H = mech.evaluate(q, 2)
+        data = m.createData()
+        pin.framesForwardKinematics(m, data, mech.to_pinocchio(q))
+        pa, Ra = _anchor(data, m, "leg1_tip", [0.01, 0.02, -0.03])
+        pb, _ = _anchor(data, m, "platform_P1", [0.0, 0.0, 0.05])
+        np.testing.assert_allclose(phi[:3], Ra.T @ (pa - pb), atol=1e-12)
+        pa, Ra = _anchor(data, m, "leg2_tip", [0, 0, 0])
+        pb, Rb = _anchor(data, m, "platform_P2", [0, 0, 0])
+        np.testing.assert_allclose(phi[3:5], (Rb.T @ (pa - pb))[[0, 2]], atol=1e-12)
+        np.testing.assert_allclose(phi[5:7], pin.log3(Ra.T @ Rb)[:2], atol=1e-12)
+        pa, _ = _anchor(data, m, "leg3_tip", [0.0, 0.03, 0.0])
+        pb, _ = _anchor(data, m, "platform_P3", [0.02, 0.0, 0.0])
+        dist = np.linalg.norm(pa - pb)
+        np.testing.assert_allclose(phi[7], (dist**2 - 0.01) / 0.2, atol=1e-12)
+        np.testing.assert_allclose(J, fd_jacobian(mech.phi, q), atol=1e-7)
+        np.testing.assert_allclose(H, fd_jacobian(mech.jacobian, q), atol=1e-6)
+        np.testing.assert_allclose(H, H.transpose(0, 2, 1), atol=1e-10)
+
+
+def test_phi_scale_applies_to_local_and_distance_rows(tmp_path):
+    from .conftest import URDF, load_quiet
+
+    y = tmp_path / "a.yaml"
+    y.write_text(f"urdf: {URDF / 'delta.urdf'}\nactuated: [motor1, motor2, motor3, x]\nloops:\n" + MIXED_LOOPS)
+    y2 = tmp_path / "b.yaml"
+    y2.write_text(y.read_text() + "phi_scale: 1000\n")
+    a, b = load_quiet(y), load_quiet(y2)
+    q = random_q(a, 3)
+    pa, Ja, Ha = a.evaluate(q, 2)
+    pb, Jb, Hb = b.evaluate(q, 2)
+    tr = [i for i, r in enumerate(a.rows) if not r.split(".")[1].startswith("r")]
+    rot = [i for i in range(a.ne) if i not in tr]
+    np.testing.assert_allclose(pb[tr], 1000 * pa[tr], rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(Hb[tr], 1000 * Ha[tr], rtol=1e-12, atol=1e-12)
+    np.testing.assert_array_equal(pb[rot], pa[rot])

@@ -260,3 +260,32 @@ def test_mjcf_loop_restriction_errors(tmp_path):
                  "right_follower-right_coupler")
     expect_error(tmp_path, base + "loops: [{name: right_follower-right_coupler, constrain: [x, rz]}]\n",
                  "loops[0].constrain", "rz")
+
+
+def test_new_loop_field_errors(tmp_path):
+    def loop(body):
+        return rrr_yaml(loops="loops:\n  - {name: leg1, frames: [leg1_tip, platform_B1], " + body + "}\n")
+
+    expect_error(tmp_path, loop("constrain: [x, y], axes: nosuch"), "loops[0].axes", "'nosuch'", "world")
+    expect_error(tmp_path, loop("constrain: [x, y], offsets: [[0, 0]]"), "loops[0].offsets", "two [x, y, z]")
+    expect_error(tmp_path, loop("constrain: distance"), "loops[0].distance", "needs its length")
+    expect_error(tmp_path, loop("constrain: distance, distance: -1"), "loops[0].distance", "positive")
+    expect_error(tmp_path, loop("constrain: [x, y], distance: 0.3"), "loops[0].distance", "constrain: distance")
+    expect_error(tmp_path, loop("constrain: [x, d]"), "loops[0].constrain", "'d'")
+
+
+def test_planar_pose_loop_in_local_axes_drops_its_redundant_rows(tmp_path):
+    """The five-bar closed in the tip frame's axes with z, rx, ry too (the tips sit 0.05 apart in z:
+    an anchor offset brings them together): z, rx, ry are identically zero and dropped, x, y remain.
+    (rz is left out: the two tips' orientations differ by the joint angles, a full pose would weld them.)"""
+    (tmp_path / "m.yaml").write_text(
+        f"urdf: {URDF / 'fivebar.urdf'}\nactuated: [A1, A2]\n"
+        "loops: [{name: tips, frames: [leg1_tip, leg2_tip], constrain: [x, y, z, rx, ry], axes: leg1_tip, "
+        "offsets: [[0, 0, 0.05], [0, 0, 0]]}]\n"
+        "home: {A1: 1.2, C1: -0.9, A2: 1.9, C2: 0.9}\n")
+    mech = load_mechanism(tmp_path / "m.yaml")
+    assert set(mech.redundant_rows) == {"tips.z", "tips.rx", "tips.ry"}
+    assert mech.rows == ("tips.x", "tips.y") and mech.mobility == 2
+    ref = load_mechanism(URDF / "fivebar.yaml")
+    # the local-axes rows are the world ones rotated into the tip frame: the same zero set
+    assert np.abs(ref.phi(mech.home)).max() < 1e-9 and np.abs(mech.phi(ref.home)).max() < 1e-9
