@@ -25,7 +25,7 @@ import numpy as np
 from ._yaml import preview
 from .planners import PLANNERS
 
-EXIT = {"found": 0, "no_path": 1, "budget_exhausted": 2}
+EXIT = {"found": 0, "no_path": 1, "budget_exhausted": 2, "inconclusive": 3}
 EXIT_USAGE, EXIT_DATA, EXIT_NOINPUT, EXIT_UNAVAILABLE, EXIT_SOFTWARE, EXIT_CANTCREAT = 64, 65, 66, 69, 70, 73
 
 
@@ -416,7 +416,9 @@ def cmd_atlas(args) -> int:
         prog.done()
     atlas.save(args.output)
     say(args, f"{atlas.message}; {atlas.seconds:.2f} s; written to {args.output}")
-    return 0 if atlas.complete else EXIT["budget_exhausted"]
+    if atlas.complete:
+        return EXIT["inconclusive"] if atlas.n_numerical_failures else 0
+    return EXIT["budget_exhausted"]
 
 
 def cmd_demo(args) -> int:
@@ -502,7 +504,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    from .errors import SfPlannerError
+    from .errors import InternalError, SfPlannerError
 
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -512,6 +514,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except CliError as exc:
         print(f"sfplanner: error: {exc}", file=sys.stderr)
         return exc.code
+    except InternalError as exc:  # the planner's own check failed: a bug, not bad input
+        if debug:
+            raise
+        print(f"sfplanner: {exc}", file=sys.stderr)
+        return EXIT_SOFTWARE
     except SfPlannerError as exc:
         if debug:
             raise

@@ -203,7 +203,12 @@ class Manifold:
                 Js[i] = J
         else:
             for i in range(m):
-                ev = self._mech_eval(Q[i], 1)
+                try:
+                    ev = self._mech_eval(Q[i], 1)
+                except NumericalError:  # a NaN/inf the mechanism reported itself: not finite here
+                    P[i] = np.nan
+                    Js[i] = np.nan
+                    continue
                 phi = np.asarray(ev[0], dtype=float).reshape(-1)
                 J = np.asarray(ev[1], dtype=float)
                 if J.shape != (ne, nq) or phi.shape != (ne,):
@@ -244,7 +249,12 @@ class Manifold:
                 Hs[i] = H
         else:
             for i in range(m):
-                ev = self._mech_eval(Q[i], 2)
+                try:
+                    ev = self._mech_eval(Q[i], 2)
+                except NumericalError:  # a NaN/inf the mechanism reported itself: not finite here
+                    Js[i] = np.nan
+                    Hs[i] = np.nan
+                    continue
                 J, H = np.asarray(ev[1], dtype=float), np.asarray(ev[2], dtype=float)
                 if J.shape != (ne, nq) or H.shape != (ne, nq, nq):
                     raise self._eval_error(BAD_SHAPE, Q[i])
@@ -356,7 +366,7 @@ class Manifold:
         if status == BAD_SHAPE:
             ev = self._mech_eval(q, self._order)
             shapes = ", ".join(f"{n} {np.shape(a)}" for n, a in zip(("phi", "jacobian", "hessian"), ev))
-            return NumericalError(
+            return _BadShape(
                 f"the mechanism returned arrays of the wrong shape at {where}: {shapes}; expected phi "
                 f"({self.ne},), jacobian ({self.ne}, {self.nq}), hessian ({self.ne}, {self.nq}, {self.nq})")
         for name in ("phi", "jacobian", "hessian")[: self._order + 1]:
@@ -482,6 +492,16 @@ def _wrap_angles(D, idx):
         for t in range(idx.shape[0]):
             k = idx[t]
             D[i, k] -= TWO_PI * np.round(D[i, k] / TWO_PI)
+
+
+class _BadShape(NumericalError):
+    """The mechanism returned arrays of the wrong shape: a broken mechanism, never recovered from."""
+
+
+def point_failure(exc: BaseException) -> bool:
+    """Whether ``exc`` is a numerical failure at one point (a NaN/inf from the mechanism there), which
+    the planner records and goes on from, rather than a broken mechanism (wrong shapes) that it raises."""
+    return isinstance(exc, NumericalError) and not isinstance(exc, _BadShape)
 
 
 #: Status codes of the compiled kernels.

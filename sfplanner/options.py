@@ -76,8 +76,9 @@ class AtlasOptions:
 
         positive("r", self.r)
         positive("epsilon", self.epsilon)
-        if not self.epsilon < 1:
-            raise QueryError(f"option epsilon must be < 1 (eq. 12 compares with 1 - epsilon), got {self.epsilon!r}")
+        if not 1e-6 <= self.epsilon < 1:
+            raise QueryError(f"option epsilon must be in [1e-6, 1) (eq. 12 compares with 1 - epsilon; below 1e-6 "
+                             f"eqs. 11-12 reject every chart at the Newton tolerance), got {self.epsilon!r}")
         if self.avoid_singularities:
             if self.b_max is None:
                 raise QueryError("option b_max is required when avoid_singularities=True (the clearance |b| <= b_max)")

@@ -15,9 +15,10 @@ import numpy as np
 
 from .atlas.atlas import Atlas
 from .atlas.chart import newton_project
-from .manifold import Manifold
+from .manifold import Manifold, point_failure
 
-STATUSES = ("found", "no_path", "budget_exhausted")
+#: The statuses of a :class:`PlanResult`, and what each proves (docs/method.md, "Statuses").
+STATUSES = ("found", "no_path", "budget_exhausted", "inconclusive")
 
 
 @dataclass(frozen=True, eq=False)
@@ -27,9 +28,13 @@ class PlanResult:
     Attributes
     ----------
     status:
-        "found"; "no_path" (the start's component of M was exhausted without reaching
-        the goal: no path exists at this resolution); or "budget_exhausted"
-        (``max_charts`` or ``time_limit`` ran out: nothing is proven).
+        "found" (the path passed the planner's final check); "no_path" (the start's component
+        of M was exhausted without reaching the goal and no expansion or transition failed for
+        numerical reasons: no path exists at this resolution; or start and goal have opposite
+        signs of det(Phi_y): no path at all); "budget_exhausted" (``max_charts`` or ``time_limit``
+        ran out: nothing is proven); or "inconclusive" (the search could not go on, or ended with
+        numerical failures: Newton did not converge, a NaN/inf from the mechanism; they are in
+        :attr:`failures`; nothing is proven).
     path:
         (N, nq) configurations from the start to the goal, consecutive points at most
         ``path_step`` apart, each on M (``||F|| <= 1e-9``); periodic coordinates are
@@ -55,6 +60,10 @@ class PlanResult:
     compile_seconds:
         Wall time spent compiling kernels during the query (numba, first run of an install
         with ``SFPLANNER_JIT=compile``; see :mod:`sfplanner._jit`), not counted in ``seconds``.
+    n_failures, failures:
+        How many expansions/transitions failed for numerical reasons, and the first ones as dicts
+        ``{"kind": "expansion" | "nonfinite" | "transition", "chart", "to" (-1 for an expansion), "x" (the
+        chart's center), "u" (tangent coordinates of the step, or None), "why"}``.
     """
 
     status: str
@@ -70,6 +79,8 @@ class PlanResult:
     parameters: dict[str, Any] = field(default_factory=dict)
     stats: dict[str, Any] = field(default_factory=dict)
     compile_seconds: float = 0.0
+    n_failures: int = 0
+    failures: tuple = ()
 
     @property
     def found(self) -> bool:
@@ -93,15 +104,19 @@ class PlanResult:
             "length": float(self.length), "charts": int(self.n_charts), "seconds": float(self.seconds),
             "compile_seconds": float(self.compile_seconds),
             "parameters": dict(self.parameters), "stats": dict(self.stats),
+            "n_failures": int(self.n_failures), "failures": [dict(f) for f in self.failures],
         }
 
 
 class EdgeFailure(Exception):
-    """A transition between two charts could not be followed on M inside D."""
+    """A transition between two charts could not be followed on M inside D.  ``numerical``: it
+    failed for numerical reasons (a projection, a NaN/inf, a chord that bisection could not
+    certify), not because it leaves D."""
 
-    def __init__(self, edge: tuple[int, int], why: str) -> None:
+    def __init__(self, edge: tuple[int, int], why: str, numerical: bool = True) -> None:
         super().__init__(why)
         self.edge = edge
+        self.numerical = numerical
 
 
 def _project(man: Manifold, atlas: Atlas, chart_id: int, u: np.ndarray, offset: np.ndarray) -> np.ndarray | None:
@@ -110,8 +125,13 @@ def _project(man: Manifold, atlas: Atlas, chart_id: int, u: np.ndarray, offset: 
     c = atlas.charts[chart_id]
     opt = atlas.options
     x0 = c.center + c.basis @ u
-    x, _ = newton_project(man, x0 + offset, c.basis, tol=min(opt.newton_tol, 1e-12),
-                          max_iter=max(opt.newton_max_iter, 30), max_dist=opt.epsilon, origin=x0)
+    try:
+        x, _ = newton_project(man, x0 + offset, c.basis, tol=min(opt.newton_tol, 1e-12),
+                              max_iter=max(opt.newton_max_iter, 30), max_dist=opt.epsilon, origin=x0)
+    except Exception as exc:
+        if not point_failure(exc):
+            raise
+        return None  # a NaN/inf from the mechanism on the way
     if x is not None and not man.same_side(x, c.center):
         return None  # the other sheet of M: another component
     return x
@@ -148,7 +168,7 @@ def densify_leg(atlas: Atlas, chart_id: int, u0: np.ndarray, u1: np.ndarray, x0:
             raise EdgeFailure(edge, "the Newton projection failed (or left the chart's side of the "
                                     "singularity locus) along the transition")
         if not man.in_domain(x):
-            raise EdgeFailure(edge, f"the transition leaves the domain: {man.domain_violation(x)}")
+            raise EdgeFailure(edge, f"the transition leaves the domain: {man.domain_violation(x)}", numerical=False)
         return x
 
     n = max(1, int(math.ceil(float(np.linalg.norm(u1 - u0)) / step)))
@@ -209,7 +229,12 @@ def _coarse_walk(man: Manifold, xa: np.ndarray, xb: np.ndarray, h: float, *, tol
         vn = math.sqrt(float(v @ v))
         if vn <= 0.3 * dn:  # xb lies mostly off this tangent plane: no straight walk
             return None
-        x, Fx = newton_project(man, p + (h / vn) * v, B, tol=tol, max_iter=max_iter, max_dist=eps)
+        try:
+            x, Fx = newton_project(man, p + (h / vn) * v, B, tol=tol, max_iter=max_iter, max_dist=eps)
+        except Exception as exc:
+            if not point_failure(exc):
+                raise
+            return None
         if x is None or not man.in_domain(x) or not man.same_side(x, xa):
             return None
         new_dn = man.distance(xb, x)
@@ -236,8 +261,13 @@ def _fill(man: Manifold, coarse: list[tuple[np.ndarray, np.ndarray]], step: floa
         for k in range(1, n):
             t = k / n
             x0 = a + t * d
-            x, _ = newton_project(man, x0 - (t * (1.0 - t)) * nrm, B, tol=tol, max_iter=max_iter,
-                                  max_dist=eps, origin=x0)
+            try:
+                x, _ = newton_project(man, x0 - (t * (1.0 - t)) * nrm, B, tol=tol, max_iter=max_iter,
+                                      max_dist=eps, origin=x0)
+            except Exception as exc:
+                if not point_failure(exc):
+                    raise
+                return None
             if x is None or not man.in_domain(x) or not man.same_side(x, a) or man.distance(x, prev) > step:
                 return None
             inner.append(x)

@@ -135,8 +135,42 @@ def _check_planner(planner) -> str:
 
 
 def _manifold(mech, opts: AtlasOptions, fixed) -> Manifold:
-    return Manifold(mech, b_max=opts.b_max, avoid_singularities=opts.avoid_singularities, fixed=fixed,
-                    b_scale=opts.b_scale)
+    man = Manifold(mech, b_max=opts.b_max, avoid_singularities=opts.avoid_singularities, fixed=fixed,
+                   b_scale=opts.b_scale)
+    check_chart_geometry(man, opts)
+    return man
+
+
+#: r must be at least this fraction of the domain's diameter (and of 1): a smaller chart cannot be
+#: told from its neighbours at the Newton tolerance (1e-10) with digits to spare.
+MIN_R_FRACTION = 1e-6
+
+
+def domain_diameter(man: Manifold) -> float:
+    """The diameter of D's bounding box in x (x-space units): bounded coordinates by their range,
+    unbounded angles by pi (the largest wrapped difference), b / b_scale by 2 b_max / b_scale;
+    inf when a non-periodic coordinate is unbounded."""
+    with np.errstate(invalid="ignore"):
+        span = man.upper - man.lower  # inf where unbounded
+    span = np.where(man.is_periodic, np.minimum(span, np.pi), span)  # differences of angles wrap
+    return float(np.sqrt(np.sum(span ** 2)))
+
+
+def check_chart_geometry(man: Manifold, opts: AtlasOptions) -> None:
+    """Refuse a chart radius for which the atlas's geometry means nothing (QueryError naming the
+    range): r above the domain's diameter (one chart would span all of D), or below
+    MIN_R_FRACTION of it (e.g. r = 1e-300 gave a one-chart "complete" atlas)."""
+    diam = domain_diameter(man)
+    r = opts.r
+    lo = MIN_R_FRACTION * max(1.0, diam if math.isfinite(diam) else 1.0)
+    if r < lo:
+        raise QueryError(f"option r = {r!r} is too small: the valid range is [{lo:.3g}, {diam:.4g}] "
+                         f"({MIN_R_FRACTION:g} x the domain's diameter {diam:.4g} in x-space, up to the diameter); "
+                         "a smaller chart cannot be resolved at the Newton tolerance")
+    if r > diam:
+        raise QueryError(f"option r = {r!r} is larger than the domain's diameter ({diam:.4g} in x-space): one "
+                         f"chart would span all of D; the valid range is [{lo:.3g}, {diam:.4g}] (the paper uses "
+                         "r = 0.2-0.3 on domains of diameter 5-60)")
 
 
 def _params(opts: AtlasOptions, man: Manifold, step: float) -> dict:
@@ -147,10 +181,39 @@ def _params(opts: AtlasOptions, man: Manifold, step: float) -> dict:
             "fixed": {man.mech.names[k]: float(v) for k, v in zip(man.fixed_idx, man.fixed_val)}}
 
 
-def _empty(man: Manifold, status: str, message: str, atlas: Atlas, t0: float, params: dict) -> PlanResult:
+def _empty(man: Manifold, status: str, message: str, atlas: Atlas, t0: float, params: dict,
+           failures: list[dict] | None = None) -> PlanResult:
+    fails = _failures(atlas, failures or [])
     return PlanResult(status=status, path=np.zeros((0, man.nq)), b=np.zeros(0), length=math.nan,
                       n_charts=len(atlas), seconds=time.perf_counter() - t0, message=message,
-                      names=tuple(man.mech.names), atlas=atlas, parameters=params)
+                      names=tuple(man.mech.names), atlas=atlas, parameters=params,
+                      n_failures=atlas.n_numerical_failures + len(failures or []), failures=fails)
+
+
+def _failures(atlas: Atlas, transitions: list[dict]) -> tuple:
+    """The atlas's recorded expansion failures and a query's transition failures (the first 100)."""
+    return tuple(list(atlas.numerical_failures) + list(transitions))[:100]
+
+
+def _inconclusive(man: Manifold, atlas: Atlas, t0: float, params: dict, transitions: list[dict],
+                  gave_up: bool, what: str, n_blocked: int = 0) -> PlanResult:
+    """The "inconclusive" result: the search ended (``what`` says how) without a proof."""
+    n = atlas.n_numerical_failures + len(transitions)
+    fails = _failures(atlas, transitions)
+    msg = f"inconclusive: {what}"
+    if gave_up:
+        msg += f"; the search gave up after {MAX_REPLANS} transitions that could not be followed"
+    if n_blocked:
+        msg += (f"; {n_blocked} transitions between in-domain charts left the domain and were blocked, so the "
+                "chart graph may be cut where M inside D is not")
+    if n:
+        f = fails[0] if fails else None
+        msg += f"; {n} chart expansions/transitions failed for numerical reasons"
+        if f is not None:
+            x = np.array2string(np.asarray(f["x"]), precision=4)
+            msg += f" (the first: {f['kind']} from chart {f['chart']} at x = {x}: {f['why']})"
+    msg += "; this proves nothing: try a smaller r (or check the mechanism's functions there)"
+    return _empty(man, "inconclusive", msg, atlas, t0, params, transitions)
 
 
 def _follow(atlas: Atlas, legs, step: float, smooth: bool) -> list[np.ndarray]:
@@ -208,19 +271,35 @@ def _center_legs(atlas: Atlas, chain: list[int]):
 
 
 def _search_and_follow(atlas, s, g, step, *, expand, legs_for, weight=1.0, smooth=True):
-    """Run A*, shortcut (``smooth``) and densify; on an unusable transition block it and search again."""
+    """Run A*, shortcut (``smooth``) and densify; on an unusable transition block it and search again.
+
+    Returns ``(chain, points, n_left_domain, failures, gave_up)``: chain and points are None when
+    the search ended without a path; ``n_left_domain`` counts the transitions blocked because they
+    leave D, ``failures`` (dicts as :attr:`Atlas.numerical_failures`) those that failed for numerical
+    reasons; ``gave_up`` is True when MAX_REPLANS transitions were blocked (or a located start/goal
+    leg could not be followed) and the search stopped before its end.
+    """
     blocked: set[tuple[int, int]] = set()
+    n_domain = 0
+    failures: list[dict] = []
     for _ in range(MAX_REPLANS):
         chain = astar(atlas, s, g, expand=expand, blocked=blocked, weight=weight)
         if chain is None:
-            return None, None, len(blocked)
+            return None, None, n_domain, failures, False
         try:
-            return chain, _follow(atlas, legs_for(chain), step, smooth), len(blocked)
+            return chain, _follow(atlas, legs_for(chain), step, smooth), n_domain, failures, False
         except EdgeFailure as exc:
             a, b = exc.edge
+            if exc.numerical:
+                failures.append({"kind": "transition", "chart": int(a), "to": int(b),
+                                 "x": [float(v) for v in atlas.charts[a].center], "u": None, "why": str(exc)})
+            else:
+                n_domain += 1
+            if a == b:  # the leg of a located start/goal: no other way to it in this atlas
+                return None, None, n_domain, failures, True
             blocked.add((a, b))
             blocked.add((b, a))
-    raise QueryError(f"gave up after {MAX_REPLANS} unusable transitions; try a smaller r")
+    return None, None, n_domain, failures, True
 
 
 @excluding_compile_time
@@ -290,9 +369,9 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], options: Atlas
         return _empty(man, "no_path", _opposite_sides(man, x_s, x_g), atlas, t0, params)
     g = atlas.chart_at(x_g, which="goal") if man.distance(x_s, x_g) > 0 else s
     try:
-        chain, pts, n_blocked = _search_and_follow(atlas, s, g, step, expand=True,
-                                                   legs_for=lambda ch: _center_legs(atlas, ch),
-                                                   weight=qopts.heuristic_weight, smooth=bool(smooth))
+        chain, pts, n_blocked, failures, gave_up = _search_and_follow(
+            atlas, s, g, step, expand=True, legs_for=lambda ch: _center_legs(atlas, ch),
+            weight=qopts.heuristic_weight, smooth=bool(smooth))
     except BudgetExhausted as exc:
         return _empty(man, "budget_exhausted", f"budget exhausted after {len(atlas)} charts ({exc}); "
                       "no conclusion: raise max_charts/time_limit", atlas, t0, params)
@@ -300,14 +379,13 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], options: Atlas
         atlas.deadline = None
         atlas.progress = None
     if chain is None:
+        if gave_up or failures or atlas.n_numerical_failures or n_blocked:
+            what = (f"the search stopped with {len(atlas)} charts" if gave_up else
+                    f"the start's component was exhausted ({len(atlas)} charts) at r = {opts.r:g}")
+            return _inconclusive(man, atlas, t0, params, failures, gave_up, what, n_blocked)
         msg = f"no path: the start's singularity-free component was exhausted ({len(atlas)} charts) at r = {opts.r:g}"
         if not opts.avoid_singularities:
             msg = f"no path: the start's C-space component was exhausted ({len(atlas)} charts) at r = {opts.r:g}"
-        if atlas.n_failed_expansions:
-            msg += f"; {atlas.n_failed_expansions} chart expansions were given up, so this holds at this resolution only"
-        if n_blocked:
-            msg += (f"; {n_blocked // 2} transitions between in-domain charts left the domain and were blocked, "
-                    "so this holds for the chart graph at this resolution only: a smaller r may find a path")
         return _empty(man, "no_path", msg, atlas, t0, params)
     if len(pts) < 2:  # start and goal in the same chart
         pts = [x_s, x_g]
@@ -318,10 +396,11 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], options: Atlas
     if moved:
         msg += "; " + "; ".join(moved)
     if n_blocked:
-        msg += f" ({n_blocked // 2} transitions leaving the domain were avoided)"
+        msg += f" ({n_blocked} transitions leaving the domain were avoided)"
     return PlanResult(status="found", path=q, b=bvals, length=length, n_charts=len(atlas),
                       seconds=time.perf_counter() - t0, message=msg, names=tuple(mech.names),
-                      atlas=atlas, chart_path=np.asarray(chain, dtype=int), parameters=params)
+                      atlas=atlas, chart_path=np.asarray(chain, dtype=int), parameters=params,
+                      n_failures=atlas.n_numerical_failures + len(failures), failures=_failures(atlas, failures))
 
 
 @excluding_compile_time
@@ -373,20 +452,23 @@ def plan_on_atlas(atlas: Atlas, q_start, q_goal, query: QueryOptions | None = No
     params.update(heuristic_weight=qopts.heuristic_weight, smooth=bool(smooth))
     x_s = project_query(man, q_start, "start", qopts.snap_tol)
     x_g = project_query(man, q_goal, "goal", qopts.snap_tol)
+    if not man.same_side(x_s, x_g):
+        return _empty(man, "no_path", _opposite_sides(man, x_s, x_g), atlas, t0, params)
     loc_s = atlas.locate(x_s)
     if loc_s is None:
         raise QueryError("start is not covered by this atlas (another component, or outside the part "
                          "built); build an atlas from it")
     loc_g = atlas.locate(x_g)
     if loc_g is None:
+        if atlas.complete and atlas.n_numerical_failures:
+            return _inconclusive(man, atlas, t0, params, [], False, "the goal is not covered by this atlas, "
+                                 "but the atlas has holes where expansions failed")
         if atlas.complete:
             return _empty(man, "no_path", "no path: the goal is not in the start's component, which this "
                           f"atlas covers exhaustively ({len(atlas)} charts)", atlas, t0, params)
         return _empty(man, "budget_exhausted", "the goal is not covered by this partial atlas; "
                       "no conclusion: build it with a larger budget", atlas, t0, params)
     (cs, us), (cg, ug) = loc_s, loc_g
-    if not man.same_side(x_s, x_g):
-        return _empty(man, "no_path", _opposite_sides(man, x_s, x_g), atlas, t0, params)
 
     def legs_for(chain):
         zero = np.zeros(man.d)
@@ -394,9 +476,12 @@ def plan_on_atlas(atlas: Atlas, q_start, q_goal, query: QueryOptions | None = No
         last = (cg, zero, ug, atlas.charts[cg].center, x_g, (cg, cg))
         return [first] + _center_legs(atlas, chain) + [last]
 
-    chain, pts, _ = _search_and_follow(atlas, cs, cg, step, expand=False, legs_for=legs_for,
-                                       weight=qopts.heuristic_weight, smooth=bool(smooth))
+    chain, pts, n_blocked, failures, gave_up = _search_and_follow(
+        atlas, cs, cg, step, expand=False, legs_for=legs_for, weight=qopts.heuristic_weight, smooth=bool(smooth))
     if chain is None:
+        if gave_up or failures or n_blocked or (atlas.complete and atlas.n_numerical_failures):
+            return _inconclusive(man, atlas, t0, params, failures, gave_up, "no path was followed on this atlas",
+                                 n_blocked)
         if atlas.complete:
             return _empty(man, "no_path", "no path in this exhaustive atlas", atlas, t0, params)
         return _empty(man, "budget_exhausted", "no path in this partial atlas; no conclusion", atlas, t0, params)

@@ -15,13 +15,16 @@ import time
 import numpy as np
 
 from ..errors import QueryError, SfPlannerError
-from ..manifold import Manifold, _null_basis
+from ..manifold import Manifold, _null_basis, point_failure
 from ..options import AtlasOptions
 from .chart import Chart, newton_project
 from .polytope import CHANGED, REL_TOL, UNCHANGED, Polytope, PolytopeStore, _add_box, _equal_ball_cut
 from .._dense import lu_det, lu_factor
 from .._jit import njit
 from .spatial_index import PointIndex
+
+#: How many numerical failures an atlas keeps the details of (all are counted).
+MAX_FAILURES_KEPT = 100
 
 
 class BudgetExhausted(SfPlannerError):
@@ -66,7 +69,15 @@ class Atlas:
         self._C = np.empty((0, manifold.nx))
         self._B = np.empty((0, manifold.nx, manifold.d))
         self.stats = {"newton_failures": 0, "eq11_rejections": 0, "eq12_rejections": 0,
-                      "not_neighbor": 0, "singular_basis": 0, "sign_rejections": 0}
+                      "not_neighbor": 0, "singular_basis": 0, "sign_rejections": 0, "nonfinite": 0,
+                      "retried_expansions": 0}
+        #: Expansions and transitions that failed for numerical reasons (Newton did not converge, a
+        #: projection left the ball, NaN/inf from the mechanism), after the retries: the first
+        #: MAX_FAILURES_KEPT as dicts {"kind", "chart", "to", "x", "u", "why"}; their number is
+        #: :attr:`n_numerical_failures`.  Any of them makes "no path" inconclusive.
+        self.numerical_failures: list[dict] = []
+        self.n_numerical_failures = 0
+        self._last_reject = ""
 
     # -- public read-only views (for plots and users) ---------------------------------
     @property
@@ -203,40 +214,83 @@ class Atlas:
                 self.n_expanded += 1
                 return added
             self._check_budget()
-            alpha = r
-            while True:
-                new = self._try_neighbor(i, alpha * direction)
-                if new is not None:
-                    x_j, basis_j = new
-                    self.add_chart(x_j, basis_j, parent=i)
-                    added += 1
-                    break
-                alpha *= opt.alpha_shrink
-                if alpha < opt.min_alpha * r:
-                    # give up on this vertex: cut it away so the loop ends, and say so
-                    chart.failed = True
-                    self.n_failed_expansions += 1
-                    self.n_expanded += 1
-                    return added
+            new = self._step_toward(i, direction)
+            if new is None:
+                # give up on this vertex (a hole in the atlas: recorded, "no path" becomes inconclusive);
+                # the chart is closed so that the loop ends
+                chart.failed = True
+                self.n_failed_expansions += 1
+                self.n_expanded += 1
+                self.record_failure("expansion", i, -1, chart.center, r * direction,
+                                    f"no acceptable chart toward this vertex, even after a retry ({self._last_reject})")
+                return added
+            x_j, basis_j = new
+            self.add_chart(x_j, basis_j, parent=i)
+            added += 1
 
-    def _try_neighbor(self, i: int, u: np.ndarray):
-        """CREATENEIGHBORCHART + SIMILARCHARTS of Algorithm 1; (x_j, Psi_j) or None."""
+    def _step_toward(self, i: int, direction: np.ndarray):
+        """A new chart from chart i toward ``direction`` (unit, tangent coordinates): Algorithm 1's
+        alpha loop (alpha = r, shrunk by ``alpha_shrink`` down to ``min_alpha r``); when that fails, a
+        retry with 3x the Newton iterations and halving steps down to ``min_alpha r / 100``.
+        (x_j, Psi_j), or None when both fail."""
+        opt = self.options
+        r = opt.r
+        alpha = r
+        while alpha >= opt.min_alpha * r:
+            new = self._try_neighbor(i, alpha * direction)
+            if new is not None:
+                return new
+            alpha *= opt.alpha_shrink
+        self.stats["retried_expansions"] += 1
+        alpha = 0.5 * r
+        while alpha >= 0.01 * opt.min_alpha * r:
+            new = self._try_neighbor(i, alpha * direction, max_iter=3 * opt.newton_max_iter)
+            if new is not None:
+                return new
+            alpha *= 0.5
+        return None
+
+    def record_failure(self, kind: str, chart: int, to: int, x: np.ndarray, u: np.ndarray | None, why: str) -> None:
+        """Record a numerical failure (see :attr:`numerical_failures`)."""
+        self.n_numerical_failures += 1
+        if len(self.numerical_failures) < MAX_FAILURES_KEPT:
+            self.numerical_failures.append({
+                "kind": kind, "chart": int(chart), "to": int(to),
+                "x": [float(v) for v in np.asarray(x, dtype=float)],
+                "u": None if u is None else [float(v) for v in np.asarray(u, dtype=float)], "why": why})
+
+    def _try_neighbor(self, i: int, u: np.ndarray, max_iter: int | None = None):
+        """CREATENEIGHBORCHART + SIMILARCHARTS of Algorithm 1; (x_j, Psi_j) or None (the reason in
+        ``_last_reject``).  A NaN/inf from the mechanism at a Newton iterate counts as a failed projection."""
         man = self.manifold
         opt = self.options
         chart = self.charts[i]
         x0 = chart.center + chart.basis @ u  # eq. 8
-        x, Fx = newton_project(man, x0, chart.basis, tol=opt.newton_tol,
-                               max_iter=opt.newton_max_iter, max_dist=opt.epsilon)
+        try:
+            x, Fx = newton_project(man, x0, chart.basis, tol=opt.newton_tol,
+                                   max_iter=opt.newton_max_iter if max_iter is None else max_iter, max_dist=opt.epsilon)
+        except Exception as exc:
+            if not point_failure(exc):
+                raise
+            self.stats["nonfinite"] += 1
+            self._last_reject = f"the mechanism returned a non-finite value: {exc}"
+            # never a reason of the problem: M is unknown there, even if a shorter step succeeds
+            self.record_failure("nonfinite", i, -1, chart.center, u, self._last_reject)
+            return None
         if x is None:
             self.stats["newton_failures"] += 1
+            self._last_reject = "the Newton projection did not converge within the chart's reach"
             return None
         if man.avoid and not x[-1] * chart.center[-1] > 0.0:  # landed on the other sheet of M
             self.stats["sign_rejections"] += 1
+            self._last_reject = "the projection landed on the other side of the singularity locus"
             return None
         basis = np.empty((man.nx, man.d))
         verdict = _accept(x, x0, Fx, chart.basis, opt.epsilon, basis)  # eqs. 11, 12 and the new basis
         if verdict != _ACCEPTED:
             self.stats[_REJECTIONS[verdict]] += 1
+            self._last_reject = {_EQ11: "eq. 11 rejected it", _EQ12: "eq. 12 rejected it",
+                                 _SINGULAR: "F_x is rank deficient there"}[verdict]
             return None
         return x, basis
 
@@ -260,6 +314,10 @@ class Atlas:
             self.complete = True
             self.status = "complete"
             self.message = f"complete: {len(self.charts)} charts cover the start's component"
+            if self.n_numerical_failures:
+                self.message = (f"complete with holes: {len(self.charts)} charts, but {self.n_numerical_failures} "
+                                "expansions failed for numerical reasons (atlas.numerical_failures), so the start's "
+                                "component may not be covered where they failed")
         self.seconds = time.perf_counter() - t0
         return self.status
 
@@ -281,8 +339,13 @@ class Atlas:
             u = c.coords(man, x)
             if float(u @ u) > opt.r * opt.r * (1 + 1e-9) or not c.polytope.contains(u, tol=1e-9 + 1e-6 * opt.r):
                 continue
-            xp, _ = newton_project(man, c.center + c.basis @ u, c.basis, tol=opt.newton_tol,
-                                   max_iter=opt.newton_max_iter, max_dist=opt.epsilon)
+            try:
+                xp, _ = newton_project(man, c.center + c.basis @ u, c.basis, tol=opt.newton_tol,
+                                       max_iter=opt.newton_max_iter, max_dist=opt.epsilon)
+            except Exception as exc:
+                if not point_failure(exc):
+                    raise
+                continue
             if xp is not None and man.distance(xp, x) <= 1e-6 and (not man.avoid or x[-1] * c.center[-1] > 0.0):
                 return k, u
         return None

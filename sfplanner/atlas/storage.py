@@ -70,6 +70,8 @@ ALL_MEMBERS = ("meta", *MEMBERS, "checksum")
 META_KEYS = {"format": str, "version": int, "options": dict, "fixed": dict, "names": list, "nq": int, "ne": int,
              "d": int, "complete": bool, "n_failed_expansions": int, "status": str, "message": str,
              "mechanism_source": str, "mechanism_source_relative": str}
+#: Keys a file may have (written since they existed; a file without them reads as 0).
+OPTIONAL_META_KEYS = {"n_numerical_failures": int}
 STATUSES = ("complete", "partial", "budget_exhausted")
 #: Declared (uncompressed) sizes may add up to at most this times the compressed bytes (+ SLACK_BYTES):
 #: a saved atlas is mostly float64 and compresses about 2x (measured: 1.9x); a zip bomb, 1000x.
@@ -115,6 +117,7 @@ def atlas_arrays(atlas, path: Path) -> dict[str, np.ndarray]:
         "fixed": {str(int(k)): float(v) for k, v in zip(man.fixed_idx, man.fixed_val)},
         "names": list(mech.names), "nq": man.nq, "ne": man.ne, "d": man.d,
         "complete": bool(atlas.complete), "n_failed_expansions": int(atlas.n_failed_expansions),
+        "n_numerical_failures": int(atlas.n_numerical_failures),
         "status": str(atlas.status), "message": str(atlas.message),
         "mechanism_source": str(source or ""),
         # the same file seen from the atlas's folder: found again when both are moved together
@@ -286,7 +289,7 @@ def _meta(path: Path, data: dict[str, np.ndarray]) -> tuple[dict[str, Any], Atla
     if type(version) is not int or version != FORMAT_VERSION:
         raise QueryError(f"{path}: atlas format version {preview(version)} is not supported (this sfplanner "
                          f"reads version {FORMAT_VERSION}, an integer); rebuild the atlas")
-    unknown = sorted(set(meta) - set(META_KEYS))
+    unknown = sorted(set(meta) - set(META_KEYS) - set(OPTIONAL_META_KEYS))
     if unknown:
         raise _err(path, f"meta has unknown key {preview(unknown[0])}")
     for key, typ in META_KEYS.items():
@@ -308,6 +311,9 @@ def _meta(path: Path, data: dict[str, np.ndarray]) -> tuple[dict[str, Any], Atla
             raise _err(path, f"meta 'fixed' entry {preview(k)}: {preview(v)} is not index: number")
     if meta["n_failed_expansions"] < 0:
         raise _err(path, "meta 'n_failed_expansions' is negative")
+    nnf = meta.get("n_numerical_failures", 0)
+    if type(nnf) is not int or nnf < 0:
+        raise _err(path, f"meta 'n_numerical_failures' must be an integer >= 0, got {preview(nnf)}")
     if not isinstance(meta["options"].get("avoid_singularities"), bool):
         raise _err(path, f"meta 'options' avoid_singularities must be true or false, got "
                    f"{preview(meta['options'].get('avoid_singularities'))}")
@@ -469,6 +475,9 @@ def load_atlas(cls, path: str | os.PathLike, mechanism=None):
     atlas.status = meta["status"]
     atlas.message = meta["message"]
     atlas.n_failed_expansions = meta["n_failed_expansions"]
+    # the count of numerical failures is kept (not their details): "no path" on a loaded atlas with holes
+    # stays inconclusive
+    atlas.n_numerical_failures = max(meta.get("n_numerical_failures", 0), meta["n_failed_expansions"])
     d, r = man.d, opts.r
     vi = ni = fo = 0
     masks = data["vertex_masks"]

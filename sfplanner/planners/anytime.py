@@ -50,13 +50,14 @@ def plan_anytime(man: Manifold, opts, x_s: np.ndarray, x_g: np.ndarray, *, q_sta
     history: list[dict] = []
     stopped = None
     exhausted = False
+    unproven = False  # the search ended with numerical failures, or gave up: "no path" is not proven
     try:
         for w in weights:
-            chain, pts, _ = _search_and_follow(atlas, s, g, step, expand=True,
-                                               legs_for=lambda ch: _center_legs(atlas, ch), weight=w,
-                                               smooth=smooth)
+            chain, pts, n_blocked, failures, gave_up = _search_and_follow(
+                atlas, s, g, step, expand=True, legs_for=lambda ch: _center_legs(atlas, ch), weight=w, smooth=smooth)
             if chain is None:
                 exhausted = True
+                unproven = gave_up or bool(failures) or n_blocked > 0 or atlas.n_numerical_failures > 0
                 break
             if len(pts) < 2:
                 pts = [x_s, x_g]
@@ -81,6 +82,10 @@ def plan_anytime(man: Manifold, opts, x_s: np.ndarray, x_g: np.ndarray, *, q_sta
     bound = history[-1]["bound"] if history else math.nan
     stats = {"bound": bound, "history": history, "charts": len(atlas), "stopped": stopped}
     if best_pts is None:
+        if exhausted and not history and unproven:
+            return _empty_atlas(man, "inconclusive", f"inconclusive: the search ended ({len(atlas)} charts) with "
+                                "expansions/transitions that failed for numerical reasons; this proves nothing: "
+                                "try a smaller r", atlas, t0, params, stats)
         if exhausted and not history:
             return _empty_atlas(man, "no_path", f"no path: the start's singularity-free component was exhausted "
                                 f"({len(atlas)} charts) at r = {opts.r:g} (weighted A*, w = {weights[0]:g})",

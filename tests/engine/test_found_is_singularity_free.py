@@ -1,7 +1,7 @@
 """Issue 11 item 0: a "found" path never crosses det(Phi_y) = 0 (checked here independently)."""
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings, strategies as st
+from hypothesis import HealthCheck, assume, event, given, settings, strategies as st
 
 import sfplanner as sf
 from sfplanner.path import check_dense_path
@@ -46,19 +46,21 @@ def test_the_issues_reproduction_is_not_a_false_found():
         assert res.status == "no_path" and "crosses the singularity locus" in res.message, res.message
 
 
-@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(st.floats(-7, 7), st.floats(-7, 7), st.floats(-7, 7), st.floats(-7, 7),
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(st.floats(-7, 7), st.floats(-7, 7), st.floats(-3, 3), st.floats(-3, 3),
        st.floats(0.0, 1.0), st.floats(0.3, 2.0))
-def test_no_found_path_ever_crosses_the_singular_circles(a2, a3, b2, b3, log_b, r):
+def test_no_found_path_ever_crosses_the_singular_circles(a2, a3, d2, d3, log_b, r):
+    # the goal within 3 of the start in (q2, q3): often in the same region, often across one or
+    # more singular circles (rho^2 = 4 pi k) or the line q3 = 0
     mech = make_sinusoid()
-    q_s, q_g = _on_c(a2, a3), _on_c(b2, b3)
+    q_s, q_g = _on_c(a2, a3), _on_c(a2 + d2, a3 + d3)
     d_s, d_g = det_y_sinusoid(q_s)[0], det_y_sinusoid(q_g)[0]
     need = 1.0 / min(abs(d_s), abs(d_g)) if min(abs(d_s), abs(d_g)) > 0 else np.inf
-    if not need < 900:
-        return  # too close to the locus for any b_max <= 1e3
+    assume(need < 900)  # else too close to the locus for any b_max <= 1e3
     b_max = float(need * 1.01 * (1000.0 / (need * 1.01)) ** log_b)  # in [1.01 need, 1e3]
     res = sf.plan(mech, q_s, q_g, b_max=b_max, r=r, max_charts=3000)
     assert res.status in ("found", "no_path", "budget_exhausted", "inconclusive")
+    event(f"{res.status}, {'same' if d_s * d_g > 0 else 'opposite'} signs")
     if res.found:
         _independent_check(mech, res.path, b_max)
     if d_s * d_g < 0:

@@ -340,10 +340,15 @@ def test_transitions_that_leave_the_domain_are_blocked_and_searched_around(smoot
     P = res.path
     assert P[:, 2].max() <= 0.8 and np.abs(np.linalg.norm(P, axis=1) - 1).max() < 1e-9
     assert np.linalg.norm(np.diff(P, axis=0), axis=1).max() <= 0.5 / 4 + 1e-12
-    # coarser: every chain of transitions leaves D; the no_path answer says that it is the chart graph's
+    # coarser: the transitions' tangent segments reach where the projection (eq. 9) cannot follow the
+    # sphere; they fail for numerical reasons, so the search proves nothing: inconclusive, never no_path
     coarse = sf.plan(m, s, g, r=0.7, avoid_singularities=False, smooth=smooth)
     if not smooth:
-        assert coarse.status == "no_path" and "were blocked" in coarse.message and "smaller r" in coarse.message
+        assert coarse.status == "inconclusive" and "proves nothing" in coarse.message and "smaller r" in coarse.message
+        assert coarse.n_failures == len(coarse.failures) > 0
+        assert {f["kind"] for f in coarse.failures} == {"transition"}
+        for f in coarse.failures:  # where: the chart a transition left, its center on M
+            assert f["chart"] != f["to"] and abs(np.linalg.norm(f["x"]) - 1) < 1e-9
     else:  # the shortcut's walks stay inside D where the transitions did not: a path, checked the same way
         assert coarse.status == "found", coarse.message
         assert coarse.path[:, 2].max() <= 0.8 and np.abs(np.linalg.norm(coarse.path, axis=1) - 1).max() < 1e-9

@@ -1,0 +1,162 @@
+"""Issue 11 item 1: "no_path" only as a proof; numerical failures give "inconclusive"; options that
+make the chart geometry meaningless are refused up front."""
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, event, given, settings, strategies as st
+
+import sfplanner as sf
+import sfplanner.planner as planner
+from sfplanner.cli import EXIT
+
+from tests.implicit_models import make_sinusoid
+
+
+def _wavy_plane(nan_where):
+    """q2 = 0.2 sin(q0) over [-2, 2]^3 (q2 unactuated, det(Phi_y) = 1: no singularity, b = 1), with
+    exact derivatives, all three NaN where ``nan_where(q)``."""
+
+    def bad(q):
+        return bool(nan_where(q))
+
+    def phi(q):
+        return np.array([np.nan if bad(q) else q[2] - 0.2 * np.sin(q[0])])
+
+    def jac(q):
+        return np.full((1, 3), np.nan) if bad(q) else np.array([[-0.2 * np.cos(q[0]), 0.0, 1.0]])
+
+    def hess(q):
+        H = np.zeros((1, 3, 3))
+        H[0, 0, 0] = 0.2 * np.sin(q[0])
+        return np.full((1, 3, 3), np.nan) if bad(q) else H
+
+    return sf.ImplicitMechanism(phi, [0, 1], [-2, -2, -2], [2, 2, 2], jacobian=jac, hessian=hess)
+
+
+def _on_plane(q0, q1):
+    return np.array([q0, q1, 0.2 * np.sin(q0)])
+
+
+def test_a_nan_slab_across_the_way_is_inconclusive_never_no_path():
+    # the mechanism's functions return NaN for 0.5 < q0 < 0.6: nothing can be followed across it, and
+    # the planner cannot know that M goes on beyond: no proof
+    m = _wavy_plane(lambda q: 0.5 < q[0] < 0.6)
+    res = sf.plan(m, _on_plane(-1.5, 0.0), _on_plane(1.5, 0.0), b_max=2, r=0.3)
+    assert res.status == "inconclusive", res.message
+    assert "proves nothing" in res.message and "numerical" in res.message
+    assert res.n_failures >= len(res.failures) > 0
+    assert res.atlas.stats["nonfinite"] > 0
+    for f in res.failures:  # where: charts next to the slab (within their reach r + epsilon)
+        assert f["kind"] in ("expansion", "nonfinite", "transition") and f["chart"] >= 0
+        assert 0.5 - 0.6 <= f["x"][0] <= 0.6 + 0.6
+    assert res.to_dict()["n_failures"] == res.n_failures and res.to_dict()["failures"][0]["x"] == res.failures[0]["x"]
+
+
+def test_a_small_nan_ball_on_the_straight_path_is_never_no_path():
+    ball = lambda q: (q[0] - 0.3) ** 2 + q[1] ** 2 < 0.15 ** 2  # noqa: E731
+    m = _wavy_plane(ball)
+    res = sf.plan(m, _on_plane(-1.5, 0.0), _on_plane(1.5, 0.0), b_max=2, r=0.3)
+    assert res.status in ("found", "inconclusive"), res.message
+    if res.found:  # around the ball: every point and chord midpoint is outside it, on M
+        P = res.path
+        mids = 0.5 * (P[1:] + P[:-1])
+        assert not any(ball(q) for q in P) and not any(ball(q) for q in mids)
+        assert np.abs(P[:, 2] - 0.2 * np.sin(P[:, 0])).max() < 1e-9
+
+
+def test_the_nan_slab_on_a_built_atlas_is_complete_with_holes():
+    m = _wavy_plane(lambda q: 0.5 < q[0] < 0.6)
+    atlas = sf.build_atlas(m, _on_plane(-1.5, 0.0), b_max=2, r=0.3)
+    assert atlas.complete and atlas.n_numerical_failures > 0 and "holes" in atlas.message
+    res = atlas.plan(_on_plane(-1.5, 0.0), _on_plane(1.5, 0.0))
+    assert res.status == "inconclusive", res.message
+
+
+def _capped_sphere(z_max):
+    return sf.ImplicitMechanism(lambda q: np.array([q @ q - 1.0]), [0, 1], [-2, -2, -2], [2, 2, z_max],
+                                jacobian=lambda q: 2 * q[None, :], hessian=lambda q: 2 * np.eye(3)[None])
+
+
+def test_a_search_that_gives_up_returns_a_status_not_an_error(monkeypatch):
+    monkeypatch.setattr(planner, "MAX_REPLANS", 2)
+    z0 = 0.78
+    s, g = np.array([np.sqrt(1 - z0 ** 2), 0, z0]), np.array([-np.sqrt(1 - z0 ** 2), 0, z0])
+    res = sf.plan(_capped_sphere(0.8), s, g, r=0.7, avoid_singularities=False, smooth=False)
+    assert res.status == "inconclusive" and "gave up after 2 transitions" in res.message, res.message
+    assert res.path.shape == (0, 3)
+
+
+def test_inconclusive_has_its_own_exit_code():
+    assert EXIT["inconclusive"] not in {EXIT[k] for k in ("found", "no_path", "budget_exhausted")}
+    from sfplanner.path import STATUSES
+
+    assert set(EXIT) == set(STATUSES)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(r=1e-300), r"option r = 1e-300 is too small: the valid range is \[5\.66e-05, 56\.64\]"),
+    (dict(r=100.0), r"option r = 100.0 is larger than the domain's diameter \(56\.64"),
+    (dict(epsilon=1e-9), r"option epsilon must be in \[1e-6, 1\)"),
+])
+def test_meaningless_chart_geometry_is_refused_up_front(kwargs, match):
+    args = dict(b_max=12.0)
+    args.update(kwargs)
+    with pytest.raises(sf.QueryError, match=match):
+        sf.plan(make_sinusoid(), [0.0, 4.33, -0.38], [0.0, -4.33, -0.38], **args)
+    if "r" in kwargs:
+        with pytest.raises(sf.QueryError, match="option r"):
+            sf.build_atlas(make_sinusoid(), [0.0, 4.33, -0.38], **args)
+
+
+def _ellipsoid(a, c):
+    """sum((q_i - c_i)^2 / a_i^2) = 1, z unactuated: det(Phi_y) = 2 (z - c_z) / a_z^2 vanishes on the
+    plane z = c_z; each half, and each of its caps |z - c_z| >= h, is connected."""
+    a, c = np.asarray(a, float), np.asarray(c, float)
+    w = 1.0 / a ** 2
+
+    def phi(q):
+        return np.array([float(w @ (q - c) ** 2) - 1.0])
+
+    return sf.ImplicitMechanism(phi, [0, 1], [-3, -3, -3], [3, 3, 3], jacobian=lambda q: (2 * w * (q - c))[None, :],
+                                hessian=lambda q: np.diag(2 * w)[None])
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(st.floats(0.7, 1.4), min_size=3, max_size=3), st.lists(st.floats(-0.5, 0.5), min_size=3, max_size=3),
+       st.floats(0.0, 1.2), st.floats(0, 2 * np.pi), st.floats(0.0, 1.2), st.floats(0, 2 * np.pi),
+       st.booleans(), st.floats(1.1, 10.0), st.floats(0.1, 0.35))
+def test_no_path_is_never_returned_inside_one_connected_region(a, c, t1, p1, t2, p2, upper, margin, r):
+    m = _ellipsoid(a, c)
+    a, c = np.asarray(a), np.asarray(c)
+    sgn = 1.0 if upper else -1.0
+
+    def point(theta, psi):  # polar angle theta from the +z (or -z) axis, azimuth psi
+        u = np.array([np.sin(theta) * np.cos(psi), np.sin(theta) * np.sin(psi), sgn * np.cos(theta)])
+        return c + a * u
+
+    q_s, q_g = point(t1, p1), point(t2, p2)
+    b = lambda q: a[2] ** 2 / (2 * (q[2] - c[2]))  # noqa: E731  1/det(Phi_y), written out
+    b_max = margin * max(abs(b(q_s)), abs(b(q_g)))  # the cap |z - c_z| >= a_z^2 / (2 b_max) holds both
+    res = sf.plan(m, q_s, q_g, b_max=b_max, r=r, max_charts=20000)
+    event(res.status)
+    assert res.status != "no_path", res.message
+    if res.found:
+        P = res.path
+        assert np.all(np.sign(P[:, 2] - c[2]) == sgn)
+        assert np.all(np.abs(a[2] ** 2 / (2 * (P[:, 2] - c[2]))) <= b_max * (1 + 1e-9))
+
+
+def test_the_cli_exits_3_on_inconclusive_and_lists_the_failures(tmp_path, capsys):
+    import json
+
+    from sfplanner.cli import main
+
+    # ring 4 pi < rho^2 < 8 pi, q3 < 0, at r = 4: the transitions' tangent segments reach where the
+    # projection cannot follow the sinusoid
+    q = lambda a, b: ",".join(f"{v:.10g}" for v in [0.5 * np.cos(0.25 * (a * a + b * b)), a, b])  # noqa: E731
+    out = tmp_path / "res.json"
+    code = main(["plan", "sinusoid", "--start=" + q(4, -1), "--goal=" + q(-4, -1), "--b-max", "200", "--r", "4",
+                 "--json", str(out), "-q"])
+    assert code == 3 == EXIT["inconclusive"]
+    d = json.loads(out.read_text())
+    assert d["status"] == "inconclusive" and d["n_failures"] >= len(d["failures"]) > 0
+    assert all(len(f["x"]) == 4 and f["chart"] >= 0 for f in d["failures"])
