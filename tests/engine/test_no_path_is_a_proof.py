@@ -63,12 +63,17 @@ def test_a_small_nan_ball_on_the_straight_path_is_never_no_path():
         assert np.abs(P[:, 2] - 0.2 * np.sin(P[:, 0])).max() < 1e-9
 
 
-def test_the_nan_slab_on_a_built_atlas_is_complete_with_holes():
+def test_the_nan_slab_on_a_built_atlas_is_complete_with_holes(tmp_path):
     m = _wavy_plane(lambda q: 0.5 < q[0] < 0.6)
     atlas = sf.build_atlas(m, _on_plane(-1.5, 0.0), b_max=2, r=0.3)
     assert atlas.complete and atlas.n_numerical_failures > 0 and "holes" in atlas.message
     res = atlas.plan(_on_plane(-1.5, 0.0), _on_plane(1.5, 0.0))
     assert res.status == "inconclusive", res.message
+    # saved and loaded, the atlas keeps the count: still no proof
+    atlas.save(tmp_path / "holes.atlas")
+    again = sf.Atlas.load(tmp_path / "holes.atlas", mechanism=m)
+    assert again.n_numerical_failures == atlas.n_numerical_failures
+    assert again.plan(_on_plane(-1.5, 0.0), _on_plane(1.5, 0.0)).status == "inconclusive"
 
 
 def _capped_sphere(z_max):
