@@ -39,6 +39,7 @@ import math
 import os
 import re
 import secrets
+import tokenize
 import zipfile
 import zlib
 from pathlib import Path
@@ -267,7 +268,8 @@ def _read_members(path: Path) -> dict[str, np.ndarray]:
                 with zf.open(info) as fh:  # at most file_size bytes come out (zipfile stops there)
                     raw = fh.read(info.file_size + 1)
                 out[name] = np.lib.format.read_array(io.BytesIO(raw), allow_pickle=False)
-            except (ValueError, EOFError, OSError, zipfile.BadZipFile, RuntimeError, TypeError, zlib.error) as exc:
+            except (ValueError, EOFError, OSError, zipfile.BadZipFile, RuntimeError, TypeError, zlib.error,
+                    SyntaxError, tokenize.TokenError) as exc:  # a flipped header byte can break numpy's header parser
                 raise _err(path, f"member {name!r} is not a valid array ({preview(str(exc), 120)})") from None
         return out
 
