@@ -237,36 +237,40 @@ def second_differences(phi: ArrayFn, q: np.ndarray, ne: int, dirs: np.ndarray) -
 
 
 class DetDerivatives:
-    """``(q) -> (J, H)`` with J exact and H exact on ``H[:, y, :]`` (d Phi_y / dq: all the
+    """``(q) -> (phi, J, H)`` with J exact and H exact on ``H[:, y, :]`` (d Phi_y / dq: all the
     derivative of det(Phi_y) reads, eq. 6's Jacobian), 0 elsewhere: ``ne`` directions, not nq.
 
     Modes: ``jac`` given and complex-safe (``complex_jac``): ``H[:, y_c, :] = Im J(q + i h e_c) / h``;
+    ``jac`` given and ``cs`` batched: J from ``jac``, phi and H from the one batched call below;
     ``jac`` given: one central difference of it per y_c (step eps^(1/3)); ``cs`` (complex step of
-    phi): central differences of the complex-step Jacobian, all in one call of phi when batched;
-    else (``phi`` only, not complex-safe): Richardson second differences of phi.
+    phi): central differences of the complex-step Jacobian, all in one call of phi when batched
+    (phi itself from a column of imaginary part 0); else (``phi`` only, not complex-safe):
+    Richardson second differences of phi.  ``phi`` is the real phi.
     """
 
-    def __init__(self, nq: int, ne: int, y: np.ndarray, *, jac: ArrayFn | None = None, complex_jac: bool = False,
-                 cs: ComplexStep | None = None, phi: ArrayFn | None = None) -> None:
+    def __init__(self, nq: int, ne: int, y: np.ndarray, phi: ArrayFn, *, jac: ArrayFn | None = None,
+                 complex_jac: bool = False, cs: ComplexStep | None = None) -> None:
         self.nq, self.ne, self.y = nq, ne, np.asarray(y, dtype=int)
         self.jac, self.complex_jac, self.cs, self.phi = jac, complex_jac, cs, phi
         m = self.y.size
         self._iy = 1j * COMPLEX_STEP * np.eye(nq)[self.y]  # (m, nq): i h e_{y_c}
         if cs is not None and cs.batched:
-            # columns: q + i h e_k (k < nq), then q + d_c e_{y_c} + i h e_k and q - d_c e_{y_c} + i h e_k
-            self._ih = np.tile(1j * COMPLEX_STEP * np.eye(nq), 1 + 2 * m)  # (nq, nq (1 + 2m))
-            sel = np.zeros((nq, nq * (1 + 2 * m)))
+            # columns: q + i h e_k (k < nq), then q + d_c e_{y_c} + i h e_k and q - d_c e_{y_c} + i h e_k,
+            # then q itself (imaginary part 0: phi)
+            self._ih = np.hstack([np.tile(1j * COMPLEX_STEP * np.eye(nq), 1 + 2 * m), np.zeros((nq, 1))])
+            sel = np.zeros((nq, nq * (1 + 2 * m) + 1))
             for c, k in enumerate(self.y):
                 sel[k, nq * (1 + c): nq * (2 + c)] = 1.0
                 sel[k, nq * (1 + m + c): nq * (2 + m + c)] = -1.0
             self._sel = sel  # times the step d_k of coordinate k
 
-    def __call__(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def __call__(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         q = np.asarray(q, dtype=float)
         nq, ne, y = self.nq, self.ne, self.y
         H = np.zeros((ne, nq, nq))
         inv = 1.0 / COMPLEX_STEP
-        if self.jac is not None:
+        batched = self.cs is not None and self.cs.batched
+        if self.jac is not None and (self.complex_jac or not batched):
             J = np.asarray(self.jac(q), dtype=float)
             if self.complex_jac:
                 for c, k in enumerate(y):
@@ -278,24 +282,25 @@ class DetDerivatives:
                     e[k] = d[c]
                     H[:, k, :] = (np.asarray(self.jac(q + e), dtype=float) - np.asarray(self.jac(q - e), dtype=float)) \
                         / (2.0 * d[c])
-            return J, H
+            return self.phi(q), J, H
         if self.cs is not None:
             m = y.size
             d = HESSIAN_STEP * np.maximum(1.0, np.abs(q))
             if self.cs.batched:
                 X = q[:, None] + self._sel * d[:, None] + self._ih
-                V = np.asarray(self.cs.phi(X)).imag * inv  # (ne, nq (1 + 2m))
-                J = V[:, :nq]
+                W = np.asarray(self.cs.phi(X))
+                V = W.imag * inv  # (ne, nq (1 + 2m) + 1)
+                J = V[:, :nq] if self.jac is None else np.asarray(self.jac(q), dtype=float)
                 for c, k in enumerate(y):
                     jp = V[:, nq * (1 + c): nq * (2 + c)]
                     jm = V[:, nq * (1 + m + c): nq * (2 + m + c)]
                     H[:, k, :] = (jp - jm) / (2.0 * d[k])
-                return J, H
+                return W[:, -1].real.copy(), J, H
             J = self.cs.jacobian(q)
             for k in y:
                 e = np.zeros(nq)
                 e[k] = d[k]
                 H[:, k, :] = (self.cs.jacobian(q + e) - self.cs.jacobian(q - e)) / (2.0 * d[k])
-            return J, H
+            return self.phi(q), J, H
         from_phi = second_differences(self.phi, q, ne, y)
-        return richardson(self.phi, q)[0].reshape(ne, nq), from_phi
+        return self.phi(q), richardson(self.phi, q)[0].reshape(ne, nq), from_phi

@@ -320,15 +320,22 @@ class ImplicitMechanism:
         elif jdesc.startswith("Richardson"):
             phi = self._phi
             self._hess_src = lambda q: second_differences(phi, q, ne, every)
-            self._det = DetDerivatives(nq, ne, y, phi=phi)
+            self._det = DetDerivatives(nq, ne, y, phi)
             hdesc = "Richardson-extrapolated second differences of phi"
         else:
             complex_jac = self._jac is not None and self._complex_jacobian(probes)
             at = cs.jacobians_at if cs is not None else None
             self._hess_src = lambda q: hessian_from_jacobian(jac_src, q, ne, every, complex_jac, at)
-            self._det = DetDerivatives(nq, ne, y, jac=self._jac, complex_jac=complex_jac, cs=cs)
             hdesc = ("complex step of the Jacobian" if complex_jac
                      else "central differences of the exact Jacobian (step eps^(1/3))")
+            if self._jac is not None and not complex_jac:
+                # a batched complex step of phi gives the engine's H[:, y, :] in one call instead of 2 ne
+                cs = self._complex_step(probes)
+                if cs is not None and cs.batched:
+                    hdesc = "central differences of the complex-step Jacobian of phi (batched)"
+                else:
+                    cs = None
+            self._det = DetDerivatives(nq, ne, y, self._phi, jac=self._jac, complex_jac=complex_jac, cs=cs)
         #: How the Jacobian and the Hessian are obtained: "given", "fused" (from evaluate /
         #: evaluate_into), or the automatic method (see :mod:`sfplanner.mechanism.derivatives`).
         self.derivatives = {"jacobian": jdesc, "hessian": hdesc}
@@ -463,8 +470,7 @@ class ImplicitMechanism:
         return phi, J, self._hess_src(q)
 
     def _evaluate_for_det(self, q: np.ndarray) -> tuple[np.ndarray, ...]:
-        J, H = self._det(q)
-        return self._phi(q), J, H
+        return self._det(q)
 
     def _evaluate_from_into(self, q: np.ndarray, order: int = 2) -> tuple[np.ndarray, ...]:
         """``evaluate`` through ``evaluate_into``, into fresh arrays."""

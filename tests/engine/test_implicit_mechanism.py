@@ -310,6 +310,13 @@ def test_correct_derivatives_always_pass_their_check(c, width):
     q = np.array([0.1, -0.2, 0.3]) * min(width, 2.0)
     np.testing.assert_allclose(auto.jacobian(q), jac(q), rtol=1e-13, atol=1e-13 * np.abs(jac(q)).max())
     np.testing.assert_allclose(auto.hessian(q), hess(q), rtol=1e-8, atol=1e-8 * max(1.0, np.abs(hess(q)).max()))
+    # what the engine asks for: phi, J and H[:, y, :] (y = the unactuated q1, q2), in one batched call here
+    assert auto.derivatives["jacobian"] == "complex step of phi (batched)"
+    f, J, Hy = auto.evaluate_for_det(q)
+    y = auto.unactuated
+    np.testing.assert_allclose(f, phi(q), rtol=1e-15, atol=1e-15)
+    np.testing.assert_allclose(J, jac(q), rtol=1e-13, atol=1e-13 * np.abs(jac(q)).max())
+    np.testing.assert_allclose(Hy[:, y, :], hess(q)[:, y, :], rtol=1e-8, atol=1e-8 * max(1.0, np.abs(hess(q)).max()))
 
 
 def test_phi_that_refuses_complex_input_gets_high_order_differences():
