@@ -18,13 +18,17 @@ nothing of URDF.
 from __future__ import annotations
 
 import math
-from typing import Mapping
+from typing import TYPE_CHECKING, Mapping
 
 import numpy as np
+from scipy.linalg import lapack
 
 from ._dense import lu_det, lu_factor, lu_solve
 from ._jit import njit
 from .errors import NumericalError, QueryError
+
+if TYPE_CHECKING:  # the contract a mechanism satisfies (sfplanner/contract.py)
+    from .contract import MechanismLike
 
 
 TWO_PI = 2.0 * np.pi
@@ -53,7 +57,7 @@ class Manifold:
     ``lower``/``upper`` (nx,) bounds of D.
     """
 
-    def __init__(self, mech, *, b_max: float | None, avoid_singularities: bool = True,
+    def __init__(self, mech: "MechanismLike", *, b_max: float | None, avoid_singularities: bool = True,
                  fixed: Mapping[int | str, float] | None = None, b_scale: float | None = None) -> None:
         self.mech = mech
         self.nq = int(mech.nq)
@@ -380,6 +384,61 @@ class Manifold:
             if not np.isfinite(val).all():
                 return NumericalError(f"the mechanism's {name} returned a non-finite value (NaN or inf) at {where}")
         return NumericalError(f"F or its Jacobian is not finite at x = {np.array2string(x, precision=6)}")
+
+    def project(self, x0: np.ndarray, basis: np.ndarray, *, tol: float, max_iter: int,
+                max_dist: float = np.inf,
+                origin: np.ndarray | None = None) -> tuple[np.ndarray | None, np.ndarray | None]:
+        """Project a point onto M orthogonally to ``basis`` (eq. 9).
+
+        Solves ``F(x) = 0, Psi^T (x - origin) = 0`` by Newton's method started at x0, one
+        compiled kernel call per iteration (:func:`sfplanner.manifold._newton_step`); a mechanism
+        with ``evaluate_into`` is evaluated into arrays the manifold keeps (no allocation, no
+        conversion), others through their ``evaluate``.
+        ``origin`` defaults to x0; a caller with a better first guess passes it as x0 and the
+        point to project as ``origin`` (same result, fewer iterations); ``x0 - origin`` must be
+        orthogonal to ``basis``, as the tangent rows are not re-imposed.  Returns the point and
+        F_x there, or ``(None, None)`` when it does not converge within ``max_iter``
+        iterations or wanders farther than ``max_dist`` from ``origin`` (which eq. 11 would
+        reject anyway).
+        """
+        m = self
+        x = np.array(x0, dtype=float)
+        x0 = x.copy() if origin is None else np.array(origin, dtype=float)
+        F = np.empty(m.nf)
+        Fx = np.empty((m.nf, m.nx))
+        max_dist2 = max_dist * max_dist
+        nq, order, y, fidx, fval, avoid, bs = m.nq, m._order, m.y, m.fixed_idx, m.fixed_val, m.avoid, m.b_scale
+        into = m._into
+        if into is not None:
+            params = m._into_params
+            phi, J, H = m._into_out
+            q = x[:nq]  # a view: follows the in-place updates of x
+        for _ in range(max_iter + 1):
+            if into is not None:
+                into(q, params, phi, J, H)
+            else:
+                phi, J, H = m._arrays(m._mech_eval(x[:nq], order), x)
+            st = _newton_step(phi, J, H, x, x0, basis, y, fidx, fval, avoid, bs, tol, max_dist2, F, Fx)
+            if st == OK:
+                continue
+            if st == CONVERGED:
+                return x, Fx
+            if st == SINGULAR_DET:  # |det(Phi_y)| ~ 0 (outside D): the slow, exact step
+                F, Fx = m.F_and_jacobian(x)
+                if float(np.abs(F).max()) <= tol:
+                    return x, Fx
+                _, _, dx, info = lapack.dgesv(np.vstack([Fx, basis.T]), np.concatenate([F, np.zeros(basis.shape[1])]))
+                if info != 0:
+                    return None, None
+                x -= dx
+                step = x - x0
+                if not math.isfinite(float(step @ step)) or float(step @ step) > max_dist2:
+                    return None, None
+                continue
+            if st == FAILED:
+                return None, None
+            raise m._eval_error(st, x)
+        return None, None
 
     def tangent_basis(self, Fx: np.ndarray) -> np.ndarray | None:
         """Orthonormal basis (nx, d) of ker(F_x), or None when F_x is rank deficient.

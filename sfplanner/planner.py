@@ -493,14 +493,3 @@ def plan_on_atlas(atlas: Atlas, q_start, q_goal, query: QueryOptions | None = No
                       seconds=time.perf_counter() - t0, message=f"found on the atlas: {len(chain)} charts on the path",
                       names=tuple(man.mech.names), atlas=atlas, chart_path=np.asarray(chain, dtype=int),
                       parameters=params)
-
-
-def _atlas_plan(self: Atlas, q_start, q_goal, query: QueryOptions | None = None, *,
-                path_step: float | None = None, snap_tol: float | None = None, smooth: bool = True,
-                heuristic_weight: float | None = None) -> PlanResult:
-    """Answer a query on this atlas (no rebuild); see :func:`plan_on_atlas`."""
-    return plan_on_atlas(self, q_start, q_goal, query, path_step=path_step, snap_tol=snap_tol, smooth=smooth,
-                         heuristic_weight=heuristic_weight)
-
-
-Atlas.plan = _atlas_plan

@@ -55,7 +55,7 @@ def astar(atlas: Atlas, start: int, goal: int, *, expand: bool = True,
         nbrs = [j for j in ci.neighbors if j not in closed and charts[j].in_domain and (i, j) not in blocked]
         if not nbrs:
             continue
-        cost, est = _costs(atlas._C, np.array(nbrs), ci.center, x_goal, period, gi, weight)
+        cost, est = _costs(atlas.centers, np.array(nbrs), ci.center, x_goal, period, gi, weight)
         for j, t, f in zip(nbrs, cost.tolist(), est.tolist()):
             if t < g.get(j, math.inf):
                 g[j] = t

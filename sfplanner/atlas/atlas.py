@@ -321,6 +321,18 @@ class Atlas:
         self.seconds = time.perf_counter() - t0
         return self.status
 
+    # -- answering queries -------------------------------------------------------------
+    def plan(self, q_start, q_goal, query=None, *, path_step: float | None = None, snap_tol: float | None = None,
+             smooth: bool = True, heuristic_weight: float | None = None):
+        """Answer a query on this atlas without changing it (no rebuild): A* over its charts from the
+        one covering the start to the one covering the goal; ``query`` (a QueryOptions) and the
+        keyword overrides as in :func:`sfplanner.plan`.  "no_path" is a proof only when the atlas
+        is complete.  Returns a PlanResult (see :func:`sfplanner.planner.plan_on_atlas`)."""
+        from ..planner import plan_on_atlas  # the planner layer, above this one
+
+        return plan_on_atlas(self, q_start, q_goal, query, path_step=path_step, snap_tol=snap_tol, smooth=smooth,
+                             heuristic_weight=heuristic_weight)
+
     # -- locating points ------------------------------------------------------------
     def locate(self, x: np.ndarray) -> tuple[int, np.ndarray] | None:
         """The chart covering a point x of M and x's tangent coordinates in it, or None.

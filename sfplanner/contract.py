@@ -1,0 +1,75 @@
+"""The mechanism contract: what the engine (manifold, atlas, search, planner) needs of a mechanism.
+
+Both kinds satisfy it: :class:`sfplanner.ImplicitMechanism` (equations as Python functions) and
+:class:`sfplanner.Mechanism` (URDF/MJCF + YAML through Pinocchio); any object with these members
+can be planned on.  ``isinstance(obj, MechanismLike)`` checks that the members exist (a
+``runtime_checkable`` Protocol checks names, not shapes or values); the shapes are:
+
+* ``q`` is a configuration, (nq,) floats, in the order of ``names``;
+* ``phi(q)`` the loop-closure equations Phi(q), (ne,) (paper eq. 1);
+* ``jacobian(q)`` Phi_q, (ne, nq); ``hessian(q)`` Phi_qq, (ne, nq, nq), ``H[i, j, k] =
+  d^2 Phi_i / dq_j dq_k`` (eqs. 6-9 need second derivatives through det(Phi_y));
+* ``evaluate(q, order)`` the three at once: (phi, J or None, H or None) for order 0, 1, 2;
+* ``unactuated`` the indices y of the unactuated coordinates, (ne,) ints: det(Phi_y) is the
+  forward-singularity function (paper Sec. II); ``actuated`` the others, v, (nq - ne,);
+* ``lower``/``upper`` the box of the domain D, (nq,); ``periodic`` the indices of angles whose
+  values are taken modulo 2 pi.
+
+Optional members the engine uses when present: ``evaluate_into(q, params, phi, J, H)`` with
+``evaluate_params`` (writes the three into the engine's arrays; the fastest form),
+``complete(fixed=..., guess=...)`` (the CLI completes a partial configuration), ``source`` (the
+file an atlas records), ``defaults`` (planner defaults from YAML).  The engine never imports a
+mechanism module: this Protocol is the whole interface between the two layers.
+"""
+from __future__ import annotations
+
+from typing import Protocol, Sequence, runtime_checkable
+
+import numpy as np
+
+
+@runtime_checkable
+class MechanismLike(Protocol):
+    """The members every mechanism has (see the module docstring for shapes and meaning)."""
+
+    @property
+    def nq(self) -> int: ...
+
+    @property
+    def ne(self) -> int: ...
+
+    @property
+    def names(self) -> Sequence[str]: ...
+
+    @property
+    def actuated(self) -> np.ndarray: ...
+
+    @property
+    def unactuated(self) -> np.ndarray: ...
+
+    @property
+    def lower(self) -> np.ndarray: ...
+
+    @property
+    def upper(self) -> np.ndarray: ...
+
+    @property
+    def periodic(self) -> np.ndarray: ...
+
+    def phi(self, q: np.ndarray) -> np.ndarray: ...
+
+    def jacobian(self, q: np.ndarray) -> np.ndarray: ...
+
+    def hessian(self, q: np.ndarray) -> np.ndarray: ...
+
+    def evaluate(self, q: np.ndarray, order: int = 1) -> tuple: ...
+
+
+@runtime_checkable
+class CompilableMechanism(MechanismLike, Protocol):
+    """A mechanism that also writes Phi, Phi_q, Phi_qq into the engine's arrays (no allocation)."""
+
+    evaluate_params: np.ndarray
+
+    def evaluate_into(self, q: np.ndarray, params: np.ndarray, phi: np.ndarray, J: np.ndarray,
+                      H: np.ndarray) -> None: ...
