@@ -21,6 +21,8 @@ from .planner import build_atlas, plan
 
 #: Loaded on first use (PEP 562), so that ``import sfplanner`` loads no viewer code.
 _VIZ = ("export_html", "plot_atlas", "plot_workspace", "show")
+#: Submodules reachable as attributes (``sf.paper.sinusoid()``), imported on first use.
+_SUBMODULES = ("paper", "demos", "stewart")
 
 
 def __getattr__(name: str):
@@ -28,11 +30,15 @@ def __getattr__(name: str):
         from . import viz
 
         return getattr(viz, name)
+    if name in _SUBMODULES:
+        import importlib
+
+        return importlib.import_module(f".{name}", __name__)
     raise AttributeError(f"module 'sfplanner' has no attribute {name!r}")
 
 
 def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_VIZ))
+    return sorted(set(globals()) | set(_VIZ) | set(_SUBMODULES))
 
 __all__ = [
     "Atlas", "AtlasOptions", "ImplicitMechanism", "InternalError", "Manifold", "Mechanism", "MechanismError",

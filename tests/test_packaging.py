@@ -45,3 +45,14 @@ def test_every_imported_package_is_declared():
     missing = {m: DISTRIBUTION[m] for m in third_party if DISTRIBUTION[m] not in declared}
     assert not missing, f"imported but not declared in pyproject.toml: {missing}"
     assert "umsgpack" in third_party
+
+
+def test_paper_material_is_reachable_as_attributes():
+    """``sf.paper.sinusoid()`` (as the issues and docs write it) works after a bare ``import sfplanner``."""
+    code = ("import sfplanner as sf\n"
+            "m = sf.paper.sinusoid()\n"
+            "assert m.nq == 3 and callable(sf.demos.__getattribute__) and sf.stewart is not None\n"
+            "assert 'paper' in dir(sf)\n"
+            "try:\n    sf.nosuch\nexcept AttributeError as e:\n    print('ok' if 'nosuch' in str(e) else e)\n")
+    r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0 and r.stdout.strip() == "ok", r.stderr
