@@ -19,7 +19,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 
-from sfplanner.paper import OMEGA, SIGMA, SINUSOID_QUERY, sinusoid as make_sinusoid
+from sfplanner.paper import OMEGA, SIGMA, SINUSOID_QUERY, sinusoid as make_sinusoid  # noqa: E402
 
 SIN_Q_S = np.array(SINUSOID_QUERY["q_start"], dtype=float)
 SIN_Q_G = np.array(SINUSOID_QUERY["q_goal"], dtype=float)

@@ -7,7 +7,6 @@ from __future__ import annotations
 import timeit
 import warnings
 
-import numpy as np
 from _common import URDF
 
 import sfplanner as sf

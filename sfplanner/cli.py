@@ -16,7 +16,6 @@ import math
 import operator
 import os
 import sys
-import time
 from pathlib import Path
 from typing import Any, Sequence
 

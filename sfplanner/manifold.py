@@ -18,7 +18,7 @@ nothing of URDF.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Mapping
+from typing import TYPE_CHECKING, Mapping, cast
 
 import numpy as np
 from scipy.linalg import lapack
@@ -113,8 +113,9 @@ class Manifold:
         lo = np.asarray(mech.lower, dtype=float)
         hi = np.asarray(mech.upper, dtype=float)
         if self.avoid:
-            lo = np.append(lo, -self.b_max / b_scale)
-            hi = np.append(hi, self.b_max / b_scale)
+            b_max = cast(float, self.b_max)  # required when avoiding (AtlasOptions checks it)
+            lo = np.append(lo, -b_max / b_scale)
+            hi = np.append(hi, b_max / b_scale)
         # periodic coordinates whose bounds span a full turn are unbounded
         span_all = self.is_periodic & ((hi - lo) >= TWO_PI - 1e-9)
         self.lower = np.where(span_all, -np.inf, lo)
@@ -276,7 +277,7 @@ class Manifold:
                 if ne == 1:
                     inv = 1.0 / Ak
                 else:
-                    inv = np.linalg.pinv(Ak)  # A is invertible wherever it matters (|det| >= 1/b_max)
+                    inv = np.linalg.pinv(Ak)  # type: ignore[assignment]  # A is invertible wherever it matters (|det| >= 1/b_max)
                 # tr(A^-1 dA/dq_k) = sum_{a, c} inv[c, a] H[a, y[c], k]
                 grad[ok] = dk[:, None] * np.einsum("mca,mack->mk", inv, Hs[ok][:, :, y, :])
         return det, grad

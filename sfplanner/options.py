@@ -7,7 +7,8 @@ which has the units of ``1 / det(Phi_y)``).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
+from typing import cast
 
 from .errors import QueryError
 
@@ -94,7 +95,7 @@ class AtlasOptions:
             raise QueryError(f"option min_alpha must be in (0, 1), got {self.min_alpha!r}")
         positive("newton_tol", self.newton_tol)
         if self.b_scale is None:  # the default: b_max (x's last coordinate in [-1, 1])
-            object.__setattr__(self, "b_scale", float(self.b_max) if self.avoid_singularities else 1.0)
+            object.__setattr__(self, "b_scale", float(cast(float, self.b_max)) if self.avoid_singularities else 1.0)
         positive("b_scale", self.b_scale)
         if not isinstance(self.newton_max_iter, int) or self.newton_max_iter < 1:
             raise QueryError(f"option newton_max_iter must be an integer >= 1, got {self.newton_max_iter!r}")

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -222,7 +222,7 @@ def _coarse_walk(man: Manifold, xa: np.ndarray, xb: np.ndarray, h: float, *, tol
             return None
         out.append((p, B))
         if dn <= h:
-            out.append((xb, None))
+            out.append((xb, None))  # type: ignore[arg-type]  # the last point has no basis
             return out
         d = man.diff(xb, p)
         v = B @ (B.T @ d)
@@ -230,7 +230,7 @@ def _coarse_walk(man: Manifold, xa: np.ndarray, xb: np.ndarray, h: float, *, tol
         if vn <= 0.3 * dn:  # xb lies mostly off this tangent plane: no straight walk
             return None
         try:
-            x, Fx = newton_project(man, p + (h / vn) * v, B, tol=tol, max_iter=max_iter, max_dist=eps)
+            x, Fx = newton_project(man, p + (h / vn) * v, B, tol=tol, max_iter=max_iter, max_dist=eps)  # type: ignore[assignment]
         except Exception as exc:
             if not point_failure(exc):
                 raise
@@ -458,7 +458,7 @@ def check_dense_path(man: Manifold, X: np.ndarray, step: float, *, tol: float = 
         return f"point {k}: b = {float(man.b_of(X[k])):.6g} but 1/det(Phi_y) = {1.0 / det[k]:.6g}"
     absb = 1.0 / np.abs(det)
     k = int(np.argmax(absb))
-    if not absb[k] <= man.b_max * (1 + 1e-9):
+    if not absb[k] <= cast(float, man.b_max) * (1 + 1e-9):
         return f"point {k}: |b| = {absb[k]:.6g} exceeds b_max = {man.b_max:g}"
     bad = man.unsafe_chords(X)
     if bad.size:

@@ -322,7 +322,8 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], options: Atlas
     :class:`~sfplanner.options.QueryOptions`).  ``b_scale`` weighs b in the metric of x = [q, b / b_scale]
     (default None: b_max, the authors' normalisation; 1 is the paper's x = [q, b]; see
     :class:`~sfplanner.options.AtlasOptions`).  ``smooth`` shortens the path through chart centers by straight walks on M
-    (:func:`~sfplanner.path.shortcut_pieces`; every point stays on M inside D).  ``progress``, if given, is called with the first chart and then about every 0.25 s with a dict
+    (:func:`~sfplanner.path.shortcut_pieces`; every point stays on M inside D).  ``progress``, if given,
+    is called with the first chart and then about every 0.25 s with a dict
     ``{"charts", "frontier", "seconds"}``.  Returns a :class:`PlanResult`; "no_path"
     only when the start's component was exhausted, "budget_exhausted" when
     ``max_charts``/``time_limit`` ran out.

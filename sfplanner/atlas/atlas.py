@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 import os
 import time
+from typing import Callable
 
 import numpy as np
 
@@ -60,7 +61,7 @@ class Atlas:
         #: Optional callable taking a dict {"charts", "frontier", "seconds"}; called
         #: when the atlas's first chart is added, then about every 0.25 s while it grows (for
         #: progress displays).
-        self.progress = None
+        self.progress: Callable[[dict], None] | None = None
         self._t_start = time.perf_counter()
         self._t_progress = -math.inf  # the first chart reports at once
         self.n_expanded = 0
@@ -203,9 +204,8 @@ class Atlas:
         chart = self.charts[i]
         if not chart.in_domain:
             return 0
-        man = self.manifold
         opt = self.options
-        r, eps = opt.r, opt.epsilon
+        r = opt.r
         added = 0
         poly = chart.polytope
         while True:

@@ -197,7 +197,7 @@ def save_atlas(atlas, path: str | os.PathLike) -> None:
     fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)  # 0o666 & ~umask, as open() does
     try:
         with os.fdopen(fd, "wb") as fh:
-            np.savez_compressed(fh, **arrays)
+            np.savez_compressed(fh, **arrays)  # type: ignore[arg-type]  # numpy stubs: allow_pickle
         os.replace(tmp, path)
     except BaseException:  # KeyboardInterrupt too: no temporary file is left behind
         try:
@@ -460,7 +460,7 @@ def load_atlas(cls, path: str | os.PathLike, mechanism=None):
     probe_phi = np.asarray(mechanism.phi(data["probe_q"]), dtype=float)
     if probe_phi.shape != data["probe_phi"].shape or not np.allclose(probe_phi, data["probe_phi"], atol=1e-9, rtol=1e-9):
         raise QueryError(f"{path}: the mechanism's equations differ from the ones the atlas was built on")
-    fixed = {int(k): v for k, v in meta["fixed"].items()}
+    fixed: dict[int | str, float] = {int(k): v for k, v in meta["fixed"].items()}
     man = Manifold(mechanism, b_max=opts.b_max, avoid_singularities=opts.avoid_singularities, fixed=fixed,
                    b_scale=opts.b_scale)
     if (man.nx, man.d) != data["bases"].shape[1:]:

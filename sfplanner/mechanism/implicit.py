@@ -297,7 +297,6 @@ class ImplicitMechanism:
         """Where the Jacobian and the Hessian come from (:attr:`derivatives` says it in words)."""
         ne, nq, y = self.ne, self.nq, self.unactuated
         every = np.arange(nq)
-        q0 = probes[0]
         self._det = None  # (q) -> (J, H exact on H[:, y, :]), when H is computed here
         cs = None
         if self._jac is not None:
@@ -404,7 +403,7 @@ class ImplicitMechanism:
                         _tight(fused_name, "hessian", np.asarray(fused(qp.copy(), 2)[2], dtype=float),
                                np.asarray(self._hess(qp), dtype=float), qp)
                     else:
-                        _against_differences(fused_name, f"its own jacobian", lambda q: fused(q.copy(), 2)[2],
+                        _against_differences(fused_name, "its own jacobian", lambda q: fused(q.copy(), 2)[2],
                                              lambda q: fused(q.copy(), 1)[1], qp, (ne, nq, nq), what="hessian")
             except _Undefined:
                 continue  # a function failed or was not finite near this probe point: check at the others

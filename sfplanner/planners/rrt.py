@@ -478,7 +478,7 @@ def _tangent_step(C, B, cur, target, h, period, r, raw, u_new, x0, guess):
 
 
 @njit
-def _most_violated(N, O, u):
+def _most_violated(N, O, u):  # noqa: E741 - N, O: the normals and offsets
     """The row k maximising N[k] . u - O[k] when that is > 0, else -1."""
     best = 0.0
     arg = -1

@@ -6,7 +6,7 @@ from hypothesis import given, settings, strategies as st
 import sfplanner as sf
 from sfplanner.manifold import Manifold
 
-from tests.implicit_models import make_sinusoid, sinusoid_phi
+from tests.implicit_models import make_sinusoid
 
 
 def _fd_jacobian(man, x, h=1e-6):

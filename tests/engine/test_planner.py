@@ -4,7 +4,7 @@ import pytest
 
 import sfplanner as sf
 
-from tests.implicit_models import Q_G, Q_S, det_y_sinusoid, make_sinusoid, sinusoid_phi
+from tests.implicit_models import Q_G, Q_S, det_y_sinusoid, sinusoid_phi
 
 B_MAX = 12.0
 
@@ -52,7 +52,9 @@ def test_without_avoidance_the_path_is_shorter_and_crosses_the_locus(sinusoid, s
     assert free.status == "found"
     assert np.isnan(free.b).all()
     np.testing.assert_array_equal(free.x, free.path)  # x = q without b
-    qlen = lambda p: np.linalg.norm(np.diff(p, axis=0), axis=1).sum()
+    def qlen(p):
+        return np.linalg.norm(np.diff(p, axis=0), axis=1).sum()
+
     assert free.length == pytest.approx(qlen(free.path), rel=1e-9)
     assert qlen(free.path) < qlen(sinusoid_result.path)
     det = det_y_sinusoid(free.path)

@@ -1,5 +1,4 @@
 """Henderson's polytope: exact cuts, checked against Qhull's half-space intersection."""
-import itertools
 
 import numpy as np
 import pytest

@@ -5,7 +5,6 @@ validation itself must name what is wrong) and as is (the checksum, or an earlie
 """
 from __future__ import annotations
 
-import io
 import json
 import os
 import subprocess

@@ -8,7 +8,6 @@ clock.  The tracemalloc peak is asserted < 100 MB as well.
 from __future__ import annotations
 
 import os
-from pathlib import Path
 
 import pytest
 

@@ -14,11 +14,9 @@ import time
 import numpy as np
 import pytest
 
-import sfplanner as sf
 from sfplanner.viz import export_html
 
 from tests.viz.viz_standins import FiveBar, SinusoidAtlas, five_bar_result, standin_sinusoid, standin_sinusoid_result
-from tests.viz.conftest import REPO
 
 pytestmark = pytest.mark.browser
 

@@ -13,7 +13,8 @@ import sfplanner as sf
 from sfplanner.viz import export_html, show
 from sfplanner.viz.recording import RecordingWindow, recording_to_html
 
-from tests.viz.viz_standins import FiveBar, SinusoidAtlas, five_bar_result, standin_sinusoid, standin_sinusoid_result, write_tetra_stl
+from tests.viz.viz_standins import (FiveBar, SinusoidAtlas, five_bar_result, standin_sinusoid, standin_sinusoid_result,
+                                    write_tetra_stl)
 
 _B64_COMMAND = re.compile(r'^"([A-Za-z0-9+/=]{8,})",?$', re.M)
 
@@ -25,7 +26,9 @@ def page_commands(page: str) -> list[dict]:
 
 def external_urls(page: str) -> list[str]:
     """src/href attributes (and CSS url(), @import) pointing at the network."""
-    pat = re.compile(r"""(?:src|href)\s*=\s*["']?\s*((?:https?:)?//[^"' >]+)|url\(\s*["']?((?:https?:)?//[^)"']+)|@import\s+["']((?:https?:)?//[^"']+)""", re.I)
+    pat = re.compile(
+        r"""(?:src|href)\s*=\s*["']?\s*((?:https?:)?//[^"' >]+)|url\(\s*["']?((?:https?:)?//[^)"']+)|@import\s+["']((?:https?:)?//[^"']+)""",  # noqa: E501
+        re.I)
     return [next(g for g in m.groups() if g) for m in pat.finditer(page)]
 
 

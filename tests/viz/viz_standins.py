@@ -200,7 +200,6 @@ class SinusoidAtlas:
 
     @staticmethod
     def _basis(x):
-        q, b = x[:3], x[3]
         # F = [Phi(q); det(q) b - 1]; F_x by central differences.
         def F(z):
             return np.array([sinusoid_phi(z[:3])[0], sinusoid_det(z[:3]) * z[3] - 1.0])
