@@ -372,7 +372,8 @@ def derivatives_section(dd: dict) -> list[str]:
     else:
         L += ["OMPL's AtlasStateSpace + RRTConnect in the same run, on the same Manifold (F = [Phi; fixed; det b - 1] "
               "and F_x from the mechanism's callbacks: phi + J as Python functions, or the hand-fused kernel), "
-              "the goal copy sfplanner's path reaches ('winding'), median wall s of the verified runs:", "",
+              "the goal as given ('raw') or the 2 pi copy sfplanner's path reaches ('winding'), median wall s of the "
+              "verified runs:", "",
               "| query | given | goal | verified / runs | median s | charts | length |", "|---|---|---|---|---|---|---|"]
         for name, entry in dd["queries"].items():
             for o in entry.get("ompl", []):
@@ -380,6 +381,20 @@ def derivatives_section(dd: dict) -> list[str]:
                          f"{_f(o['seconds_median'])} | {o['charts_median'] if o['charts_median'] is not None else '-'} | "
                          f"{_f(o['length_median'])} |")
         L += [""]
+    L += ["What the columns show: the generated SymPy kernel costs what the hand-written one does. Python "
+          "callbacks cost their calls: the engine evaluates Phi, J and dPhi_y/dq about 5-8 times per chart (Newton "
+          "iterations of eq. 9 over the chart's projections), and each NumPy call costs microseconds (the 3-RRR's "
+          "eq. 13 as NumPy ~30 us a call here, ~100 us on a (9, m) complex array), against ~1 us for a compiled "
+          "kernel: that, not the derivative method, is why phi + J and phi only miss their targets on the 3-RRR "
+          "(phi + J + H, nothing computed, is already ~2x). Without H, the engine asks only for H[:, y, :] "
+          "(ne directions); with a complex-safe phi that evaluates a (nq, m) array, J, phi and H[:, y, :] come "
+          "from one call. The atlas is sensitive to rounding-level differences of the derivatives: on Fig. 12, "
+          "phi + J (H from differences, ~1e-11) reaches the goal by another chart path than the exact "
+          "derivatives (both verified). `ImplicitMechanism(..., quasi_newton=True)` (off by default: it changes "
+          "iterates at the Newton tolerance) evaluates the Hessian at a projection's first iterate and where it "
+          "converges only: 35-50 % fewer Hessian evaluations, more iterations; measured once (process time, "
+          "load ~7): 3-RRR Fig. 11 phi + J 788 -> 584 us/chart, Fig. 12 phi + J 775 -> 720, sinusoid 286 -> 307, "
+          "Fig. 12 phi only 635 -> 705: no clear gain, so it stays an option.", ""]
     return L
 
 

@@ -123,6 +123,9 @@ class Manifold:
         self._eval = getattr(mech, "evaluate", None)
         # (q) -> (phi, J, H) exact only on H[:, y, :] (all F_x reads), where a mechanism computes H itself
         self._eval_det = getattr(mech, "evaluate_for_det", None)
+        #: Newton projections take the Hessian at their first iterate only (and an exact one where
+        #: they converge): a mechanism's opt-in (``quasi_newton``) where its Hessian is costly.
+        self.quasi_newton = bool(getattr(mech, "quasi_newton", False)) and self.avoid and getattr(mech, "evaluate_into", None) is None
         # the mechanism's (q, params, phi, J, H) -> None, if any: the Newton loop evaluates into these arrays
         self._into = getattr(mech, "evaluate_into", None)
         self._into_params = np.ascontiguousarray(getattr(mech, "evaluate_params", np.zeros(0)), dtype=float)
@@ -414,15 +417,32 @@ class Manifold:
             params = m._into_params
             phi, J, H = m._into_out
             q = x[:nq]  # a view: follows the in-place updates of x
+        # quasi-Newton (a mechanism's opt-in, see quasi_newton): the Hessian of the first iterate
+        # only, and an exact one where it converges (the F_x returned is exact)
+        H1 = None
+        fresh = True
         for _ in range(max_iter + 1):
             if into is not None:
                 into(q, params, phi, J, H)
-            else:
+            elif H1 is None:
                 phi, J, H = m._arrays(m._mech_eval(x[:nq], order), x)
+                if m.quasi_newton:
+                    H1 = H
+            else:
+                ev = m._mech_eval(x[:nq], 1)
+                phi, J, H = m._arrays((ev[0], ev[1], H1), x)
+                fresh = False
             st = _newton_step(phi, J, H, x, x0, basis, y, fidx, fval, avoid, bs, tol, max_dist2, F, Fx)
             if st == OK:
                 continue
             if st == CONVERGED:
+                if not fresh:
+                    phi, J, H = m._arrays(m._mech_eval(x[:nq], order), x)
+                    st = _assemble(phi, J, H, x, y, fidx, fval, avoid, bs, F, Fx)
+                    if st == SINGULAR_DET:
+                        return x, m.F_and_jacobian(x)[1]
+                    if st != OK:
+                        raise m._eval_error(st, x)
                 return x, Fx
             if st == SINGULAR_DET:  # |det(Phi_y)| ~ 0 (outside D): the slow, exact step
                 F, Fx = m.F_and_jacobian(x)

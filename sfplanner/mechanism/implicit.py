@@ -132,6 +132,13 @@ class ImplicitMechanism:
     check_derivatives:
         Check the given derivatives as described (default True); False skips the checks,
         for functions that are not smooth at the probe points.
+    quasi_newton:
+        Default False. True lets the engine's Newton projections (eq. 9) evaluate the Hessian at
+        their first iterate and where they converge only (in between, the det row of F_x keeps
+        the first iterate's dPhi_y/dq; F, phi and J are exact at every iterate, and F_x is exact
+        where a projection converges, so charts get exact tangent bases): fewer Hessian
+        evaluations where they are costly (computed ones, Python callbacks). The iterates, hence
+        the atlas, differ from the default at the level of the Newton tolerance.
     """
 
     def __init__(
@@ -148,6 +155,7 @@ class ImplicitMechanism:
         evaluate_into: Callable | None = None,
         evaluate_params: Sequence[float] = (),
         check_derivatives: bool = True,
+        quasi_newton: bool = False,
     ) -> None:
         if not callable(phi):
             raise MechanismError("phi must be a callable q -> Phi(q)")
@@ -236,6 +244,9 @@ class ImplicitMechanism:
             for qp in probes:
                 self._check_fused_phi(fused_name, qp)
         self._choose_derivatives(probes)
+        #: The engine's Newton projections evaluate the Hessian only at their first iterate and
+        #: where they converge (the det row of F_x keeps the first iterate's dPhi_y/dq in between).
+        self.quasi_newton = bool(quasi_newton)
         if check_derivatives:
             self._check_derivatives(probes, fused_name)
 

@@ -334,3 +334,25 @@ def test_phi_that_refuses_complex_input_gets_high_order_differences():
         phi_v, J, Hy = m.evaluate_for_det(q)
         np.testing.assert_allclose(J, _sin_jac(q), rtol=1e-10, atol=1e-12)
         np.testing.assert_allclose(Hy[:, 2, :], _sin_hess(q)[:, 2, :], rtol=1e-7, atol=1e-9)
+
+
+def test_quasi_newton_projections_converge_to_the_same_manifold_with_an_exact_jacobian():
+    """quasi_newton=True: the Hessian of the first iterate only; the converged point is on M and the
+    F_x returned is the exact one there (what the new chart's tangent basis is made of)."""
+    from sfplanner.atlas.chart import newton_project
+
+    m = sf.ImplicitMechanism(_sinusoid_phi, [0, 1], *_SIN_BOX, quasi_newton=True)
+    man = sf.Manifold(m, b_max=12)
+    assert man.quasi_newton and not sf.Manifold(sf.ImplicitMechanism(_sinusoid_phi, [0, 1], *_SIN_BOX),
+                                                 b_max=12).quasi_newton
+    x_on = man.lift(np.array([0.5 * np.cos(0.25 * (3.0 ** 2 + 2.0 ** 2)), 3.0, -2.0]))
+    _, Fx = man.F_and_jacobian(x_on)
+    basis = man.tangent_basis(Fx)
+    x, Fx_got = newton_project(man, x_on + basis @ np.array([0.2, -0.15]), basis, tol=1e-10, max_iter=30)
+    assert x is not None
+    assert np.abs(man.F(x)).max() <= 1e-10
+    np.testing.assert_allclose(Fx_got, man.F_and_jacobian(x)[1], rtol=1e-9, atol=1e-9)
+    r = sf.plan(m, [0.0, 4.33, -0.38], [0.0, -4.33, -0.38], b_max=12, r=0.25)
+    assert r.status == "found"
+    det = 0.25 * r.path[:, 2] * np.sin(0.25 * (r.path[:, 1] ** 2 + r.path[:, 2] ** 2))
+    assert (np.all(det > 0) or np.all(det < 0)) and np.abs(det).min() >= 1 / 12 * (1 - 1e-9)
