@@ -6,6 +6,7 @@ them (F = [Phi; fixed; det(Phi_y) b - 1] and its exact Jacobian).
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Callable
@@ -121,10 +122,34 @@ def sinusoid_separate_query() -> Query:
                  _sinusoid_separate, SIN_Q_S, SIN_Q_G, b_max=12.0, r=0.25, paper="0.04 s")
 
 
+@functools.lru_cache(maxsize=None)
+def _stewart():
+    from sfplanner import stewart
+
+    return stewart.gough_stewart()
+
+
+def stewart_queries() -> list[Query]:
+    """The Gough-Stewart queries of :data:`sfplanner.stewart.QUERIES` (d = 4, 5, 6; legs actuated,
+    b_max = 3 |b(home)|).  Not in :func:`all_queries` (the OMPL comparison of ``benchmarks.run``):
+    ``python -m benchmarks.planners`` runs them."""
+    from sfplanner import stewart
+
+    out = []
+    for name, spec in stewart.QUERIES.items():
+        qd = stewart.query(name, _stewart())
+        d = 12 - 6 - len(spec["fixed"] or {})
+        out.append(Query(name, f"Gough-Stewart, {name.split('_', 1)[1]} (d = {d})", _stewart, qd["q_start"],
+                         qd["q_goal"], b_max=qd["b_max"], r=qd["r"], epsilon=qd["epsilon"], fixed=dict(spec["fixed"] or {}),
+                         expect=qd["expect"]))
+    return out
+
+
 def get(names: list[str] | None) -> list[Query]:
     qs = all_queries()
     if not names:
         return qs
+    qs = qs + stewart_queries()
     known = {q.name for q in qs}
     bad = [n for n in names if n not in known]
     if bad:

@@ -1,18 +1,23 @@
-"""An anytime planner: weighted A* with decreasing weights on one growing atlas.
+"""An anytime planner: the randomized planner's path first, then weighted A* with decreasing
+weights on one growing atlas.
 
-The simple, honest version of "a first path fast, then better while time remains": the
-paper's A* (:func:`sfplanner.search.astar`) is run with the heuristic weights
-:data:`WEIGHTS`, largest first, on the same atlas (charts made by one run are reused by the
-next).  A run with weight w returns a chain of chart centers at most w times as long as the
+The simple, honest version of "a first path fast, then better while time remains": first the
+randomized planner (:mod:`sfplanner.planners.rrt`, seeded, at most :data:`RRT_SAMPLES` samples and
+:data:`RRT_SHARE` of the time limit) gives a path with no bound; then the paper's A*
+(:func:`sfplanner.search.astar`) is run with the heuristic weights :data:`WEIGHTS`, largest
+first, on the same atlas (charts made by one run are reused by the next).  A run with weight w returns a chain of chart centers at most w times as long as the
 shortest one (at the atlas's resolution), so each answer gives a lower bound ``cost / w`` on
 that shortest cost; the result's ``stats["bound"]`` is the best chain's cost over the best
-lower bound (at most the last weight; 1 after the w = 1 run: the paper's A* optimum).  The
-path returned is the shortest verified dense path found (shortcut on M as with the A*).
+lower bound (at most the last weight; 1 after the w = 1 run: the paper's A* optimum; infinite
+while only the randomized path is known).  The path returned is the shortest verified dense path
+found (shortcut on M as with the A*), so it is never longer than the A* answer the bound is about.
 
 Stopping (``time_limit``/``max_charts``) at any moment returns the best path so far with its
 bound; without a path, ``budget_exhausted``.  A weighted A* that exhausts the start's
 component is still a proof: ``no_path``.  ``progress`` receives, after each answer,
-``{"weight", "bound", "length", "charts", "seconds"}`` (and the atlas's own growth reports).
+``{"weight", "bound", "length", "charts", "seconds"}`` (weight None for the randomized path;
+and the atlas's own growth reports).  Where the A* cannot finish (d >= 5, see docs/benchmarks.md)
+the answer is the randomized planner's, with ``bound`` infinite.
 """
 from __future__ import annotations
 
@@ -27,6 +32,10 @@ from . import _common
 
 #: The heuristic weights, in the order they are run.
 WEIGHTS = (5.0, 2.0, 1.5, 1.2, 1.0)
+#: The first path's randomized search: at most this many samples ...
+RRT_SAMPLES = 2000
+#: ... and this share of the time limit.
+RRT_SHARE = 0.25
 
 
 def _chain_cost(atlas: Atlas, chain: list[int]) -> float:
@@ -37,17 +46,39 @@ def _chain_cost(atlas: Atlas, chain: list[int]) -> float:
 
 def plan_anytime(man: Manifold, opts, x_s: np.ndarray, x_g: np.ndarray, *, q_start, q_goal, step: float,
                  smooth: bool, seed, t0: float, params: dict, progress=None, weights=WEIGHTS):
-    """``sf.plan(..., planner="anytime")`` (see the module docstring); ``seed`` is unused (deterministic)."""
+    """``sf.plan(..., planner="anytime")`` (see the module docstring); ``seed`` seeds the first,
+    randomized, search."""
     from ..planner import _center_legs, _search_and_follow
+    from . import rrt
 
+    best_pts, best_len, best_cost, lower = None, math.inf, math.inf, 0.0
+    history: list[dict] = []
+    deadline = None if opts.time_limit is None else t0 + RRT_SHARE * opts.time_limit
+    kept: dict = {}
+
+    def accept(pts):
+        out, info = _common.finish(man, pts, x_s=x_s, x_g=x_g, step=step, r=opts.r, epsilon=opts.epsilon,
+                                   smooth=smooth)
+        kept.update(info)
+        return out
+
+    first = rrt.search(man, x_s, x_g, r=opts.r, epsilon=opts.epsilon, step=step, seed=rrt._rng(seed),
+                       max_charts=opts.max_charts, deadline=deadline, max_samples=RRT_SAMPLES,
+                       newton_tol=opts.newton_tol, newton_max_iter=max(opts.newton_max_iter, 30), accept=accept)
+    if first.accepted is not None:
+        best_pts = first.accepted
+        best_len = _common._length(man, best_pts)
+        entry = {"weight": None, "chain_cost": math.nan, "length": best_len, "verified": True, "bound": math.inf,
+                 "charts": first.stats["charts"], "seconds": time.perf_counter() - t0}
+        history.append(entry)
+        if progress is not None:
+            progress({k: entry[k] for k in ("weight", "bound", "length", "charts", "seconds")})
     atlas = Atlas(man, opts)
     atlas.progress = progress
     if opts.time_limit is not None:
         atlas.deadline = t0 + opts.time_limit
     s = atlas.chart_at(x_s, which="start")
     g = atlas.chart_at(x_g, which="goal") if man.distance(x_s, x_g) > 0 else s
-    best_pts, best_len, best_cost, lower = None, math.inf, math.inf, 0.0
-    history: list[dict] = []
     stopped = None
     exhausted = False
     unproven = False  # the search ended with numerical failures, or gave up: "no path" is not proven
@@ -68,7 +99,7 @@ def plan_anytime(man: Manifold, opts, x_s: np.ndarray, x_g: np.ndarray, *, q_sta
             length = _common._length(man, pts)
             if not why and length < best_len:
                 best_pts, best_len = pts, length
-            bound = best_cost / lower if lower > 0 else 1.0
+            bound = best_cost / lower if lower > 0 else 1.0  # lower = 0: start and goal in one chart
             entry = {"weight": w, "chain_cost": cost, "length": length, "verified": not why, "bound": bound,
                      "charts": len(atlas), "seconds": time.perf_counter() - t0}
             history.append(entry)
@@ -80,25 +111,26 @@ def plan_anytime(man: Manifold, opts, x_s: np.ndarray, x_g: np.ndarray, *, q_sta
         atlas.deadline = None
         atlas.progress = None
     bound = history[-1]["bound"] if history else math.nan
-    stats = {"bound": bound, "history": history, "charts": len(atlas), "stopped": stopped}
-    if best_pts is None:
-        if exhausted and not history and unproven:
+    stats = {"bound": bound, "history": history, "charts": len(atlas) + first.stats["charts"], "stopped": stopped,
+             "rrt": {k: first.stats.get(k) for k in ("samples", "nodes", "charts", "first_connection_seconds")}}
+    if exhausted and best_pts is None:
+        if unproven:
             return _empty_atlas(man, "inconclusive", f"inconclusive: the search ended ({len(atlas)} charts) with "
                                 "expansions/transitions that failed for numerical reasons; this proves nothing: "
                                 "try a smaller r", atlas, t0, params, stats)
-        if exhausted and not history:
-            return _empty_atlas(man, "no_path", f"no path: the start's singularity-free component was exhausted "
-                                f"({len(atlas)} charts) at r = {opts.r:g} (weighted A*, w = {weights[0]:g})",
-                                atlas, t0, params, stats)
+        return _empty_atlas(man, "no_path", f"no path: the start's singularity-free component was exhausted "
+                            f"({len(atlas)} charts) at r = {opts.r:g} (weighted A*)", atlas, t0, params, stats)
+    if best_pts is None:
         why = stopped or "no answer passed the path check"
         return _empty_atlas(man, "budget_exhausted", f"budget exhausted ({why}) before a first path; no conclusion",
                             atlas, t0, params, stats)
-    msg = (f"found (anytime): the best of {len(history)} weighted A* answers, bound {bound:.3g} on the chart "
-           f"path's length over the shortest at this resolution; {len(atlas)} charts")
+    n_astar = sum(h["weight"] is not None for h in history)
+    msg = (f"found (anytime): the best of {len(history)} answers ({n_astar} weighted A*), bound {bound:.3g} on the "
+           f"chart path's length over the shortest at this resolution; {len(atlas)} charts")
     if stopped:
         msg += f"; stopped: {stopped}"
-    return _common.result(man, best_pts, x_s=x_s, message=msg, n_charts=len(atlas), t0=t0, params=params,
-                          stats=stats, atlas=atlas)
+    return _common.result(man, best_pts, x_s=x_s, message=msg, n_charts=len(atlas) + first.stats["charts"], t0=t0,
+                          params=params, stats=stats, atlas=atlas)
 
 
 def _empty_atlas(man, status, message, atlas, t0, params, stats):

@@ -372,6 +372,7 @@ class BiRRT:
     def _joined(self, ts: Tree, i: int, tg: Tree, j: int) -> RRTOutcome | None:
         """The path through start-tree node i and goal-tree node j, or None when ``accept`` refused it."""
         pts = ts.branch(i) + tg.branch(j)[::-1]
+        self.stats.setdefault("first_connection_seconds", time.perf_counter() - self._t0)
         verdict = True if self.accept is None else self.accept(pts)
         if not verdict:
             self.stats["refused_paths"] = self.stats.get("refused_paths", 0) + 1

@@ -122,10 +122,13 @@ def test_anytime_improves_to_the_astar_bound(sinusoid, sinusoid_result):
     res = sf.plan(sinusoid, Q_S, Q_G, b_max=B_MAX, r=0.25, planner="anytime", progress=seen.append)
     check_path(sinusoid, res, Q_S, Q_G, B_MAX, end_tol=0.01)
     hist = res.stats["history"]
-    assert [h["weight"] for h in hist] == sorted((h["weight"] for h in hist), reverse=True)
-    assert hist[-1]["weight"] == 1.0 and res.stats["bound"] == pytest.approx(1.0)
-    bounds = [h["bound"] for h in hist]
-    assert all(b >= 1.0 - 1e-12 for b in bounds) and all(b <= h["weight"] + 1e-12 for b, h in zip(bounds, hist))
+    # first the randomized planner's path (no bound), then weighted A* with decreasing weights
+    assert hist[0]["weight"] is None and hist[0]["bound"] == math.inf
+    astar = hist[1:]
+    assert [h["weight"] for h in astar] == sorted((h["weight"] for h in astar), reverse=True)
+    assert astar[-1]["weight"] == 1.0 and res.stats["bound"] == pytest.approx(1.0)
+    bounds = [h["bound"] for h in astar]
+    assert all(b >= 1.0 - 1e-12 for b in bounds) and all(b <= h["weight"] + 1e-12 for b, h in zip(bounds, astar))
     assert all(b2 <= b1 + 1e-12 for b1, b2 in zip(bounds[:-1], bounds[1:]))
     # progress reports every answer with its bound
     answers = [s for s in seen if "bound" in s]
@@ -136,9 +139,9 @@ def test_anytime_improves_to_the_astar_bound(sinusoid, sinusoid_result):
 
 def test_anytime_stopped_early_returns_the_best_path_so_far(sinusoid):
     full = sf.plan(sinusoid, Q_S, Q_G, b_max=B_MAX, r=0.25, planner="anytime")
-    first = full.stats["history"][0]
+    first = full.stats["history"][1]
     assert first["weight"] > 1
-    # a chart budget that the first (most weighted) answer fits in but the optimal one does not
+    # a chart budget that the first (most weighted) A* answer fits in but the optimal one does not
     assert full.stats["history"][-1]["charts"] > first["charts"]
     res = sf.plan(sinusoid, Q_S, Q_G, b_max=B_MAX, r=0.25, planner="anytime", max_charts=first["charts"] + 1)
     check_path(sinusoid, res, Q_S, Q_G, B_MAX, end_tol=0.01)

@@ -103,7 +103,7 @@ def test_astar_and_anytime_in_four_dimensions(mech):
     assert res.atlas.manifold.d == 4
     _, any_ = _plan(mech, "stewart_4dof", planner="anytime", time_limit=20)
     check_path(mech, any_, q["q_start"], q["q_goal"], q["b_max"], fixed=q["fixed"], periodic=[5])
-    assert any_.stats["history"][0]["weight"] > 1
+    assert any_.stats["history"][0]["weight"] is None and any_.stats["history"][1]["weight"] > 1
 
 
 def test_twist_past_the_singularity_is_no_path_for_every_planner(mech):
