@@ -140,8 +140,12 @@ class Manifold:
 
     # -- geometry ------------------------------------------------------------------
     def diff(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """a - b with periodic coordinates wrapped into [-pi, pi)."""
+        """a - b with periodic coordinates wrapped into [-pi, pi); a and b hold points in x (nx,
+        columns) or in q (nq)."""
         d = np.subtract(a, b, dtype=float)
+        if d.ndim == 0 or d.shape[-1] not in (self.nq, self.nx):  # the compiled wrap must not write past a row
+            raise ValueError(f"Manifold.diff: points have {d.shape[-1] if d.ndim else 0} coordinates, "
+                             f"expected nx = {self.nx} or nq = {self.nq}")
         if self._any_periodic:
             _wrap_angles(d.reshape(-1, d.shape[-1]), self._periodic_idx)
         return d

@@ -433,7 +433,9 @@ def check_dense_path(man: Manifold, X: np.ndarray, step: float, *, tol: float = 
     if not res[k] <= tol:
         return f"point {k} is off the C-space: max |Phi| = {res[k]:.3g} > {tol:g}"
     if man.nfix:
-        err = man.diff(q[:, man.fixed_idx], np.broadcast_to(man.fixed_val, (len(q), man.nfix)))
+        err = q[:, man.fixed_idx] - man.fixed_val  # not man.diff: its columns are the fixed ones only
+        per = man.is_periodic[man.fixed_idx]
+        err[:, per] -= 2 * math.pi * np.round(err[:, per] / (2 * math.pi))
         if not float(np.max(np.abs(err))) <= tol:
             return f"a fixed coordinate moved by {float(np.max(np.abs(err))):.3g}"
     for k in range(len(X)):

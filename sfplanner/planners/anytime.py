@@ -5,12 +5,13 @@ The simple, honest version of "a first path fast, then better while time remains
 randomized planner (:mod:`sfplanner.planners.rrt`, seeded, at most :data:`RRT_SAMPLES` samples and
 :data:`RRT_SHARE` of the time limit) gives a path with no bound; then the paper's A*
 (:func:`sfplanner.search.astar`) is run with the heuristic weights :data:`WEIGHTS`, largest
-first, on the same atlas (charts made by one run are reused by the next).  A run with weight w returns a chain of chart centers at most w times as long as the
-shortest one (at the atlas's resolution), so each answer gives a lower bound ``cost / w`` on
-that shortest cost; the result's ``stats["bound"]`` is the best chain's cost over the best
-lower bound (at most the last weight; 1 after the w = 1 run: the paper's A* optimum; infinite
-while only the randomized path is known).  The path returned is the shortest verified dense path
-found (shortcut on M as with the A*), so it is never longer than the A* answer the bound is about.
+first, on the same atlas (charts made by one run are reused by the next).  A run
+with weight w returns a chain of chart centers at most w times as long as the shortest one (at
+the atlas's resolution), so each answer gives a lower bound ``cost / w`` on that shortest cost;
+the result's ``stats["bound"]`` is the best chain's cost over the best lower bound (at most the
+last weight; 1 after the w = 1 run: the paper's A* optimum; infinite while only the randomized
+path is known).  The path returned is the shortest verified dense path found (shortcut on M as
+with the A*), so it is never longer than the A* answer the bound is about.
 
 Stopping (``time_limit``/``max_charts``) at any moment returns the best path so far with its
 bound; without a path, ``budget_exhausted``.  A weighted A* that exhausts the start's

@@ -110,3 +110,12 @@ def test_twist_past_the_singularity_is_no_path_for_every_planner(mech):
     for planner in ("astar", "rrt", "anytime"):
         _, res = _plan(mech, "stewart_twist_nopath", planner=planner)
         assert res.status == "no_path" and "crosses the singularity locus" in res.message
+
+
+def test_manifold_diff_refuses_points_of_another_width(mech):
+    # the compiled angle wrap writes at the periodic coordinates' indices: a narrower array (e.g. the
+    # fixed columns only) was written past its rows (heap corruption, an abort at exit)
+    man = sf.Manifold(mech, b_max=st.b_max(mech), fixed={"roll": 0.0, "pitch": 0.0})
+    with pytest.raises(ValueError, match="expected nx = 13 or nq = 12"):
+        man.diff(np.zeros((3, 2)), np.zeros((3, 2)))
+    assert man.diff(np.zeros(12), np.full(12, 2 * math.pi))[5] == pytest.approx(0.0)
