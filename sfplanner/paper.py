@@ -1,12 +1,17 @@
-"""The paper's examples, ready to plan on (Bohigas et al. 2013, Sec. IV).
+"""The paper's examples, ready to plan on (Bohigas et al. 2013, Sec. IV), in one place.
 
-``sinusoid()`` is the three-dimensional example of Sec. IV-A (Figs. 7, 8); its query
-is :data:`SINUSOID_QUERY`.  The 3-RRR examples of Sec. IV-B live with the URDF models
-(``urdf/3rrr.yaml``) and :mod:`sfplanner.mechanism.threerrr`.
+:data:`QUERIES` is the table of the paper's queries (Sec. IV-A, Fig. 8; Sec. IV-B, Figs. 11 and 12):
+mechanism, start, goal, options; the demos (``sfplanner demo``), the figures script
+(:mod:`sfplanner.viz.paper_figures`), the tests and the benchmarks read it.  ``sinusoid()`` is
+the three-dimensional example of Sec. IV-A (Figs. 7, 8); :data:`SINUSOID_QUERY` is its query as a
+dict.  The 3-RRR is ``urdf/3rrr.yaml`` (Table I), with its pose helpers in
+:mod:`sfplanner.mechanism.threerrr`.
 """
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field
+from typing import Any, Callable, Mapping
 
 import numpy as np
 
@@ -16,14 +21,75 @@ from .mechanism.implicit import ImplicitMechanism
 SIGMA = 0.5
 OMEGA = 0.25
 
-#: Sec. IV-A query: start, goal, b_max, r, epsilon.
-SINUSOID_QUERY = {
-    "q_start": [0.0, 4.33, -0.38],
-    "q_goal": [0.0, -4.33, -0.38],
-    "b_max": 12.0,
-    "r": 0.25,
-    "epsilon": 0.25,
-}
+
+@dataclass(frozen=True)
+class Query:
+    """One of the paper's queries.
+
+    ``mechanism`` is ``"sinusoid"`` (:func:`sinusoid`) or ``"3rrr"`` (``urdf/3rrr.yaml``);
+    ``start``/``goal`` are configurations q for the sinusoid, poses ``(x, y, theta, modes)`` for
+    the 3-RRR (``modes`` the working mode, e.g. ``"+--"``; see
+    :func:`sfplanner.mechanism.threerrr.configuration_from_pose`); ``options`` the keywords of
+    :func:`sfplanner.plan` the paper uses (b_max, r, epsilon, fixed); ``frame`` the frame the
+    HTML page traces; ``paper_seconds`` the time the paper reports for it (its C implementation).
+    """
+
+    name: str
+    title: str
+    mechanism: str
+    start: tuple
+    goal: tuple
+    options: Mapping[str, Any] = field(default_factory=dict)
+    frame: str | None = None
+    paper_seconds: float | None = None
+
+    def load_mechanism(self):
+        """The query's mechanism (the 3-RRR from the shipped ``urdf/3rrr.yaml``)."""
+        if self.mechanism == "sinusoid":
+            return sinusoid()
+        from .demos import shipped
+        from .mechanism.pinocchio_model import load_mechanism
+
+        return load_mechanism(shipped("3rrr.yaml"))
+
+    def configurations(self, mech=None) -> tuple[np.ndarray, np.ndarray]:
+        """(q_start, q_goal) in ``mech``'s coordinates (default: :meth:`load_mechanism`)."""
+        if self.mechanism == "sinusoid":
+            return np.array(self.start, dtype=float), np.array(self.goal, dtype=float)
+        from .mechanism.threerrr import configuration_from_pose
+
+        mech = self.load_mechanism() if mech is None else mech
+        return (configuration_from_pose(*self.start[:3], self.start[3], mech),
+                configuration_from_pose(*self.goal[:3], self.goal[3], mech))
+
+    def plan(self, mech=None, progress: Callable[[dict], None] | None = None, **overrides):
+        """Plan it: returns (mechanism, PlanResult); ``overrides`` change :attr:`options`."""
+        from .planner import plan
+
+        mech = self.load_mechanism() if mech is None else mech
+        q_s, q_g = self.configurations(mech)
+        return mech, plan(mech, q_s, q_g, progress=progress, **{**dict(self.options), **overrides})
+
+
+#: The paper's queries, by name (the names of ``sfplanner demo``).
+QUERIES: dict[str, Query] = {q.name: q for q in (
+    Query("sinusoid", "Sec. IV-A: the sinusoidal C-space, v = [q1, q2] (Fig. 8 right)", "sinusoid",
+          start=(0.0, 4.33, -0.38), goal=(0.0, -4.33, -0.38),
+          options={"b_max": 12.0, "r": 0.25, "epsilon": 0.25}, paper_seconds=0.04),
+    Query("3rrr-fixed-orientation",
+          "Sec. IV-B, Fig. 11: 3-RRR, theta = 0, p_s = (0.4, -0.6) -> p_g = (1.4, 1.5), mode (+,+,+)", "3rrr",
+          start=(0.4, -0.6, 0.0, "+++"), goal=(1.4, 1.5, 0.0, "+++"),
+          options={"b_max": 3.333, "r": 0.2, "epsilon": 0.25, "fixed": {"theta": 0.0}}, frame="platform",
+          paper_seconds=0.05),
+    Query("3rrr-mode-change",
+          "Sec. IV-B, Fig. 12: 3-RRR, (-0.3, -0.9, 0) mode (+,-,-) -> (0.5, 1.9, -pi/2) mode (-,+,-)", "3rrr",
+          start=(-0.3, -0.9, 0.0, "+--"), goal=(0.5, 1.9, -math.pi / 2, "-+-"),
+          options={"b_max": 3.333, "r": 0.3, "epsilon": 0.25}, frame="platform", paper_seconds=1.0),
+)}
+
+#: Sec. IV-A query as a dict: start, goal, b_max, r, epsilon (from :data:`QUERIES`).
+SINUSOID_QUERY = {"q_start": list(QUERIES["sinusoid"].start), "q_goal": list(QUERIES["sinusoid"].goal),
+                  **QUERIES["sinusoid"].options}
 
 
 def sinusoid(sigma: float = SIGMA, omega: float = OMEGA) -> ImplicitMechanism:

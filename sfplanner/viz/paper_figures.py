@@ -38,15 +38,16 @@ def fig8(outdir: Path, html: bool = False) -> None:
 
     from sfplanner import paper
 
-    mech = paper.sinusoid()
-    qs, qg = np.array([0.0, 4.33, -0.38]), np.array([0.0, -4.33, -0.38])  # paper.SINUSOID_QUERY
-    free = sf.plan(mech, qs, qg, b_max=12, r=0.25, epsilon=0.25, avoid_singularities=False)
-    avoid = sf.plan(mech, qs, qg, b_max=12, r=0.25, epsilon=0.25)
+    query = paper.QUERIES["sinusoid"]
+    mech = query.load_mechanism()
+    qs, qg = query.configurations(mech)
+    free = sf.plan(mech, qs, qg, avoid_singularities=False, **query.options)
+    avoid = sf.plan(mech, qs, qg, **query.options)
     fig, axs = plt.subplots(1, 2, figsize=(12, 5.4))
     plot_atlas(free, ("q2", "q3"), ax=axs[0], mech=mech, color_by="none",
                title=f"neglecting singularities: length {free.length:.2f}")
     plot_atlas(avoid, ("q2", "q3"), ax=axs[1], mech=mech,
-               title=f"avoiding singularities (b_max = 12): length {avoid.length:.2f}")
+               title=f"avoiding singularities (b_max = {query.options['b_max']:g}): length {avoid.length:.2f}")
     for ax in axs:
         ax.set_xlim(-6, 6)
         ax.set_ylim(-6, 4)
@@ -63,15 +64,14 @@ def fig11(outdir: Path, html: bool = False) -> None:
     import matplotlib.pyplot as plt
 
     import sfplanner as sf
-    from sfplanner.mechanism import threerrr
-    from sfplanner.mechanism.pinocchio_model import load_mechanism
+    from sfplanner import paper
     from sfplanner.viz import export_html, plot_atlas, plot_workspace
     from sfplanner.viz._common import atlas_b, robust_range
 
-    mech = load_mechanism(REPO / "urdf" / "3rrr.yaml")
-    qs = threerrr.configuration_from_pose(0.4, -0.6, 0.0, "+++", mech)
-    qg = threerrr.configuration_from_pose(1.4, 1.5, 0.0, "+++", mech)
-    opts = dict(b_max=3.333, r=0.2, epsilon=0.25, fixed={"theta": 0.0})
+    query = paper.QUERIES["3rrr-fixed-orientation"]
+    mech = query.load_mechanism()
+    qs, qg = query.configurations(mech)
+    opts = dict(query.options)
     res = sf.plan(mech, qs, qg, **opts)
     full = sf.build_atlas(mech, qs, time_limit=120, **opts)
     fig = plt.figure(figsize=(12.5, 5.6))
@@ -107,14 +107,13 @@ def fig12(outdir: Path, html: bool = False) -> None:
     import matplotlib.pyplot as plt
 
     import sfplanner as sf
-    from sfplanner.mechanism import threerrr
-    from sfplanner.mechanism.pinocchio_model import load_mechanism
+    from sfplanner import paper
     from sfplanner.viz import export_html, plot_snapshots
 
-    mech = load_mechanism(REPO / "urdf" / "3rrr.yaml")
-    qs = threerrr.configuration_from_pose(-0.3, -0.9, 0.0, "+--", mech)
-    qg = threerrr.configuration_from_pose(0.5, 1.9, -np.pi / 2, "-+-", mech)
-    res = sf.plan(mech, qs, qg, b_max=3.333, r=0.3, epsilon=0.25, time_limit=300)
+    query = paper.QUERIES["3rrr-mode-change"]
+    mech = query.load_mechanism()
+    qs, qg = query.configurations(mech)
+    res = sf.plan(mech, qs, qg, time_limit=300, **query.options)
     if res.status != "found":
         print(f"fig12: {res.status}: {res.message}", flush=True)
         return

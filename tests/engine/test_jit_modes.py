@@ -97,3 +97,21 @@ def test_the_listener_counts_a_real_compilation():
     c0 = _jit.compile_seconds()
     assert add(1.0, 2.0) == 5.0
     assert _jit.compile_seconds() > c0
+
+
+def test_uncompiled_kernels_plan_a_fixed_orientation_query():
+    """Uncompiled, numba's missing bounds checks cannot hide an index error (the final path check
+    wrapped a fixed angle with q's periodic indices on a narrower array: compiled, it wrote out of
+    bounds; uncompiled, IndexError)."""
+    code = ("import sfplanner as sf\n"
+            "from sfplanner import _jit, paper\n"
+            "from sfplanner.mechanism.threerrr import configuration_from_pose\n"
+            "assert _jit.MODE == 'python'\n"
+            "m = paper.QUERIES['3rrr-fixed-orientation'].load_mechanism()\n"
+            "qs = configuration_from_pose(0.4, -0.6, 0.0, '+++', m)\n"
+            "qg = configuration_from_pose(0.5, -0.5, 0.0, '+++', m)\n"
+            "r = sf.plan(m, qs, qg, b_max=3.333, r=0.3, fixed={'theta': 0.0})\n"
+            "print(r.status)\n")
+    env = dict(os.environ, SFPLANNER_JIT="python", PYTHONPATH=str(ROOT))
+    r = subprocess.run([sys.executable, "-c", code], env=env, cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0 and r.stdout.strip() == "found", r.stderr[-2000:]
