@@ -248,8 +248,14 @@ class Manifold:
     def det_and_grad_many(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """det(Phi_y) (m,) and its gradient in q (m, nq) at each row of Q (m, nq), from Phi_q and
         Phi_qq (``d det(A)/dq_k = det(A) tr(A^-1 dA/dq_k)``, ``dA/dq_k = H[:, y, k]``); NaN where not finite."""
+        return self.evaluate_many(Q)[1:]
+
+    def evaluate_many(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(max |Phi| (m,), det(Phi_y) (m,), its gradient in q (m, nq)) at each row of Q (m, nq), one
+        evaluation of the mechanism per row (see :meth:`det_and_grad_many`); NaN where not finite."""
         Q = np.ascontiguousarray(Q, dtype=float).reshape(-1, self.nq)
         m, ne, nq, y = Q.shape[0], self.ne, self.nq, self.y
+        P = np.empty((m, ne))
         Js = np.empty((m, ne, nq))
         Hs = np.empty((m, ne, nq, nq))
         if self._into is not None:
@@ -257,6 +263,7 @@ class Manifold:
             into, params = self._into, self._into_params
             for i in range(m):
                 into(Q[i], params, phi, J, H)
+                P[i] = phi
                 Js[i] = J
                 Hs[i] = H
         else:
@@ -264,14 +271,19 @@ class Manifold:
                 try:
                     ev = self._mech_eval(Q[i], 2)
                 except NumericalError:  # a NaN/inf the mechanism reported itself: not finite here
+                    P[i] = np.nan
                     Js[i] = np.nan
                     Hs[i] = np.nan
                     continue
+                phi = np.asarray(ev[0], dtype=float).reshape(-1)
                 J, H = np.asarray(ev[1], dtype=float), np.asarray(ev[2], dtype=float)
-                if J.shape != (ne, nq) or H.shape != (ne, nq, nq):
+                if phi.shape != (ne,) or J.shape != (ne, nq) or H.shape != (ne, nq, nq):
                     raise self._eval_error(BAD_SHAPE, Q[i])
+                P[i] = phi
                 Js[i] = J
                 Hs[i] = H
+        res = np.abs(P).max(axis=1) if ne else np.zeros(m)
+        res[~np.isfinite(res)] = np.nan
         A = Js[:, :, y]
         ok = np.isfinite(A).all(axis=(1, 2)) & np.isfinite(Hs).all(axis=(1, 2, 3))
         det = np.full(m, np.nan)
@@ -287,16 +299,17 @@ class Manifold:
                     inv = np.linalg.pinv(Ak)  # type: ignore[assignment]  # A is invertible wherever it matters (|det| >= 1/b_max)
                 # tr(A^-1 dA/dq_k) = sum_{a, c} inv[c, a] H[a, y[c], k]
                 grad[ok] = dk[:, None] * np.einsum("mca,mack->mk", inv, Hs[ok][:, :, y, :])
-        return det, grad
+        return res, det, grad
 
-    def unsafe_chords(self, X: np.ndarray) -> np.ndarray:
+    def unsafe_chords(self, X: np.ndarray, evaluated: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
         """Indices k of the chords X[k] -> X[k + 1] (points of M, (m, nx)) not certified to stay on
         X[k]'s side of the singularity locus; empty without avoidance.
 
         A chord is certified when det(Phi_y) has X[k]'s sign at both ends and at its midpoint in q,
         and its length in q is at most the first-order distance to the locus at both ends,
         ``|det| / |grad det|`` (so the linear model of det(Phi_y) from either end keeps its sign
-        along the whole chord; see docs/method.md).
+        along the whole chord; see docs/method.md).  ``evaluated``: (det, grad) of
+        :meth:`det_and_grad_many` at the points then the chords' midpoints, when the caller has them.
         """
         X = np.asarray(X, dtype=float)
         if not self.avoid or X.shape[0] < 2:
@@ -304,7 +317,7 @@ class Manifold:
         q = X[:, : self.nq]
         dq = self.diff(q[1:], q[:-1])
         n = q.shape[0]
-        det, grad = self.det_and_grad_many(np.concatenate([q, q[:-1] + 0.5 * dq]))
+        det, grad = evaluated if evaluated is not None else self.det_and_grad_many(np.concatenate([q, q[:-1] + 0.5 * dq]))
         dp, dm, gp = det[:n], det[n:], grad[:n]
         side = np.sign(X[:-1, -1])
         with np.errstate(all="ignore"):

@@ -171,7 +171,8 @@ def densify_leg(atlas: Atlas, chart_id: int, u0: np.ndarray, u1: np.ndarray, x0:
             raise EdgeFailure(edge, f"the transition leaves the domain: {man.domain_violation(x)}", numerical=False)
         return x
 
-    n = max(1, int(math.ceil(float(np.linalg.norm(u1 - u0)) / step)))
+    # (- 1e-9: a leg of k steps to rounding, e.g. |u| = r = 4 path_step, is k steps whatever its last bits)
+    n = max(1, int(math.ceil(float(np.linalg.norm(u1 - u0)) / step - 1e-9)))
     ts = [k / n for k in range(n + 1)]
     pts = [x0] + [point(t) for t in ts[1:-1]] + [x1]
     out_t, out_x = [ts[0]], [pts[0]]
@@ -428,7 +429,12 @@ def check_dense_path(man: Manifold, X: np.ndarray, step: float, *, tol: float = 
     if not np.isfinite(X).all():
         return "the path has non-finite coordinates"
     q = X[:, : man.nq]
-    res, det = man.residual_and_det_many(q)
+    n = len(X)
+    # one evaluation of the mechanism at the points and at the chords' midpoints in q
+    mids = q[:-1] + 0.5 * man.diff(q[1:], q[:-1]) if n > 1 else q[:0]
+    res_all, det_all, grad_all = man.evaluate_many(np.concatenate([q, mids])) if man.avoid else (
+        man.residual_and_det_many(q)[0], None, None)
+    res = res_all[:n]
     k = int(np.argmax(np.where(np.isnan(res), np.inf, res)))
     if not res[k] <= tol:
         return f"point {k} is off the C-space: max |Phi| = {res[k]:.3g} > {tol:g}"
@@ -449,6 +455,7 @@ def check_dense_path(man: Manifold, X: np.ndarray, step: float, *, tol: float = 
             return f"points {k} and {k + 1} are {gaps[k]:.6g} apart, more than path_step = {step:g}"
     if not man.avoid:
         return None
+    det = det_all[:n]
     side = np.sign(X[0, -1])
     bad = np.nonzero(~(det * side > 0.0))[0]
     if bad.size:
@@ -462,7 +469,7 @@ def check_dense_path(man: Manifold, X: np.ndarray, step: float, *, tol: float = 
     k = int(np.argmax(absb))
     if not absb[k] <= cast(float, man.b_max) * (1 + 1e-9):
         return f"point {k}: |b| = {absb[k]:.6g} exceeds b_max = {man.b_max:g}"
-    bad = man.unsafe_chords(X)
+    bad = man.unsafe_chords(X, evaluated=(det_all, grad_all))
     if bad.size:
         k = int(bad[0])
         return (f"the chord from point {k} to {k + 1} is not certified to keep the sign of det(Phi_y) "

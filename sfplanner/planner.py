@@ -16,7 +16,7 @@ from ._jit import excluding_compile_time
 from .errors import InternalError, QueryError
 from .manifold import Manifold
 from .options import AtlasOptions, QueryOptions, atlas_options, query_options
-from .path import EdgeFailure, PlanResult, assemble, check_dense_path, densify_leg, shortcut_pieces
+from .path import EdgeFailure, PlanResult, assemble, check_dense_path, densify_leg, shortcut_pieces, walk
 from .search import astar
 
 #: |det(Phi_y)| below this (relative to the scale of Phi_y) is a singular query.
@@ -238,7 +238,7 @@ def _follow(atlas: Atlas, legs, step: float, smooth: bool) -> list[np.ndarray]:
     for piece, b in zip(pieces, nodes[1:]):
         if isinstance(piece, tuple):
             chart_id, u0, u1, x0, x1, edge = piece
-            pts.extend(densify_leg(atlas, chart_id, u0, u1, x0, x1, step, edge)[1:])
+            pts.extend(_densify_either_way(atlas, chart_id, u0, u1, x0, x1, step, edge)[1:])
         else:
             pts.extend(piece)
         pts.append(b)
@@ -259,6 +259,38 @@ def _verified(man: Manifold, pts: list[np.ndarray], step: float, opts: AtlasOpti
     if why is not None:
         raise InternalError(f"internal error: the path the planner was about to return as found fails its "
                             f"final check ({why}); this is a bug of sfplanner, please report it with the query")
+
+
+def _densify_either_way(atlas: Atlas, chart_id: int, u0, u1, x0, x1, step: float, edge) -> list[np.ndarray]:
+    """:func:`~sfplanner.path.densify_leg` in the chart the leg leaves; when that fails, the retries:
+    the same leg followed in the other chart's tangent space (from x0's coordinates there to its
+    center x1), e.g. where the first chart's projection cannot follow M that far; then a straight
+    walk on M (:func:`~sfplanner.path.walk`).  Raises the first EdgeFailure when all fail."""
+    try:
+        return densify_leg(atlas, chart_id, u0, u1, x0, x1, step, edge)
+    except EdgeFailure:
+        a, b = edge
+        if a == b or b != _chart_at_end(atlas, b, x1):
+            raise
+        cb = atlas.charts[b]
+        u_start = cb.coords(atlas.manifold, x0)
+        try:
+            return densify_leg(atlas, b, u_start, np.zeros_like(u_start), x0, x1, step, edge)
+        except EdgeFailure:
+            pass
+        # last: a straight walk on M from x0 to x1, each step in the tangent space of the point it
+        # leaves (a fresh F_x at every step), checked like every path piece
+        opt = atlas.options
+        w = walk(atlas.manifold, x0, x1, step, tol=min(opt.newton_tol, 1e-12), max_iter=max(opt.newton_max_iter, 30),
+                 eps=opt.epsilon, coarse_step=max(step, min(4 * step, opt.r)))
+        if w is not None:
+            return [x0] + w[:-1]
+        raise
+
+
+def _chart_at_end(atlas: Atlas, b: int, x1) -> int:
+    """b when x1 is chart b's center (a center-to-center leg), else -1."""
+    return b if np.array_equal(atlas.charts[b].center, x1) else -1
 
 
 def _center_legs(atlas: Atlas, chain: list[int]):

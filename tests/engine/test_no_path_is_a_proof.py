@@ -85,7 +85,7 @@ def test_a_search_that_gives_up_returns_a_status_not_an_error(monkeypatch):
     monkeypatch.setattr(planner, "MAX_REPLANS", 2)
     z0 = 0.78
     s, g = np.array([np.sqrt(1 - z0 ** 2), 0, z0]), np.array([-np.sqrt(1 - z0 ** 2), 0, z0])
-    res = sf.plan(_capped_sphere(0.8), s, g, r=0.7, avoid_singularities=False, smooth=False)
+    res = sf.plan(_capped_sphere(0.8), s, g, r=0.9, avoid_singularities=False, smooth=False)
     assert res.status == "inconclusive" and "gave up after 2 transitions" in res.message, res.message
     assert res.path.shape == (0, 3)
 

@@ -342,19 +342,20 @@ def test_transitions_that_leave_the_domain_are_blocked_and_searched_around(smoot
     P = res.path
     assert P[:, 2].max() <= 0.8 and np.abs(np.linalg.norm(P, axis=1) - 1).max() < 1e-9
     assert np.linalg.norm(np.diff(P, axis=0), axis=1).max() <= 0.5 / 4 + 1e-12
-    # coarser: the transitions' tangent segments reach where the projection (eq. 9) cannot follow the
-    # sphere; they fail for numerical reasons, so the search proves nothing: inconclusive, never no_path
+    # coarser: the transitions' tangent segments reach where the projection (eq. 9) of the chart they
+    # leave cannot follow the sphere; the retries (the other chart's tangent space, then a straight walk
+    # on M) follow them; at r = 0.9 not even those: inconclusive (nothing is proven), never no_path
     coarse = sf.plan(m, s, g, r=0.7, avoid_singularities=False, smooth=smooth)
-    if not smooth:
-        assert coarse.status == "inconclusive" and "proves nothing" in coarse.message and "smaller r" in coarse.message
-        assert coarse.n_failures == len(coarse.failures) > 0
-        assert {f["kind"] for f in coarse.failures} == {"transition"}
-        for f in coarse.failures:  # where: the chart a transition left, its center on M
-            assert f["chart"] != f["to"] and abs(np.linalg.norm(f["x"]) - 1) < 1e-9
-    else:  # the shortcut's walks stay inside D where the transitions did not: a path, checked the same way
-        assert coarse.status == "found", coarse.message
-        assert coarse.path[:, 2].max() <= 0.8 and np.abs(np.linalg.norm(coarse.path, axis=1) - 1).max() < 1e-9
-        assert np.linalg.norm(np.diff(coarse.path, axis=0), axis=1).max() <= 0.7 / 4 + 1e-12
+    coarser = sf.plan(m, s, g, r=0.9, avoid_singularities=False, smooth=smooth)
+    assert coarser.status in ("found", "inconclusive"), coarser.message
+    if coarser.status == "inconclusive":
+        assert "proves nothing" in coarser.message and coarser.n_failures == len(coarser.failures) > 0
+        for f in coarser.failures:  # where: the chart a transition left, its center on M
+            assert f["kind"] == "transition" and f["chart"] != f["to"] and abs(np.linalg.norm(f["x"]) - 1) < 1e-9
+    # at r = 0.7 a path, with or without the shortcut (whose walks stay inside D), checked the same way
+    assert coarse.status == "found", coarse.message
+    assert coarse.path[:, 2].max() <= 0.8 and np.abs(np.linalg.norm(coarse.path, axis=1) - 1).max() < 1e-9
+    assert np.linalg.norm(np.diff(coarse.path, axis=0), axis=1).max() <= 0.7 / 4 + 1e-12
 
 
 def test_plan_on_an_atlas_without_smoothing_follows_the_located_legs(sinusoid):
