@@ -22,11 +22,12 @@ error message uses to show a user value.
 """
 from __future__ import annotations
 
-import reprlib
 from pathlib import Path
 from typing import Any
 
 import yaml
+
+from .errors import PREVIEW_CHARS, preview  # noqa: F401 - the bounded repr lives with the errors (no YAML)
 
 #: Largest YAML text read (bytes); a mechanism file is a few kB.
 MAX_BYTES = 1_000_000
@@ -36,8 +37,6 @@ MAX_DEPTH = 32
 MAX_ALIASES = 100
 #: Most nodes (scalars and collections) in a document once its aliases are expanded.
 MAX_NODES = 100_000
-#: Longest preview of a value in an error message (characters).
-PREVIEW_CHARS = 80
 
 
 class YamlLimitError(ValueError):
@@ -48,22 +47,6 @@ class YamlLimitError(ValueError):
         self.line = line
 
 
-_REPR = reprlib.Repr()
-_REPR.maxlevel = 3
-_REPR.maxlist = _REPR.maxtuple = _REPR.maxdict = _REPR.maxset = _REPR.maxfrozenset = 6
-_REPR.maxstring = 60
-_REPR.maxother = 60
-_REPR.maxlong = 40
-
-
-def preview(value: Any, limit: int = PREVIEW_CHARS) -> str:
-    """A ``repr`` of ``value`` of at most ``limit`` characters, doing bounded work however large
-    (or alias-shared) the value is: at most 6 items per collection, 3 levels deep."""
-    try:
-        text = _REPR.repr(value)
-    except Exception:  # noqa: BLE001 - a broken __repr__: say what it is
-        text = f"<{type(value).__name__}>"
-    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def _line(mark) -> int:

@@ -125,7 +125,8 @@ class Manifold:
         self._eval_det = getattr(mech, "evaluate_for_det", None)
         #: Newton projections take the Hessian at their first iterate only (and an exact one where
         #: they converge): a mechanism's opt-in (``quasi_newton``) where its Hessian is costly.
-        self.quasi_newton = bool(getattr(mech, "quasi_newton", False)) and self.avoid and getattr(mech, "evaluate_into", None) is None
+        self.quasi_newton = (bool(getattr(mech, "quasi_newton", False)) and self.avoid
+                             and getattr(mech, "evaluate_into", None) is None)
         # the mechanism's (q, params, phi, J, H) -> None, if any: the Newton loop evaluates into these arrays
         self._into = getattr(mech, "evaluate_into", None)
         self._into_params = np.ascontiguousarray(getattr(mech, "evaluate_params", np.zeros(0)), dtype=float)

@@ -47,7 +47,7 @@ from typing import Any
 
 import numpy as np
 
-from .._yaml import preview
+from ..errors import preview
 from ..errors import QueryError
 from ..manifold import Manifold
 from ..options import AtlasOptions
