@@ -455,6 +455,7 @@ def check_dense_path(man: Manifold, X: np.ndarray, step: float, *, tol: float = 
             return f"points {k} and {k + 1} are {gaps[k]:.6g} apart, more than path_step = {step:g}"
     if not man.avoid:
         return None
+    assert det_all is not None and grad_all is not None  # evaluated above whenever avoiding (for mypy)
     det = det_all[:n]
     side = np.sign(X[0, -1])
     bad = np.nonzero(~(det * side > 0.0))[0]
