@@ -25,6 +25,7 @@ from scipy.linalg import lapack
 
 from ._dense import lu_det, lu_factor, lu_solve
 from ._jit import njit
+from .coords import index_of
 from .errors import NumericalError, QueryError
 
 if TYPE_CHECKING:  # the contract a mechanism satisfies (sfplanner/contract.py)
@@ -75,17 +76,7 @@ class Manifold:
         fixed = dict(fixed or {})
         idx, val = [], []
         for key, value in fixed.items():
-            if isinstance(key, str):
-                if key not in mech.names:
-                    raise QueryError(f"fixed: unknown coordinate {key!r}; known: {list(mech.names)}")
-                k = list(mech.names).index(key)
-            else:
-                try:
-                    k = int(key)
-                except (TypeError, ValueError):
-                    raise QueryError(f"fixed: expected a coordinate index or name, got {key!r}") from None
-                if not 0 <= k < self.nq:
-                    raise QueryError(f"fixed: coordinate index {key!r} out of range 0..{self.nq - 1}")
+            k = index_of(mech.names, key, "fixed")
             try:
                 v = float(value)
             except (TypeError, ValueError):

@@ -15,6 +15,7 @@ import numpy as np
 
 from .atlas.atlas import Atlas
 from .atlas.chart import newton_project
+from .coords import index_of, wrap
 from .manifold import Manifold, point_failure
 
 #: The statuses of a :class:`PlanResult`, and what each proves (docs/method.md, "Statuses").
@@ -441,7 +442,7 @@ def check_dense_path(man: Manifold, X: np.ndarray, step: float, *, tol: float = 
     if man.nfix:
         err = q[:, man.fixed_idx] - man.fixed_val  # not man.diff: its columns are the fixed ones only
         per = man.is_periodic[man.fixed_idx]
-        err[:, per] -= 2 * math.pi * np.round(err[:, per] / (2 * math.pi))
+        err[:, per] = wrap(err[:, per])
         if not float(np.max(np.abs(err))) <= tol:
             return f"a fixed coordinate moved by {float(np.max(np.abs(err))):.3g}"
     for k in range(len(X)):
@@ -492,7 +493,7 @@ def verify_path(mech, path: np.ndarray, *, b_max: float | None = None, fixed: di
     dets = np.array([np.linalg.det(np.asarray(mech.jacobian(q))[:, y]) for q in path]) if len(path) else np.zeros(0)
     fixed_err = 0.0
     for k, v in (fixed or {}).items():
-        idx = list(mech.names).index(k) if isinstance(k, str) else int(k)
+        idx = index_of(mech.names, k, "verify_path: fixed")
         fixed_err = max(fixed_err, float(np.max(np.abs(path[:, idx] - v))) if len(path) else 0.0)
     sign_constant = bool(len(dets) == 0 or np.all(dets > 0) or np.all(dets < 0))
     max_b = float(np.max(1.0 / np.abs(dets))) if len(dets) else 0.0

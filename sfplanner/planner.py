@@ -13,6 +13,7 @@ import numpy as np
 
 from .atlas.atlas import Atlas, BudgetExhausted
 from ._jit import excluding_compile_time
+from .coords import wrap
 from .errors import InternalError, QueryError
 from .manifold import Manifold
 from .options import AtlasOptions, QueryOptions, atlas_options, query_options
@@ -51,7 +52,7 @@ def project_query(man: Manifold, q, which: str, snap_tol: float) -> np.ndarray:
     for k, v in zip(man.fixed_idx, man.fixed_val):
         err = q[k] - v
         if man.is_periodic[k]:
-            err = err - 2 * np.pi * np.round(err / (2 * np.pi))
+            err = float(wrap(err))
         if abs(err) > snap_tol:
             raise QueryError(f"{which}: {names[k]} = {q[k]:.6g} but it is fixed at {v:.6g}")
         q[k] = q[k] - err

@@ -9,6 +9,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from ..coords import indices_of
 from ..errors import QueryError
 
 
@@ -63,12 +64,10 @@ def result_columns(result: Any, coords: Sequence[str]) -> np.ndarray:
 
 def coord_indices(names: Sequence[str], coords: Sequence[str], what: str = "atlas") -> list[int]:
     names = tuple(names)
-    out = []
     for c in coords:
         if c not in names:
             raise QueryError(f"unknown coordinate {c!r}; the {what} has {list(names)}")
-        out.append(names.index(c))
-    return out
+    return indices_of(names, coords, what)
 
 
 def b_scale_of(atlas: Any) -> float:

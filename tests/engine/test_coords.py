@@ -1,0 +1,39 @@
+"""One home for name-to-index lookup and angle wrapping (sfplanner/coords.py)."""
+import math
+
+import numpy as np
+import pytest
+
+import sfplanner as sf
+from sfplanner import paper
+from sfplanner.coords import index_of, indices_of, wrap
+
+NAMES = ("q1", "q2", "q3")
+
+
+def test_index_of_names_and_indices():
+    assert [index_of(NAMES, k, "fixed") for k in ("q1", "q3", 1, np.int64(2))] == [0, 2, 1, 2]
+    assert indices_of(NAMES, ["q2", 0], "coords") == [1, 0]
+    for key, msg in (("q9", "fixed: unknown coordinate 'q9'; known: ['q1', 'q2', 'q3']"),
+                     (3, "fixed: coordinate index 3 out of range 0..2"), (-1, "out of range"),
+                     (True, "out of range"), (1.5, "out of range"), (None, "expected a coordinate index or name")):
+        with pytest.raises(sf.QueryError, match=msg.replace("[", r"\[").replace("]", r"\]")):
+            index_of(NAMES, key, "fixed")
+    with pytest.raises(sf.MechanismError):
+        index_of(NAMES, "zz", "bounds", error=sf.MechanismError)
+
+
+def test_wrap_is_the_nearest_turn():
+    d = np.array([0.0, math.pi - 1e-9, -math.pi + 1e-9, 3 * math.pi / 2, -7.0, 20.0])
+    w = wrap(d)
+    assert np.all(np.abs(w) <= math.pi) and np.allclose(np.cos(w), np.cos(d)) and np.allclose(np.sin(w), np.sin(d))
+    assert wrap(2 * math.pi) == 0.0
+
+
+def test_verify_path_names_an_unknown_fixed_coordinate():
+    mech = paper.sinusoid()
+    path = np.array([[0.5, 0.0, 0.0]])
+    with pytest.raises(sf.QueryError, match="unknown coordinate 'q7'"):  # was a bare ValueError from list.index
+        sf.verify_path(mech, path, fixed={"q7": 0.0})
+    with pytest.raises(sf.QueryError, match="unknown coordinate 'q7'"):
+        sf.plan(mech, paper.SINUSOID_QUERY["q_start"], paper.SINUSOID_QUERY["q_goal"], b_max=12, fixed={"q7": 0.0})
