@@ -420,6 +420,15 @@ def cmd_atlas(args) -> int:
     return EXIT["budget_exhausted"]
 
 
+def cmd_info(args) -> int:
+    mech = load_mech(args.mechanism)
+    report = getattr(mech, "report", None)
+    print(report() if report is not None else
+          f"mechanism {args.mechanism}: nq = {mech.nq}, ne = {mech.ne}, names {list(mech.names)}, "
+          f"actuated {[mech.names[i] for i in mech.actuated]}")
+    return 0
+
+
 def cmd_demo(args) -> int:
     from . import demos
 
@@ -492,6 +501,12 @@ def build_parser() -> argparse.ArgumentParser:
     a.add_argument("-o", "--output", required=True, help="atlas file to write")
     _common_options(a)
     a.set_defaults(func=cmd_atlas)
+
+    i = sub.add_parser("info", help="load a mechanism and print its report",
+                       description="Load a mechanism YAML file and print its one-screen report: joints, loops, "
+                       "rank, redundant rows dropped, mobility, actuation, home.")
+    i.add_argument("mechanism", help="mechanism YAML file (or 'sinusoid')")
+    i.set_defaults(func=cmd_info)
 
     d = sub.add_parser("demo", help="run one of the paper's examples and write its HTML",
                        description="Run one of the paper's examples: " + ", ".join(DEMOS))

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import logging
 import math
+import time
 import warnings
 from pathlib import Path
 from typing import Any, Mapping, Sequence
@@ -221,7 +222,14 @@ def _assemble_locked(pin: Any, model: Any, loops: Sequence[LoopSpec], spec: Mech
 
 
 def load_mechanism(path: str | Path) -> Mechanism:
-    """Load a mechanism from its YAML description (see docs/yaml.md)."""
+    """Load a mechanism from its YAML description (see docs/yaml.md); ``mech.load_seconds`` is the time taken."""
+    t0 = time.perf_counter()
+    mech = _load(path)
+    mech.load_seconds = time.perf_counter() - t0
+    return mech
+
+
+def _load(path: str | Path) -> Mechanism:
     import pinocchio as pin
 
     spec: MechanismSpec = read_spec(path)

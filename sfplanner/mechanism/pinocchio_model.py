@@ -137,6 +137,8 @@ class Mechanism:
                           "Fix: give 'home' values close to an assembled configuration", MechanismWarning,
                           stacklevel=3)
             assembled = samples
+        #: Whether the rank was taken at assembled configurations (else at random, open ones).
+        self.rank_at_closure = assembled is not samples
         jacs_a = [self.jacobian(q) for q in assembled]
         ranks = [assembly.numerical_rank(J) for J in jacs_a]
         r = max(ranks)
@@ -428,6 +430,38 @@ class Mechanism:
     def det_phi_y(self, q: np.ndarray) -> float:
         """det(Phi_y): the forward-singularity function (columns of the unactuated joints)."""
         return float(np.linalg.det(self.jacobian(q)[:, self.unactuated]))
+
+    def report(self) -> str:
+        """A one-screen summary: joints, loops, rank, redundant rows, mobility, actuation, home."""
+        kinds: dict[str, int] = {}
+        for k in self.joint_kinds:
+            kinds[k] = kinds.get(k, 0) + 1
+        act = [self.names[i] for i in self.actuated]
+        lines = [f"mechanism {self.source}",
+                 f"  joints: nq = {self.nq} (" + ", ".join(f"{v} {k}" for k, v in kinds.items()) + f"), "
+                 f"{self.periodic.size} periodic"]
+        for lp in self.loops_resolved:
+            axes = "world axes" if lp.axes < 0 else f"axes of {lp.frames[lp.axes]}"
+            what = (f"distance {lp.distance:g}" if lp.distance is not None
+                    else f"[{', '.join(lp.components)}] in {axes}")
+            lines.append(f"  loop {lp.name}: {lp.frames[0]} ~ {lp.frames[1]}: {what}")
+        n_assembled = len(getattr(self, "assembled_samples", ()))
+        where = ("where the loops close" if getattr(self, "rank_at_closure", True)
+                 else "where the loops are OPEN (none assembled: give home)")
+        lines.append(f"  equations: ne = {self.ne} = rank of Phi_q at {n_assembled} configuration(s) {where}")
+        lines.append("  redundant rows dropped: " + (", ".join(self.redundant_rows) if self.redundant_rows
+                                                     else "none"))
+        lines.append(f"  mobility: {self.mobility} = {self.nq} - {self.ne}; actuated: {act}")
+        if self.home is not None:
+            lines.append(f"  home: assembled (max |Phi| = {np.abs(self.phi(self.home)).max():.1e}), inside D, "
+                         f"det(Phi_y) = {self.det_phi_y(self.home):.4g} (working mode "
+                         f"{self.working_mode(self.home):+d})")
+        else:
+            lines.append("  home: none given")
+        secs = getattr(self, "load_seconds", None)
+        if secs is not None:
+            lines.append(f"  loaded in {secs:.3f} s")
+        return "\n".join(lines)
 
     def __repr__(self) -> str:
         act = [self.names[i] for i in self.actuated]
