@@ -25,3 +25,20 @@ def test_info_subcommand_prints_the_report(capsys, tmp_path):
     assert "redundant rows dropped: leg1.z" in out and "mobility: 3" in out
     assert main(["info", str(tmp_path / "nosuch.yaml")]) == 66
     assert "does not exist" in capsys.readouterr().err
+
+
+def test_the_minimal_example_of_docs_yaml_md_loads_as_described(tmp_path):
+    import re
+
+    doc = (URDF.parent / "docs" / "yaml.md").read_text()
+    part = doc[doc.index("## A minimal complete example"):doc.index("## The model suite")]
+    xml = re.search(r"```xml\n(.*?)```", part, re.S).group(1)
+    yml = re.search(r"```yaml\n(.*?)```", part, re.S).group(1)
+    (tmp_path / "four.urdf").write_text(xml)
+    (tmp_path / "four.yaml").write_text(yml)
+    from sfplanner.mechanism import load_mechanism
+
+    mech = load_mechanism(tmp_path / "four.yaml")
+    assert mech.redundant_rows == ("loop.z",) and mech.ne == 2 and mech.mobility == 1
+    assert mech.names.index("rocker") in mech.periodic
+    assert main(["info", str(tmp_path / "four.yaml")]) == 0
