@@ -13,6 +13,7 @@ import numpy as np
 
 from .atlas.atlas import Atlas, BudgetExhausted
 from ._jit import excluding_compile_time
+from ._newton import newton_held, two_norm
 from .coords import wrap
 from .errors import InternalError, QueryError
 from .manifold import Manifold
@@ -97,15 +98,11 @@ def _moved(man: Manifold, q_given, x: np.ndarray, which: str) -> list[str]:
 
 
 def _newton_onto_c(mech, q: np.ndarray, free: list[int]) -> np.ndarray | None:
-    """Gauss-Newton (minimum-norm steps) on Phi = 0 moving only the ``free`` coordinates."""
-    qq = q.copy()
-    for _ in range(50):
-        phi = mech.phi(qq)
-        if np.linalg.norm(phi) <= 1e-14:
-            return qq
-        J = mech.jacobian(qq)[:, free]
-        qq[free] -= np.linalg.lstsq(J, phi, rcond=None)[0]
-    return qq if np.linalg.norm(mech.phi(qq)) <= 1e-12 else None
+    """Gauss-Newton (minimum-norm steps) on Phi = 0 moving only the ``free`` coordinates
+    (:func:`sfplanner._newton.newton_held`): ||Phi|| <= 1e-14 within 50 steps, else <= 1e-12 after them."""
+    qq, _, ok = newton_held(lambda z, order: (mech.phi(z), mech.jacobian(z)), q.copy(), free, tol=1e-14,
+                            max_iter=50, norm=two_norm)
+    return qq if ok or np.linalg.norm(mech.phi(qq)) <= 1e-12 else None
 
 
 def _lift_checked(man: Manifold, q: np.ndarray, which: str) -> np.ndarray:

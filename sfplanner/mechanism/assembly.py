@@ -13,6 +13,7 @@ from typing import Callable, NamedTuple, Sequence
 
 import numpy as np
 
+from .._newton import newton_held
 from .spec import error
 
 TWO_PI = 2.0 * math.pi
@@ -84,19 +85,7 @@ def newton(evaluate: Evaluate, q: np.ndarray, held: np.ndarray, *, tol: float,
     Steps are capped at 0.5 in max-norm.  Returns ``(q, max |Phi|, converged)``; ``q`` is updated
     in place.
     """
-    free = np.nonzero(~held)[0]
-    res = math.inf
-    for _ in range(max_iter):
-        phi, J = evaluate(q, 1)
-        res = float(np.abs(phi).max())
-        if res < tol:
-            return q, res, True
-        dq, *_ = np.linalg.lstsq(J[:, free], -phi, rcond=None)
-        step = float(np.abs(dq).max())
-        if step > 0.5:
-            dq *= 0.5 / step
-        q[free] += dq
-    return q, res, False
+    return newton_held(evaluate, q, np.nonzero(~held)[0], tol=tol, max_iter=max_iter, max_step=0.5, strict=True)
 
 
 #: Random starts of the assembly at load time when no home is given.

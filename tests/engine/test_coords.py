@@ -37,3 +37,19 @@ def test_verify_path_names_an_unknown_fixed_coordinate():
         sf.verify_path(mech, path, fixed={"q7": 0.0})
     with pytest.raises(sf.QueryError, match="unknown coordinate 'q7'"):
         sf.plan(mech, paper.SINUSOID_QUERY["q_start"], paper.SINUSOID_QUERY["q_goal"], b_max=12, fixed={"q7": 0.0})
+
+
+def test_newton_held_moves_only_the_free_coordinates():
+    from sfplanner._newton import newton_held, two_norm
+
+    def circle(q, order):  # Phi = x^2 + y^2 - 1
+        return np.array([q[0] ** 2 + q[1] ** 2 - 1.0]), np.array([[2 * q[0], 2 * q[1]]])
+
+    q, res, ok = newton_held(circle, np.array([0.6, 2.0]), [1], tol=1e-12, max_iter=30)
+    assert ok and res <= 1e-12 and q[0] == 0.6 and abs(q[1] - 0.8) < 1e-12
+    # a step cap of 0.1 needs more iterations than 3
+    q, res, ok = newton_held(circle, np.array([0.6, 2.0]), [1], tol=1e-12, max_iter=3, max_step=0.1, norm=two_norm)
+    assert not ok and abs(q[1] - 1.7) < 1e-12 and res > 0.1
+    # strict: a residual equal to tol is not converged
+    assert newton_held(circle, np.array([0.0, 1.0]), [1], tol=0.0, max_iter=1, strict=True)[1:] == (0.0, False)
+    assert newton_held(circle, np.array([0.0, 1.0]), [1], tol=0.0, max_iter=1)[1:] == (0.0, True)

@@ -1,0 +1,50 @@
+"""Newton onto Phi(q) = 0 with some coordinates held: one home for both layers.
+
+The planner snaps a start/goal onto the C-space with it (:func:`sfplanner.planner.project_query`,
+holding the actuated and fixed coordinates) and the mechanism layer assembles and completes
+configurations with it (:func:`sfplanner.mechanism.assembly.newton`).  Each caller keeps its own
+tolerance, norm and step cap (they are part of its results).
+"""
+from __future__ import annotations
+
+import math
+from typing import Callable
+
+import numpy as np
+
+#: (q, order) -> (phi (ne,), J (ne, nq), ...): a mechanism's ``evaluate`` (order 1 at least).
+Evaluate = Callable[[np.ndarray, int], tuple]
+
+
+def max_abs(phi: np.ndarray) -> float:
+    return float(np.abs(phi).max()) if phi.size else 0.0
+
+
+def two_norm(phi: np.ndarray) -> float:
+    return float(np.linalg.norm(phi))
+
+
+def newton_held(evaluate: Evaluate, q: np.ndarray, free: np.ndarray | list[int], *, tol: float, max_iter: int,
+                max_step: float = math.inf, norm: Callable[[np.ndarray], float] = max_abs,
+                strict: bool = False) -> tuple[np.ndarray, float, bool]:
+    """Minimum-norm (least-squares) Newton steps on Phi(q) = 0 moving only the ``free`` coordinates.
+
+    Each of at most ``max_iter`` iterations evaluates Phi and Phi_q at q and stops there when
+    ``norm(Phi) <= tol`` (``< tol`` with ``strict``); otherwise it steps by
+    ``dq = -pinv(Phi_q[:, free]) Phi``, scaled down to ``max_step`` in max-norm.  ``q`` is updated
+    in place.  Returns ``(q, norm(Phi) at the last evaluation, converged)``.
+    """
+    free = np.asarray(free, dtype=int)
+    res = math.inf
+    for _ in range(max_iter):
+        out = evaluate(q, 1)
+        phi, J = out[0], out[1]
+        res = norm(phi)
+        if (res < tol) if strict else (res <= tol):
+            return q, res, True
+        dq, *_ = np.linalg.lstsq(J[:, free], -phi, rcond=None)
+        step = float(np.abs(dq).max()) if dq.size else 0.0
+        if step > max_step:
+            dq *= max_step / step
+        q[free] += dq
+    return q, res, False
