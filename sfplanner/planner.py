@@ -22,7 +22,7 @@ from .path import EdgeFailure, PlanResult, assemble, check_dense_path, densify_l
 from .search import astar
 
 #: |det(Phi_y)| below this (relative to the scale of Phi_y) is a singular query.
-SINGULAR_DET = 1e-12
+SINGULAR_DET_TOL = 1e-12
 MAX_REPLANS = 100
 
 
@@ -113,7 +113,7 @@ def _lift_checked(man: Manifold, q: np.ndarray, which: str) -> np.ndarray:
         J = mech.jacobian(q)
         det = 1.0 / float(man.b_of(x)) if np.isfinite(x[-1]) else 0.0
         scale = max(1.0, float(np.max(np.abs(J)))) ** len(man.y)
-        if not np.isfinite(x[-1]) or abs(det) <= SINGULAR_DET * scale:
+        if not np.isfinite(x[-1]) or abs(det) <= SINGULAR_DET_TOL * scale:
             raise QueryError(f"{which} is a forward singularity: det(Phi_y) = {det:.3g}")
     why = man.domain_violation(x)
     if why is not None:
