@@ -171,6 +171,16 @@ class Mechanism:
                 raise error(src, "actuated", f"unknown joint {a!r}; {closest(a, self.names)}",
                             "list joint names of the model (locked joints cannot be actuated)")
             act.append(self.names.index(a))
+        if len(act) < d and getattr(self, "rank_at_closure", False):
+            hint = self._idle_freedoms_hint(act)
+            raise error(src, "actuated",
+                        f"{len(act)} actuated joint(s) {list(actuated)} but the mobility is {d} "
+                        f"({self.nq} joints - {self.ne} independent loop equations"
+                        + (f"; redundant rows dropped: {list(self.redundant_rows)}" if self.redundant_rows else "")
+                        + f"): with the actuators held, {d - len(act)} freedom(s) remain: {hint}",
+                        "if they are idle (e.g. a rod spinning about its own axis, or a revolute closure written "
+                        "as a revolute on each side plus a pose loop), lock the joints named above (values at "
+                        "the assembled home); otherwise actuate more joints")
         if len(act) != d:
             raise error(src, "actuated",
                         f"{len(act)} actuated joint(s) {list(actuated)} but the mobility is {d} "
@@ -183,6 +193,54 @@ class Mechanism:
         mask = np.ones(self.nq, dtype=bool)
         mask[self.actuated] = False
         self.unactuated = np.nonzero(mask)[0]
+
+    def idle_freedoms(self, q: np.ndarray, actuated: Sequence[int] | None = None) -> list[dict[str, Any]]:
+        """Freedoms left at ``q`` with the ``actuated`` joints (indices; default :attr:`actuated`) held.
+
+        A basis of the null space of Phi_y (the other columns), normalised so that each vector
+        has a 1 at its own ``lock`` joint and 0 at the others' (pivoted QR): locking those joints
+        removes all of them.  Each entry: ``lock`` (joint name), ``value`` (its value at q),
+        ``joints`` {name: rate} (the motion, rates relative to the lock joint) and ``moving``
+        (the body frames that move).  Idle freedoms move a few small bodies only (a rod's spin).
+        """
+        from scipy.linalg import qr
+
+        pin = self._pin
+        act = list(self.actuated if actuated is None else actuated)
+        pas = [k for k in range(self.nq) if k not in act]
+        Jy = self.jacobian(q)[:, pas]
+        r = assembly.numerical_rank(Jy)
+        _, _, Vt = np.linalg.svd(Jy)
+        N = Vt[r:].T
+        k = N.shape[1]
+        if k == 0:
+            return []
+        _, _, piv = qr(N.T, pivoting=True)
+        lock = list(piv[:k])
+        Nr = N @ np.linalg.inv(N[lock])
+        m, d = self.pin_model, self._data
+        pin.computeJointJacobians(m, d, self.to_pinocchio(q))
+        pin.updateFramePlacements(m, d)
+        bodies = [i for i, f in enumerate(m.frames) if str(f.type).endswith("BODY")]
+        LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        Jb = {i: pin.getFrameJacobian(m, d, i, LWA) for i in bodies}
+        out = []
+        for c in range(k):
+            dq = np.zeros(self.nq)
+            dq[pas] = Nr[:, c]
+            joints = {self.names[pas[i]]: round(float(Nr[i, c]), 6) for i in range(len(pas)) if abs(Nr[i, c]) > 1e-6}
+            moving = [m.frames[i].name for i in bodies if np.abs(Jb[i] @ dq).max() > 1e-8]
+            out.append({"lock": self.names[pas[lock[c]]], "value": float(q[pas[lock[c]]]), "joints": joints,
+                        "moving": moving})
+        return out
+
+    def _idle_freedoms_hint(self, act: Sequence[int]) -> str:
+        q = self.assembled_samples[0]
+        parts = []
+        for i, f in enumerate(self.idle_freedoms(q, act)):
+            parts.append(f"#{i + 1} moves joints {list(f['joints'])} and bodies {f['moving']}")
+        locks = {f["lock"]: round(f["value"], 6) for f in self.idle_freedoms(q, act)}
+        return "; ".join(parts) + f"; to remove them: locked: {locks}"
 
     def _home_guess(self, home: Mapping[str, float] | np.ndarray) -> np.ndarray:
         src = self.source

@@ -126,3 +126,25 @@ def test_rank_is_taken_where_the_loops_close(rrr):
         assert np.abs(rrr.phi(q)).max() < 1e-9
     assert max(np.linalg.matrix_rank(rrr.jacobian(q)) for q in rrr.assembled_samples) == rrr.ne == 6
     assert threerrr.working_mode(rrr.home, rrr) == (1, 1, 1)
+
+
+def test_idle_freedom_is_reported_with_the_locked_entry_that_removes_it(tmp_path):
+    """A revolute closure written as a revolute on each side (T1, T2) plus a pose loop: their common
+    spin moves only the two tip links.  The actuator-count error names it and the 'locked' entry;
+    with that entry the mechanism loads with mobility 2."""
+    text = (URDF / "fivebar_pose.urdf").read_text()
+    line = next(ln for ln in text.splitlines() if 'name="leg1_tip_joint"' in ln)
+    new = line.replace('type="fixed"', 'type="continuous"').replace("</joint>", '<axis xyz="0 0 1"/></joint>')
+    (tmp_path / "m.urdf").write_text(text.replace(line, new))
+    base = ("urdf: m.urdf\nactuated: [A1, A2]\nloops:\n  - {name: tip, frames: [leg1_tip, leg2_tip_link], "
+            "constrain: pose, offsets: [[0, 0, 0.05], [0, 0, 0]]}\n"
+            "home: {A1: 1.2, C1: -0.9, A2: 1.9, C2: 0.9, T2: -2.0}\n")
+    msg = expect_error(tmp_path, base, "actuated", "mobility is 3", "1 freedom(s) remain", "locked:")
+    assert "leg1_tip_joint" in msg and "T2" in msg
+    mech_bodies = msg[msg.index("bodies"):msg.index("; to remove")]
+    assert "leg1_tip" in mech_bodies and "leg2_tip_link" in mech_bodies
+    assert "leg1_link1" not in mech_bodies and "leg2_link2" not in mech_bodies  # nothing else moves
+    lock = msg[msg.index("locked: {") + len("locked: "):msg.index("}", msg.index("locked: {")) + 1]
+    (tmp_path / "ok.yaml").write_text(base + f"locked: {lock}\n")
+    mech = load_mechanism(tmp_path / "ok.yaml")
+    assert mech.mobility == 2 and mech.ne == 3 and len(mech.names) == 5
