@@ -178,9 +178,10 @@ class Mechanism:
                         f"({self.nq} joints - {self.ne} independent loop equations"
                         + (f"; redundant rows dropped: {list(self.redundant_rows)}" if self.redundant_rows else "")
                         + f"): with the actuators held, {d - len(act)} freedom(s) remain: {hint}",
-                        "if they are idle (e.g. a rod spinning about its own axis, or a revolute closure written "
-                        "as a revolute on each side plus a pose loop), lock the joints named above (values at "
-                        "the assembled home); otherwise actuate more joints")
+                        f"name exactly {d} actuated joint(s), one per degree of freedom; or, if the freedoms left "
+                        "are idle (e.g. a rod spinning about its own axis, or a revolute closure written as a "
+                        "revolute on each side plus a pose loop), lock the joints named above (values at the "
+                        "assembled home)")
         if len(act) != d:
             raise error(src, "actuated",
                         f"{len(act)} actuated joint(s) {list(actuated)} but the mobility is {d} "
