@@ -356,3 +356,28 @@ def test_quasi_newton_projections_converge_to_the_same_manifold_with_an_exact_ja
     assert r.status == "found"
     det = 0.25 * r.path[:, 2] * np.sin(0.25 * (r.path[:, 1] ** 2 + r.path[:, 2] ** 2))
     assert (np.all(det > 0) or np.all(det < 0)) and np.abs(det).min() >= 1 / 12 * (1 - 1e-9)
+
+
+@pytest.mark.parametrize("c", [(0.5, 1.0, -0.7, 2.0), (-2.0, 2.5, 1.3, -0.4), (1.0, -0.3, 0.2, 1.0)])
+@pytest.mark.parametrize("factor", [-1.0, 2.0])
+def test_any_single_wrong_jacobian_or_hessian_entry_is_caught_and_named(c, factor):
+    phi, jac, hess = _trig_poly(c)
+    box = ([-1.5] * 3, [2.0] * 3)
+    for i in range(2):
+        for j in range(3):
+            def bad_jac(q, i=i, j=j):
+                J = jac(q)
+                J[i, j] *= factor
+                return J
+
+            with pytest.raises(sf.MechanismError, match=rf"jacobian disagrees .* entry \({i}, {j}\)"):
+                sf.ImplicitMechanism(phi, [0], *box, jacobian=bad_jac)
+    for i, j, k in [(0, 0, 0), (0, 1, 2), (1, 0, 1), (1, 2, 2)]:
+        def bad_hess(q, i=i, j=j, k=k):
+            H = hess(q)
+            H[i, j, k] *= factor
+            H[i, k, j] = H[i, j, k]
+            return H
+
+        with pytest.raises(sf.MechanismError, match=rf"hessian disagrees .* entry \({i}, ({j}, {k}|{k}, {j})"):
+            sf.ImplicitMechanism(phi, [0], *box, jacobian=jac, hessian=bad_hess)
