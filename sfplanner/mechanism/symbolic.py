@@ -160,7 +160,7 @@ def from_sympy(exprs: Any, symbols: Sequence[Any], actuated: Sequence[Any], lowe
     coordinate symbols, in the order of q; ``actuated``/``periodic``: symbols, names or indices;
     ``lower``/``upper``: bounds of q (eq. 1's domain D); ``params``: values of constant symbols
     (the kernel's ``evaluate_params``); ``names``: coordinate names (default the symbols' names).
-    The mechanism's ``evaluate_into`` is the generated kernel (``mech.source`` is its source),
+    The mechanism's ``evaluate_into`` is the generated kernel (``mech.generated_source`` is its source),
     its ``phi`` a compiled phi-only kernel; both are checked at construction like any other.
     """
     sp = _sympy()
@@ -210,5 +210,5 @@ def from_sympy(exprs: Any, symbols: Sequence[Any], actuated: Sequence[Any], lowe
                              periodic=_indices(periodic, syms, sp), evaluate_into=module.evaluate_into,
                              evaluate_params=pvals)
     #: The generated kernel's Python source.
-    mech.source = source
+    mech.generated_source = source
     return mech

@@ -32,7 +32,7 @@ def test_the_generated_kernel_gives_the_exact_derivatives():
     m = _sympy_sinusoid()
     ref = sinusoid()
     assert m.derivatives == {"jacobian": "fused", "hessian": "fused"}
-    assert "def evaluate_into(q, p, phi, J, H)" in m.source and m.evaluate_params.tolist() == [0.5, 0.25]
+    assert "def evaluate_into(q, p, phi, J, H)" in m.generated_source and m.evaluate_params.tolist() == [0.5, 0.25]
     rng = np.random.default_rng(7)
     for _ in range(30):
         q = rng.uniform([-1, -20, -20], [1, 20, 20])
@@ -137,3 +137,13 @@ def test_the_3rrr_given_every_way_finds_fig11_and_phi_alone_fig12():
         assert r.status == "found", (name, r.message)
         _check_rrr_path(r.path, 3.333)
     assert abs(fig12["phi"].length - fig12["hand-fused"].length) <= 0.01 * fig12["hand-fused"].length
+
+
+def test_a_symbolic_mechanism_atlas_saves_and_loads(tmp_path):
+    """The generated source is not taken for the mechanism's file (an atlas records ``source``)."""
+    m = _sympy_sinusoid()
+    assert getattr(m, "source", None) is None
+    atlas = sf.build_atlas(m, SQ["q_start"], b_max=12, r=0.5, max_charts=40)
+    atlas.save(tmp_path / "s.atlas")
+    back = sf.Atlas.load(tmp_path / "s.atlas", m)
+    assert len(back) == len(atlas)
