@@ -187,6 +187,16 @@ class Manifold:
             raise self._eval_error(NONFINITE, np.asarray(q, dtype=float))
         return det
 
+    def det_y_fast(self, q: np.ndarray) -> float:
+        """det(Phi_y(q)) for one q (nq,), through ``evaluate_into`` when the mechanism has one (no
+        allocation for ne = 1); NaN where it is not finite."""
+        if self._into is not None:
+            phi, J, H = self._det_scratch
+            self._into(np.ascontiguousarray(q, dtype=float), self._into_params, phi, J, H)
+            d = float(J[0, self.y[0]]) if self.ne == 1 else float(np.linalg.det(J[:, self.y]))
+            return d if math.isfinite(d) else math.nan
+        return float(self.det_y_many(np.asarray(q, dtype=float)[None, :])[0])
+
     def det_y_many(self, Q: np.ndarray) -> np.ndarray:
         """det(Phi_y) at each row of Q (m, nq) -> (m,); NaN where it is not finite."""
         return self.residual_and_det_many(Q)[1]

@@ -71,7 +71,7 @@ class Atlas:
         self._B = np.empty((0, manifold.nx, manifold.d))
         self.stats = {"newton_failures": 0, "eq11_rejections": 0, "eq12_rejections": 0,
                       "not_neighbor": 0, "singular_basis": 0, "sign_rejections": 0, "nonfinite": 0,
-                      "retried_expansions": 0}
+                      "retried_expansions": 0, "midpoint_checks": 0}
         #: Expansions and transitions that failed for numerical reasons (Newton did not converge, a
         #: projection left the ball, NaN/inf from the mechanism), after the retries: the first
         #: MAX_FAILURES_KEPT as dicts {"kind", "chart", "to", "x", "u", "why"}; their number is
@@ -286,7 +286,19 @@ class Atlas:
             self._last_reject = "the projection landed on the other side of the singularity locus"
             return None
         basis = np.empty((man.nx, man.d))
-        verdict = _accept(x, x0, Fx, chart.basis, opt.epsilon, basis)  # eqs. 11, 12 and the new basis
+        # eqs. 11, 12 and the new basis; with avoidance, whether x is farther from the center (in q) than
+        # the first-order distance to the singularity locus at x
+        verdict = _accept(x, x0, Fx, chart.basis, opt.epsilon, basis, chart.center, man.period,
+                          man.nq if man.avoid else -1)
+        if verdict == _FAR:  # then det(Phi_y) must keep its sign at the midpoint in q too
+            q = x[: man.nq]
+            mid = q + 0.5 * man.diff(chart.center[: man.nq], q)
+            self.stats["midpoint_checks"] += 1
+            if not man.det_y_fast(mid) * x[-1] > 0.0:
+                self.stats["sign_rejections"] += 1
+                self._last_reject = "det(Phi_y) changes sign between the chart and the projected point"
+                return None
+            verdict = _ACCEPTED
         if verdict != _ACCEPTED:
             self.stats[_REJECTIONS[verdict]] += 1
             self._last_reject = {_EQ11: "eq. 11 rejected it", _EQ12: "eq. 12 rejected it",
@@ -382,15 +394,18 @@ class Atlas:
         return load_atlas(cls, path, mechanism)
 
 
-_ACCEPTED, _EQ11, _SINGULAR, _EQ12 = 0, 1, 2, 3
+_ACCEPTED, _EQ11, _SINGULAR, _EQ12, _FAR = 0, 1, 2, 3, 4
 _REJECTIONS = {_EQ11: "eq11_rejections", _SINGULAR: "singular_basis", _EQ12: "eq12_rejections"}
 
 
 @njit
-def _accept(x, x0, Fx, Bi, eps, Q):
+def _accept(x, x0, Fx, Bi, eps, Q, center, period, nq):
     """Whether a projected point x (from the tangent point x0 of a chart with basis Bi) makes a
     new chart: eq. 11 (|x - x0| <= eps), a tangent basis of ker(Fx) written into Q (nx, d), and
-    eq. 12 (|det(Bi^T Q)| >= 1 - eps).  Returns _ACCEPTED or the first test that failed."""
+    eq. 12 (|det(Bi^T Q)| >= 1 - eps).  Returns _ACCEPTED or the first test that failed; or, with
+    ``nq >= 0`` (singularity avoidance: x = [q, beta], the last row of Fx the det row), _FAR when all
+    passed but x lies farther from ``center`` in q (periodic coordinates wrapped) than the first-order
+    distance to the locus at x, ``|det| / |grad det| = |Fx[-1, nq] beta| / |Fx[-1, :nq]|``."""
     dd = 0.0
     for c in range(x.shape[0]):
         v = x[c] - x0[c]
@@ -401,6 +416,20 @@ def _accept(x, x0, Fx, Bi, eps, Q):
         return _SINGULAR
     if abs(_det_cross(Bi, Q)) < 1.0 - eps:
         return _EQ12
+    if nq >= 0:
+        last = Fx.shape[0] - 1
+        g2 = 0.0
+        d2 = 0.0
+        for c in range(nq):
+            g2 += Fx[last, c] * Fx[last, c]
+            v = x[c] - center[c]
+            p = period[c]
+            if p > 0.0:
+                v -= p * np.round(v / p)
+            d2 += v * v
+        a = Fx[last, nq] * x[nq]
+        if d2 * g2 > a * a:
+            return _FAR
     return _ACCEPTED
 
 

@@ -129,3 +129,19 @@ def test_charts_on_the_other_side_of_the_locus_never_cut_or_neighbour_each_other
     # a chart on the same side, as near, is coordinated
     k = atlas.chart_at(man.lift(_on_c(4.0, 0.15)))
     assert atlas.neighbors(k).tolist() == [i]
+
+
+def test_no_chart_is_created_across_the_locus_from_its_parent():
+    # b_max = 1000, r = 0.8: in x = [q, b / b_max] the sheets come within a chart's reach; every new
+    # chart keeps its parent's sign of det(Phi_y), at its center and at the midpoint in q between them
+    mech = make_sinusoid()
+    atlas = sf.build_atlas(mech, _on_c(0.9, -4.53), b_max=1000, r=0.8, max_charts=1500)
+    C = atlas.centers
+    parents = np.array([c.parent for c in atlas.charts])
+    kids = np.nonzero(parents >= 0)[0]
+    assert kids.size > 100
+    q, qp = C[kids, :3], C[parents[kids], :3]
+    side = np.sign(det_y_sinusoid(qp))
+    assert np.all(np.sign(det_y_sinusoid(q)) == side)
+    assert np.all(np.sign(det_y_sinusoid(0.5 * (q + qp))) == side)
+    assert atlas.stats["sign_rejections"] > 0  # the tests did reject steps here
