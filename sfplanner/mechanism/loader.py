@@ -221,6 +221,36 @@ def _assemble_locked(pin: Any, model: Any, loops: Sequence[LoopSpec], spec: Mech
     return {k: float(q[i]) for k, i in idx.items()}
 
 
+def _mjcf_xml_info(xml_path: Path) -> tuple[list[str], list[tuple[str, str | None, str, str, bool]]]:
+    """Body names and the ``<connect>``/``<weld>`` equalities (tag, name, body1, body2, active), in
+    file order, read from the MJCF file itself (Pinocchio 4.1.0 drops equality names)."""
+    import xml.etree.ElementTree as ET
+
+    try:
+        root = ET.parse(str(xml_path)).getroot()
+    except Exception:  # Pinocchio parsed it; without our reading, names are not recovered
+        return [], []
+    bodies = [b.get("name") for wb in root.iter("worldbody") for b in wb.iter("body") if b.get("name")]
+    eqs = []
+    for eq in root.iter("equality"):
+        for c in eq:
+            if c.tag in ("connect", "weld"):
+                active = str(c.get("active", "true")).strip().lower() not in ("false", "0")
+                eqs.append((c.tag, c.get("name"), c.get("body1", ""), c.get("body2", ""), active))
+    return bodies, eqs
+
+
+def _mjcf_root_bodies(xml_path: Path) -> list[str]:
+    """Names of the bodies directly under ``<worldbody>`` (empty if the file cannot be read here)."""
+    import xml.etree.ElementTree as ET
+
+    try:
+        root = ET.parse(str(xml_path)).getroot()
+    except Exception:  # Pinocchio reports unreadable files
+        return []
+    return [b.get("name") or "<unnamed>" for wb in root.findall("worldbody") for b in wb.findall("body")]
+
+
 def load_mechanism(path: str | Path) -> Mechanism:
     """Load a mechanism from its YAML description (see docs/yaml.md); ``mech.load_seconds`` is the time taken."""
     t0 = time.perf_counter()
@@ -249,6 +279,12 @@ def _load(path: str | Path) -> Mechanism:
             visual = simple_shapes(pin, model)
         q_ref = pin.neutral(model)
     else:
+        roots = _mjcf_root_bodies(spec.model_path)
+        if len(roots) > 1:
+            raise error(src, "mjcf", f"{spec.model_path.name} has {len(roots)} bodies directly under <worldbody> "
+                        f"({roots[:8]}); Pinocchio 4.1.0's parser keeps only the first body tree and drops "
+                        f"{roots[1:8]}", "wrap the bodies of <worldbody> in one root body without a joint "
+                        "(<body name='ground'> ... </body>)")
         model, point_cons, frame_cons = _wrap_parse(src, fieldname, pin.buildModelAndConstraintsFromMJCF,
                                                     str(spec.model_path))
         check_joint_types(model, src, fieldname)
@@ -256,10 +292,34 @@ def _load(path: str | Path) -> Mechanism:
         if moved:
             warnings.warn(f"{src}: Pinocchio's MJCF parser ignored the joint 'pos' inherited from <default> "
                           f"classes for {moved}; sfplanner re-applied it", MechanismWarning, stacklevel=2)
+        xml_bodies, xml_eqs = _mjcf_xml_info(spec.model_path)
+        lost = [b for b in xml_bodies if not model.existFrame(b)]
+        if lost:
+            raise error(src, "mjcf", f"Pinocchio's MJCF parser dropped the bodies {lost[:8]} of "
+                        f"{spec.model_path.name} (Pinocchio 4.1.0 keeps only the first body tree under "
+                        "<worldbody>)", "wrap the bodies of <worldbody> in one root body without a joint "
+                        "(<body name='ground'> ... </body>)")
+        names_by_kind: dict[str, list[tuple[str | None, bool]]] = {"position": [], "pose": []}
+        for tag, nm, b1, b2, active in xml_eqs:
+            names_by_kind["position" if tag == "connect" else "pose"].append((nm, active))
         for kind, cons in (("position", point_cons), ("pose", frame_cons)):
-            for c in cons:
+            if len(names_by_kind[kind]) != len(cons):
+                tag = "connect" if kind == "position" else "weld"
+                raise error(src, "mjcf", f"{spec.model_path.name} has {len(names_by_kind[kind])} <{tag}> "
+                            f"equalities but Pinocchio's parser returned {len(cons)}",
+                            f"remove the <{tag}> equalities from the model file and write them as YAML loops "
+                            "(frames, offsets, constrain) instead")
+        used: set[str] = set()
+        for kind, cons in (("position", point_cons), ("pose", frame_cons)):
+            for c, (xml_name, active) in zip(cons, names_by_kind[kind]):
                 i = len(mjcf_loops)
-                name = c.name or f"{body_name(model, int(c.joint1_id))}-{body_name(model, int(c.joint2_id))}"
+                if not active:
+                    continue
+                name = xml_name or c.name or f"{body_name(model, int(c.joint1_id))}-{body_name(model, int(c.joint2_id))}"
+                base, k = name, 2
+                while name in used:
+                    name, k = f"{base}#{k}", k + 1
+                used.add(name)
                 fa, fb = f"{name}_anchor1", f"{name}_anchor2"
                 for fname, jid, M in ((fa, c.joint1_id, c.joint1_placement), (fb, c.joint2_id, c.joint2_placement)):
                     model.addFrame(pin.Frame(fname, int(jid), joint_frame(model, int(jid)), pin.SE3(M),
@@ -284,7 +344,11 @@ def _load(path: str | Path) -> Mechanism:
         if lp.name in by_name:
             if lp.frames is not None:
                 raise error(src, f"{lp.field}.name", f"loop {lp.name!r} already comes from the MJCF <equality>",
-                            "omit 'frames' to restrict that loop, or choose another name to add a loop")
+                            "omit 'frames' to restrict that loop, write {name: ..., disable: true} to drop it "
+                            "(and add your own loop under another name to replace it), or choose another name")
+            if lp.disable:
+                loops.remove(by_name[lp.name])
+                continue
             allowed = by_name[lp.name].constrain
             extra = [c for c in (lp.constrain or ()) if c not in allowed]
             if extra:
@@ -292,6 +356,9 @@ def _load(path: str | Path) -> Mechanism:
                             f"{extra} cannot be added", f"choose a subset of {list(allowed)}")
             loops[loops.index(by_name[lp.name])] = LoopSpec(lp.name, by_name[lp.name].frames, lp.constrain,
                                                             lp.field)
+        elif lp.frames is None and lp.disable:
+            raise error(src, f"{lp.field}.disable", f"loop {lp.name!r} is not an MJCF loop (MJCF loops: "
+                        f"{list(by_name)})", "name an MJCF loop to disable it")
         elif lp.frames is None:
             raise error(src, f"{lp.field}.frames", f"loop {lp.name!r} has no frames and is not an MJCF loop "
                         f"(MJCF loops: {list(by_name)})", "give frames: [frame_a, frame_b] or an MJCF loop name")

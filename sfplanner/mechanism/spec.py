@@ -41,7 +41,7 @@ SHORTHANDS: dict[str, tuple[str, ...]] = {
 #: ``axes`` of a loop: world axes, or those of its first or second frame.
 WORLD = "world"
 TOP_LEVEL_KEYS = ("urdf", "mjcf", "actuated", "loops", "bounds", "defaults", "locked", "home", "phi_scale")
-LOOP_KEYS = ("name", "frames", "constrain", "axes", "offsets", "distance")
+LOOP_KEYS = ("name", "frames", "constrain", "axes", "offsets", "distance", "disable")
 #: Most entries of ``actuated`` and of ``loops`` (a mechanism has tens of joints; the bound keeps
 #: every later check of a list linear in a small number).
 MAX_ENTRIES = 1000
@@ -82,6 +82,8 @@ class LoopSpec:
     offsets: tuple[tuple[float, float, float], tuple[float, float, float]] | None = None
     #: The constant distance (metres) of a ``distance`` loop.
     distance: float | None = None
+    #: Drop this MJCF loop (an entry without frames naming an MJCF equality).
+    disable: bool = False
 
 
 @dataclass(frozen=True)
@@ -242,6 +244,16 @@ def parse_spec(data: Any, source: Path) -> MechanismSpec:
             constrain = parse_constrain(lp["constrain"], source, f"{fld}.constrain")
         else:
             constrain = None if frames is None else SHORTHANDS["position"]
+        disable = lp.get("disable", False)
+        if not isinstance(disable, bool):
+            raise error(source, f"{fld}.disable", f"expected true or false, got {preview(disable)}",
+                        "write disable: true to drop an MJCF loop")
+        if disable and (frames is not None or "constrain" in lp):
+            raise error(source, f"{fld}.disable", f"loop {preview(name)}: disable applies to an MJCF loop named "
+                        "alone", "write {name: <MJCF loop>, disable: true} without frames or constrain")
+        if disable:
+            loops.append(LoopSpec(name=name, frames=None, constrain=None, field=fld, disable=True))
+            continue
         if frames is None and constrain is None:
             raise error(source, fld, f"loop {preview(name)} has neither frames nor constrain",
                         "to restrict an MJCF connect give 'constrain'; to add a loop give 'frames'")

@@ -1,0 +1,51 @@
+"""MJCF equalities read with their own names, two connects on one body pair, disabling one, and the
+bodies Pinocchio 4.1.0's parser drops."""
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from sfplanner.mechanism import load_mechanism
+
+from .test_spec_errors import expect_error
+
+XML = Path(__file__).resolve().parent / "data" / "fourbar_two_connects.xml"
+
+
+def load(path):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return load_mechanism(path)
+
+
+def test_two_connects_on_one_body_pair_close_a_hinge(tmp_path):
+    (tmp_path / "m.yaml").write_text(f"mjcf: {XML}\nactuated: [crank_j]\n")
+    mech = load(tmp_path / "m.yaml")
+    # the names of the file (Pinocchio drops them); pinB's rows are all redundant where the loop closes
+    assert {r.split(".")[0] for r in mech.rows + mech.redundant_rows} == {"pinA", "pinB"}
+    # planar: both z rows are identically zero; the x, y of the two points agree where the loop closes
+    assert {"pinA.z", "pinB.z"} <= set(mech.redundant_rows) and len(mech.redundant_rows) == 4
+    assert mech.ne == 2 and mech.mobility == 1
+    assert np.abs(mech.closure_residual(mech.home)).max() < 1e-9
+    q = mech.complete(fixed={"crank_j": 0.3}, guess=mech.home)
+    assert np.abs(mech.closure_residual(q)).max() < 1e-9
+
+
+def test_an_mjcf_loop_can_be_disabled(tmp_path):
+    (tmp_path / "m.yaml").write_text(f"mjcf: {XML}\nactuated: [crank_j]\nloops: [{{name: pinB, disable: true}}]\n")
+    mech = load(tmp_path / "m.yaml")
+    assert mech.loops == ("pinA",) and mech.redundant_rows == ("pinA.z",) and mech.mobility == 1
+    expect_error(tmp_path, f"mjcf: {XML}\nactuated: [crank_j]\nloops: [{{name: pinC, disable: true}}]\n",
+                 "loops[0].disable", "'pinC'", "pinA")
+    expect_error(tmp_path, f"mjcf: {XML}\nactuated: [crank_j]\nloops: [{{name: pinB, disable: 1}}]\n",
+                 "loops[0].disable", "true or false")
+
+
+def test_bodies_dropped_by_the_parser_are_an_error(tmp_path):
+    text = XML.read_text().replace('  <body name="ground">\n', "", 1).replace("  </body>\n  </worldbody>",
+                                                                              "  </worldbody>")
+    (tmp_path / "flat.xml").write_text(text)
+    msg = expect_error(tmp_path, "mjcf: flat.xml\nactuated: [crank_j]\n", "mjcf", "'rocker'", "root body")
+    assert "dropped" in msg
