@@ -124,6 +124,76 @@ def _mjcf_default_joint_pos(xml_path: Path) -> dict[str, np.ndarray]:
     return out
 
 
+def _mjcf_joint_refs(xml_path: Path) -> dict[str, tuple[float, tuple[float, float], float]]:
+    """Joints with a ``range`` (own or from ``<default>`` classes): name -> (ref, (lower, upper),
+    misscale) in radians / metres (``<compiler angle>`` honoured for hinges); ``misscale`` is the
+    factor Pinocchio 4.1.0 wrongly applies to a slide's range in a file in degrees (pi/180), else 1."""
+    import xml.etree.ElementTree as ET
+
+    root = ET.parse(str(xml_path)).getroot()
+    comp = root.find("compiler")
+    degrees = (comp.get("angle", "degree") if comp is not None else "degree").strip().lower() == "degree"
+    classes: dict[str, dict[str, str]] = {}
+
+    def walk_defaults(elem: Any, inherited: dict[str, str], name: str) -> None:
+        attrs = dict(inherited)
+        j = elem.find("joint")
+        if j is not None:
+            attrs.update(j.attrib)
+        classes[name] = attrs
+        for child in elem.findall("default"):
+            walk_defaults(child, attrs, child.get("class", name))
+
+    for top in root.findall("default"):
+        walk_defaults(top, {}, top.get("class", "main"))
+    out: dict[str, tuple[float, tuple[float, float], float]] = {}
+
+    def walk_bodies(elem: Any, childclass: str) -> None:
+        for body in elem.findall("body"):
+            cc = body.get("childclass", childclass)
+            for j in body.findall("joint"):
+                attrs = dict(classes.get(j.get("class", cc), {}))
+                attrs.update(j.attrib)
+                name, rng = attrs.get("name"), attrs.get("range")
+                kind = attrs.get("type", "hinge")
+                if name is None or rng is None or kind not in ("hinge", "slide"):
+                    continue
+                scale = np.pi / 180.0 if degrees and kind == "hinge" else 1.0
+                r = float(attrs.get("ref", 0.0)) * scale
+                lo, hi = (float(t) * scale for t in rng.split()[:2])
+                out[name] = (r, (lo, hi), np.pi / 180.0 if degrees and kind == "slide" else 1.0)
+            walk_bodies(body, cc)
+
+    for wb in root.findall("worldbody"):
+        walk_bodies(wb, "main")
+    return out
+
+
+def _fix_mjcf_ref_ranges(model: Any, xml_path: Path) -> list[str]:
+    """Pinocchio 4.1.0 keeps MuJoCo's q (q = ref is the model's pose) but shifts a joint's range by
+    -ref (and, in a file in degrees, scales a slide's range by pi/180); put the range back in
+    MuJoCo's q.  Applied only where the limits show the shift; returns the joints fixed."""
+    try:
+        refs = _mjcf_joint_refs(xml_path)
+    except Exception:  # the file parsed in Pinocchio; a failure here only skips the fix
+        return []
+    lo, hi = model.lowerPositionLimit.copy(), model.upperPositionLimit.copy()
+    fixed = []
+    for name, (ref, (a, b), k) in refs.items():
+        if not model.existJointName(name):
+            continue
+        jm = model.joints[int(model.getJointId(name))]
+        if jm.nq != 1:
+            continue
+        i = jm.idx_q
+        if (ref != 0.0 or k != 1.0) and abs(lo[i] - (k * a - ref)) < 1e-9 and abs(hi[i] - (k * b - ref)) < 1e-9:
+            lo[i], hi[i] = a, b
+            fixed.append(name)
+    if fixed:
+        model.lowerPositionLimit, model.upperPositionLimit = lo, hi
+    return fixed
+
+
 def _fix_mjcf_joint_offsets(pin: Any, model: Any, constraints: Sequence[Any], xml_path: Path) -> list[str]:
     """Re-apply joint ``pos`` inherited from MJCF defaults, which Pinocchio 4.1.0's parser drops.
 
@@ -288,6 +358,12 @@ def _load(path: str | Path) -> Mechanism:
         model, point_cons, frame_cons = _wrap_parse(src, fieldname, pin.buildModelAndConstraintsFromMJCF,
                                                     str(spec.model_path))
         check_joint_types(model, src, fieldname)
+        shifted = _fix_mjcf_ref_ranges(model, spec.model_path)
+        if shifted:
+            warnings.warn(f"{src}: Pinocchio's MJCF parser shifted (or, for slides in a file in degrees, "
+                          f"scaled) the range of {shifted}; sfplanner put it back in MuJoCo's coordinates (q = ref is "
+                          "the model's pose)", MechanismWarning,
+                          stacklevel=2)
         moved = _fix_mjcf_joint_offsets(pin, model, list(point_cons) + list(frame_cons), spec.model_path)
         if moved:
             warnings.warn(f"{src}: Pinocchio's MJCF parser ignored the joint 'pos' inherited from <default> "

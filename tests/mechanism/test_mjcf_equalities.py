@@ -49,3 +49,28 @@ def test_bodies_dropped_by_the_parser_are_an_error(tmp_path):
     (tmp_path / "flat.xml").write_text(text)
     msg = expect_error(tmp_path, "mjcf: flat.xml\nactuated: [crank_j]\n", "mjcf", "'rocker'", "root body")
     assert "dropped" in msg
+
+
+def test_joint_ranges_with_ref_are_in_mujocos_coordinates(tmp_path):
+    """Pinocchio keeps MuJoCo's q (q = ref is the file's pose) but shifts the range by -ref; the loader
+    puts the range back (radians, and degrees when <compiler angle> is the default)."""
+    import pinocchio as pin
+
+    from sfplanner.mechanism.loader import _fix_mjcf_ref_ranges
+
+    xml = Path(__file__).resolve().parent / "data" / "ref_joints.xml"
+    deg = tmp_path / "deg.xml"
+    deg.write_text(xml.read_text().replace('<compiler angle="radian"/>', "")
+                   .replace('range="-1 1.5" ref="0.5"', f'range="{-180 / np.pi} {1.5 * 180 / np.pi}" '
+                            f'ref="{0.5 * 180 / np.pi}"'))
+    for path in (xml, deg):
+        model = pin.buildModelFromMJCF(str(path))
+        np.testing.assert_allclose(model.lowerPositionLimit, [-1.5, -0.1], atol=1e-9)  # the parser's shift
+        assert _fix_mjcf_ref_ranges(model, path) == ["j", "k"]
+        np.testing.assert_allclose(model.lowerPositionLimit, [-1.0, 0.0], atol=1e-9)
+        np.testing.assert_allclose(model.upperPositionLimit, [1.5, 0.3], atol=1e-9)
+        # q = ref is the pose written in the file: body b at (1, 0, 0)
+        data = model.createData()
+        pin.framesForwardKinematics(model, data, np.array([0.5, 0.1]))
+        np.testing.assert_allclose(data.oMf[model.getFrameId("b")].translation, [1.0, 0.0, 0.0], atol=1e-12)
+        assert _fix_mjcf_ref_ranges(model, path) == []  # applied once: a fixed parser is left alone
