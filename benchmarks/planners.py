@@ -69,7 +69,8 @@ def run_planner(q: problems.Query, planner: str, seed: int = 0, time_limit: floa
            "charts": int(res.n_charts), "message": res.message}
     st = res.stats
     if planner == "rrt":
-        out.update(search_seconds=st.get("search_seconds"), samples=st.get("samples"), nodes=st.get("nodes"),
+        out.update(search_seconds=st.get("search_seconds"), first_path_seconds=st.get("first_connection_seconds"),
+                   samples=st.get("samples"), nodes=st.get("nodes"),
                    length_before_shortcut=st.get("length_before_shortcut"))
     if planner == "anytime":
         hist = st.get("history", [])
@@ -116,6 +117,8 @@ def summarize_rrt(runs: list[dict]) -> dict:
     med = (lambda k: statistics.median(r[k] for r in ok)) if ok else (lambda k: None)
     return {"runs": len(runs), "found_verified": len(ok),
             "statuses": {s: sum(r["status"] == s for r in runs) for s in {r["status"] for r in runs}},
+            "first_path_seconds_median": med("first_path_seconds"), "first_path_seconds_max":
+                max((r["first_path_seconds"] for r in ok), default=None),
             "search_seconds_median": med("search_seconds"), "seconds_median": med("seconds"),
             "seconds_max": max((r["seconds"] for r in ok), default=None),
             "charts_median": med("charts"), "length_median": med("length"),
@@ -171,7 +174,7 @@ def main(argv=None) -> int:
         rr = [run_planner(q, "rrt", s) for s in range(args.seeds)]
         entry["rrt"] = {"runs": rr, "summary": summarize_rrt(rr)}
         s = entry["rrt"]["summary"]
-        print(f"[{q.name}] rrt: {s['found_verified']}/{s['runs']} found, search {s['search_seconds_median']} s, "
+        print(f"[{q.name}] rrt: {s['found_verified']}/{s['runs']} found, first path {s['first_path_seconds_median']} s, "
               f"plan {s['seconds_median']} s, charts {s['charts_median']}, length {s['length_median']}", flush=True)
         at = run_planner(q, "anytime", time_limit=args.astar_limit if q.name not in PAPER else None)
         entry["anytime"] = at
