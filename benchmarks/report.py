@@ -316,6 +316,85 @@ FACTS = """## Facts printed beside the measurements (sources)
 """
 
 
+def _ompl_best(entry: dict):
+    """The OMPL configuration with the lowest median over runs that all returned a verified path, else
+    the one with most verified paths; (label, summary) or (None, None)."""
+    best = None
+    for o in entry.get("ompl", []):
+        s = o["summary"]
+        key = (s["found_verified"] < s["runs"], -s["found_verified"], s["seconds_median"] or math.inf)
+        if best is None or key < best[0]:
+            best = (key, f"{o['config']} ({o['goal']} goal)", s)
+    return (best[1], best[2]) if best else (None, None)
+
+
+def planners_section(pd: dict) -> list[str]:
+    """astar / rrt / anytime / OMPL on the paper's and the Stewart queries (benchmarks.planners)."""
+    meta = pd["meta"]
+    m = meta["machine"]
+    n = meta["seeds"]
+    L = ["## The three planners and OMPL, paper and Gough-Stewart queries (`python -m benchmarks.planners`)", "",
+         f"{m['date_utc']}, commit `{m.get('git_commit')}`, load average at start "
+         f"{', '.join(f'{v:.1f}' for v in m.get('load_average_at_start', []))} on {m['cores']} cores (shared with other "
+         f"jobs: compare ratios within this run); total {meta.get('total_seconds', float('nan')):.0f} s. `astar`: the "
+         "paper's A* (median of 3 runs on the paper's queries; one run with `time_limit` = "
+         f"{meta['astar_limit']:g} s in a process of its own on the Stewart queries). `rrt`: seeds 0..{n - 1}; *first "
+         "path* is the search's time to its first connection (before the shortcut and the checks), *plan* the whole "
+         "`sf.plan`. `anytime`: its first answer (the randomized planner's) and its final bound. OMPL: AtlasStateSpace "
+         f"and TangentBundleStateSpace + RRTConnect, seeds 1..{n}, {meta['ompl_budget']:g} s budget, `solve` time only "
+         "(raw goal = the angles as given; nearest = the nearest 2 pi copy). Every path passed the independent check of "
+         "`benchmarks/check.py` unless marked; lengths in x = [q, b / b_max] after each planner's shortcut/simplifier.", "",
+         "| query | d | planner | found | first path s (median) | plan s (median) | charts (median) | length (median) | length / A* |",
+         "|---|---|---|---|---|---|---|---|---|"]
+    targets = []
+    for name, e in pd["queries"].items():
+        a = e["astar"]
+        a_len = a.get("length")
+        def ratio(v):
+            return _f(v / a_len) if (v is not None and a_len) else "-"
+        L.append(f"| {name} | {e['d']} | astar | {a['status']} | {_f(a.get('seconds'))} | {_f(a.get('seconds'))} | "
+                 f"{a.get('charts')} | {_f(a_len)} | 1 |")
+        s = e["rrt"]["summary"]
+        found = (f"{s['found_verified']}/{s['runs']}" if s["found_verified"] or "no_path" not in s["statuses"]
+                 else ", ".join(f"{k} {v}/{s['runs']}" for k, v in sorted(s["statuses"].items())))
+        L.append(f"| {name} | {e['d']} | rrt | {found} | {_f(s['first_path_seconds_median'])} | "
+                 f"{_f(s['seconds_median'])} | {_f(s['charts_median'])} | {_f(s['length_median'])} | {ratio(s['length_median'])} |")
+        t = e["anytime"]
+        bound = t.get("bound")
+        bound = "inf (A* unfinished)" if bound == math.inf else _f(bound)
+        L.append(f"| {name} | {e['d']} | anytime | {t['status']} (bound {bound}) | {_f(t.get('first_seconds'))} | "
+                 f"{_f(t.get('seconds'))} | {t.get('charts')} | {_f(t.get('length'))} | {ratio(t.get('length'))} |")
+        for o in e.get("ompl", []):
+            os_ = o["summary"]
+            st = ", ".join(f"{k} {v}" for k, v in sorted(os_["statuses"].items()) if k != "found")
+            L.append(f"| {name} | {e['d']} | OMPL {o['config']} ({o['goal']}) | {os_['found_verified']}/{os_['runs']}"
+                     f"{' (' + st + ')' if st else ''} | {_f(os_['seconds_median'])} | - | {_f(os_['charts_median'])} | "
+                     f"{_f(os_['length_median'])} | {ratio(os_['length_median'])} |")
+        label, best = _ompl_best(e)
+        if e["expect"] == "found":
+            targets.append((name, e, s, label, best))
+    L += ["", "### Against the issue's targets", "",
+          "| query | rrt found | rrt first path s (median) | best OMPL (all seeds verified) | its median s | rrt / OMPL time | rrt length / A* length |",
+          "|---|---|---|---|---|---|---|"]
+    for name, e, s, label, best in targets:
+        a_len = e["astar"].get("length")
+        om = best["seconds_median"] if best else None
+        fp = s["first_path_seconds_median"]
+        L.append(f"| {name} | {s['found_verified']}/{s['runs']} | {_f(fp)} | {label or '-'} | {_f(om)} | "
+                 f"{_f(fp / om) if (fp and om) else '-'} | {_f(s['length_median'] / a_len) if (a_len and s['length_median']) else '- (A* found none)'} |")
+    L += ["", "### The exact-polytope A* against the dimension d", "",
+          "| query | d | status | seconds | charts | polytope vertices per chart (median / max) | faces per chart (median / max) | peak memory MB (process; before the A*) |",
+          "|---|---|---|---|---|---|---|---|"]
+    for name, e in pd["queries"].items():
+        a = e["astar"]
+        mem = f"{_f(a.get('maxrss_mb'))} ({_f(a.get('maxrss_before_mb'))})" if a.get("maxrss_mb") else "-"
+        L.append(f"| {name} | {e['d']} | {a['status']} | {_f(a.get('seconds'))} | {a.get('charts')} | "
+                 f"{_f(a.get('vertices_median'))} / {a.get('vertices_max', '-')} | {_f(a.get('faces_median'))} / "
+                 f"{a.get('faces_max', '-')} | {mem} |")
+    L.append("")
+    return L
+
+
 def weighted_section(wd: dict, q: dict | None) -> list[str]:
     """sfplanner's A* (w = 1, the baseline of the same run) against weighted A*."""
     m = wd["machine"]
@@ -463,6 +542,9 @@ def write(doc: Path, out: Path, tag: str = "") -> None:
     wd = _load(out, "weighted", tag)
     if wd:
         L += weighted_section(wd, q)
+    pd = _load(out, "planners", "")
+    if pd:
+        L += planners_section(pd)
     fd = _load(out, "formulation", "")
     if fd:
         L += formulation_section(fd)
