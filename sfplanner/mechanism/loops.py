@@ -137,6 +137,79 @@ def _translation_rows_jh(pos, Jf, Hraw, ta, tb, tc, trows, sc, phi, J, H):
                 H[row, j, k] = sc * (Hraw[a, k, j, c] - Hraw[b, k, j, c])
 
 
+@njit
+def _local_rows(pos, rot, Jf, Hraw, la, lb, lf, lc, lrows, sc, order, phi, J, H):
+    """Rows sc (R_f^T (p_a - p_b))[c] and, for order >= 1 / 2, their Jacobian / Hessian rows:
+    d/dq_j = R_f^T u_j with u_j = Jd_j - w_j x d; d2/dq_j dq_k = R_f^T (Hd_jk - w_k x u_j - Hw_jk x d
+    - w_j x Jd_k) (w the angular columns of frame f; Hraw[f, k, j, a] = dJ_f[a, j]/dq_k)."""
+    nv = Jf.shape[2]
+    u = np.empty((3, nv))
+    Jd = np.empty((3, nv))
+    w = np.empty((3, nv))
+    for t in range(lrows.shape[0]):
+        a, b, f, c, row = la[t], lb[t], lf[t], lc[t], lrows[t]
+        d0 = pos[a, 0] - pos[b, 0]
+        d1 = pos[a, 1] - pos[b, 1]
+        d2 = pos[a, 2] - pos[b, 2]
+        R0, R1, R2 = rot[f, 0, c], rot[f, 1, c], rot[f, 2, c]
+        phi[row] = sc * (R0 * d0 + R1 * d1 + R2 * d2)
+        if order == 0:
+            continue
+        for j in range(nv):
+            for m in range(3):
+                Jd[m, j] = Jf[a, m, j] - Jf[b, m, j]
+                w[m, j] = Jf[f, 3 + m, j]
+            u[0, j] = Jd[0, j] + d1 * w[2, j] - d2 * w[1, j]
+            u[1, j] = Jd[1, j] + d2 * w[0, j] - d0 * w[2, j]
+            u[2, j] = Jd[2, j] + d0 * w[1, j] - d1 * w[0, j]
+            J[row, j] = sc * (R0 * u[0, j] + R1 * u[1, j] + R2 * u[2, j])
+        if order == 1:
+            continue
+        for j in range(nv):
+            for k in range(nv):
+                hw0, hw1, hw2 = Hraw[f, k, j, 3], Hraw[f, k, j, 4], Hraw[f, k, j, 5]
+                T0 = (Hraw[a, k, j, 0] - Hraw[b, k, j, 0] - (w[1, k] * u[2, j] - w[2, k] * u[1, j])
+                      - (hw1 * d2 - hw2 * d1) - (w[1, j] * Jd[2, k] - w[2, j] * Jd[1, k]))
+                T1 = (Hraw[a, k, j, 1] - Hraw[b, k, j, 1] - (w[2, k] * u[0, j] - w[0, k] * u[2, j])
+                      - (hw2 * d0 - hw0 * d2) - (w[2, j] * Jd[0, k] - w[0, j] * Jd[2, k]))
+                T2 = (Hraw[a, k, j, 2] - Hraw[b, k, j, 2] - (w[0, k] * u[1, j] - w[1, k] * u[0, j])
+                      - (hw0 * d1 - hw1 * d0) - (w[0, j] * Jd[1, k] - w[1, j] * Jd[0, k]))
+                H[row, j, k] = sc * (R0 * T0 + R1 * T1 + R2 * T2)
+
+
+@njit
+def _distance_rows(pos, Jf, Hraw, da, db, dL, drows, sc, order, phi, J, H):
+    """Rows sc (|d|^2 - L^2) / (2 L), d = p_a - p_b, and their Jacobian / Hessian rows."""
+    nv = Jf.shape[2]
+    for t in range(drows.shape[0]):
+        a, b, L, row = da[t], db[t], dL[t], drows[t]
+        d0 = pos[a, 0] - pos[b, 0]
+        d1 = pos[a, 1] - pos[b, 1]
+        d2 = pos[a, 2] - pos[b, 2]
+        phi[row] = sc * (d0 * d0 + d1 * d1 + d2 * d2 - L * L) / (2.0 * L)
+        if order == 0:
+            continue
+        for j in range(nv):
+            J[row, j] = sc * (d0 * (Jf[a, 0, j] - Jf[b, 0, j]) + d1 * (Jf[a, 1, j] - Jf[b, 1, j])
+                              + d2 * (Jf[a, 2, j] - Jf[b, 2, j])) / L
+        if order == 1:
+            continue
+        for j in range(nv):
+            for k in range(nv):
+                acc = 0.0
+                for m in range(3):
+                    dd = pos[a, m] - pos[b, m]
+                    acc += ((Jf[a, m, j] - Jf[b, m, j]) * (Jf[a, m, k] - Jf[b, m, k])
+                            + dd * (Hraw[a, k, j, m] - Hraw[b, k, j, m]))
+                H[row, j, k] = sc * acc / L
+
+
+_NO_JF = np.zeros((1, 6, 1))
+_NO_H4 = np.zeros((1, 1, 1, 6))
+_NO_J = np.zeros((1, 1))
+_NO_H3 = np.zeros((1, 1, 1))
+
+
 class LoopSet:
     """The rows of Phi of a list of loops, and their evaluation.
 
@@ -172,6 +245,12 @@ class LoopSet:
                 tr = [i for i in rows if COMPONENTS.index(info[i][1]) < 3]
                 if ax:
                     self._local.append((sa, sb, (sa, sb)[lp.axes], ax, tr))
+        flat = [(sa, sb, sf, c, row) for sa, sb, sf, ax, rows in self._local for c, row in zip(ax, rows)]
+        self._lk = tuple(np.array([x[i] for x in flat], dtype=np.int64) for i in range(5))
+        self._dk = (np.array([x[0] for x in self._dist], dtype=np.int64),
+                    np.array([x[1] for x in self._dist], dtype=np.int64),
+                    np.array([x[2] for x in self._dist], dtype=float),
+                    np.array([x[3] for x in self._dist], dtype=np.int64))
         for i, (li, c) in enumerate(info):
             lp = loops[li]
             if c == DISTANCE or lp.axes >= 0:
@@ -251,12 +330,12 @@ class LoopSet:
             theta = pin.log3(Ra.T @ Rb)
             phi[rows] = theta[axes]
             rot_data.append((theta, Rb))
-        for sa, sb, sf, ax, rows in self._local:
-            phi[rows] = sc * (placements[sf].rotation.T @ (pos[sa] - pos[sb]))[ax]
-        for sa, sb, L, row in self._dist:
-            dv = pos[sa] - pos[sb]
-            phi[row] = sc * (dv @ dv - L * L) / (2.0 * L)
+        rot = np.array([M.rotation for M in placements]) if self._local else None
         if order == 0:
+            if self._local:
+                _local_rows(pos, rot, _NO_JF, _NO_H4, *self._lk, sc, 0, phi, _NO_J, _NO_H3)
+            if self._dist:
+                _distance_rows(pos, _NO_JF, _NO_H4, *self._dk, sc, 0, phi, _NO_J, _NO_H3)
             return (phi,)
         jf = Jf()
         nv = jf.shape[2]
@@ -271,38 +350,21 @@ class LoopSet:
             JR = AB @ W
             J[rows] = JR[axes]
             rot_jac.append((A, AB, W, JR))
-        local_jac = []
-        for sa, sb, sf, ax, rows in self._local:
-            R = placements[sf].rotation
-            dv = pos[sa] - pos[sb]
-            Jd = jf[sa, :3] - jf[sb, :3]  # (3, nv)
-            w = jf[sf, 3:]
-            u = Jd + np.cross(dv[:, None], w, axis=0)  # d/dq_j (R^T d) = R^T (Jd_j - w_j x d)
-            J[rows] = sc * (R.T @ u)[ax]
-            local_jac.append((R, dv, Jd, w, u))
-        for sa, sb, L, row in self._dist:
-            dv = pos[sa] - pos[sb]
-            J[row] = sc * (dv @ (jf[sa, :3] - jf[sb, :3])) / L
         if order == 1:
+            if self._local:
+                _local_rows(pos, rot, jf, _NO_H4, *self._lk, sc, 1, phi, J, _NO_H3)
+            if self._dist:
+                _distance_rows(pos, jf, _NO_H4, *self._dk, sc, 1, phi, J, _NO_H3)
             return phi, J
         hraw = Hraw()
         H = np.empty((ne, nv, nv))
         _translation_rows_jh(pos, jf, hraw, ta, tb, tc, trows, sc, phi, J, H)
-        if self._rot or self._local or self._dist:
+        if self._local:
+            _local_rows(pos, rot, jf, hraw, *self._lk, sc, 2, phi, J, H)
+        if self._dist:
+            _distance_rows(pos, jf, hraw, *self._dk, sc, 2, phi, J, H)
+        if self._rot:
             Hf = hraw.transpose(0, 3, 2, 1)  # Hf[f, a, j, k] = dJ_f[a, j]/dq_k
-        for (sa, sb, sf, ax, rows), (R, dv, Jd, w, u) in zip(self._local, local_jac):
-            Hd = Hf[sa, :3] - Hf[sb, :3]  # (3, nv, nv)
-            Hw = Hf[sf, 3:]
-            T = (Hd.transpose(1, 2, 0)                                # [j, k, :]
-                 - np.cross(w.T[None, :, :], u.T[:, None, :])         # - w_k x u_j
-                 - np.cross(Hw.transpose(1, 2, 0), dv)                # - (dw_j/dq_k) x d
-                 - np.cross(w.T[:, None, :], Jd.T[None, :, :]))       # - w_j x Jd_k
-            H[rows] = sc * np.einsum("ba,jkb->ajk", R, T)[ax]
-        for sa, sb, L, row in self._dist:
-            dv = pos[sa] - pos[sb]
-            Jd = jf[sa, :3] - jf[sb, :3]
-            Hd = Hf[sa, :3] - Hf[sb, :3]
-            H[row] = sc * (Jd.T @ Jd + np.einsum("a,ajk->jk", dv, Hd)) / L
         for (sa, sb, axes, rows), (theta, Rb), (A, AB, W, JR) in zip(self._rot, rot_data, rot_jac):
             dA = np.einsum("mab,mk->kab", jlog3_derivative(theta), JR)
             BW = Rb.T @ W
