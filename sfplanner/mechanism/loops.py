@@ -43,6 +43,8 @@ class Loop:
     axes: int = -1
     #: The length of a distance loop (component ``d``), metres.
     distance: float | None = None
+    #: The frames as the user named them (anchors shown as their links), for reports.
+    shown: tuple[str, str] | None = None
 
 
 def add_anchor_frames(pin: Any, model: Any, loops: Sequence[LoopSpec], source: str | Path) -> list[LoopSpec]:
@@ -73,7 +75,8 @@ def add_anchor_frames(pin: Any, model: Any, loops: Sequence[LoopSpec], source: s
             M = f.placement * pin.SE3(np.eye(3), np.array(off, dtype=float))
             model.addFrame(pin.Frame(new, int(f.parentJoint), fid, M, pin.FrameType.OP_FRAME))
             frames[k] = new
-        out.append(LoopSpec(lp.name, (frames[0], frames[1]), lp.constrain, lp.field, lp.axes, None, lp.distance))
+        out.append(LoopSpec(lp.name, (frames[0], frames[1]), lp.constrain, lp.field, lp.axes, None, lp.distance,
+                            shown=lp.frames))
     return out
 
 
@@ -98,7 +101,7 @@ def resolve_loops(model: Any, loops: Sequence[LoopSpec], source: str | Path,
                             f"{closest(fname, frame_names)}", "name a link (or fixed-joint child link) of the model")
             ids.append(int(model.getFrameId(fname)))
         resolved.append(Loop(lp.name, lp.frames, (ids[0], ids[1]), lp.constrain, lp.field, lp.name in auto,
-                             lp.axes, lp.distance))
+                             lp.axes, lp.distance, lp.shown))
     if not resolved:
         raise MechanismError(f"{src}: field 'loops': no loop closures: this is an open chain. Fix: add "
                              "loops (YAML 'loops:' or MJCF <equality><connect>)")
@@ -279,7 +282,7 @@ class LoopSet:
             comps = tuple(c for c in lp.components if c not in drop.get(lp.name, []))
             if comps:
                 kept.append(Loop(lp.name, lp.frames, lp.frame_ids, comps, lp.field, lp.from_mjcf, lp.axes,
-                                 lp.distance))
+                                 lp.distance, lp.shown))
         return LoopSet(kept)
 
     def evaluate_at(self, pin: Any, model: Any, data: Any, qp: np.ndarray, order: int,

@@ -500,10 +500,12 @@ class Mechanism:
                  f"  joints: nq = {self.nq} (" + ", ".join(f"{v} {k}" for k, v in kinds.items()) + f"), "
                  f"{self.periodic.size} periodic"]
         for lp in self.loops_resolved:
-            axes = "world axes" if lp.axes < 0 else f"axes of {lp.frames[lp.axes]}"
+            fr = lp.shown or lp.frames
+            axes = "world axes" if lp.axes < 0 else f"axes of {fr[lp.axes]}"
             what = (f"distance {lp.distance:g}" if lp.distance is not None
                     else f"[{', '.join(lp.components)}] in {axes}")
-            lines.append(f"  loop {lp.name}: {lp.frames[0]} ~ {lp.frames[1]}: {what}")
+            anchored = " (anchor offsets)" if lp.shown is not None else ""
+            lines.append(f"  loop {lp.name}: {fr[0]} ~ {fr[1]}{anchored}: {what}")
         n_assembled = len(getattr(self, "assembled_samples", ()))
         where = ("where the loops close" if getattr(self, "rank_at_closure", True)
                  else "where the loops are OPEN (none assembled: give home)")

@@ -84,6 +84,8 @@ class LoopSpec:
     distance: float | None = None
     #: Drop this MJCF loop (an entry without frames naming an MJCF equality).
     disable: bool = False
+    #: The frames as the user named them (before anchor frames replaced them), for reports.
+    shown: tuple[str, str] | None = None
 
 
 @dataclass(frozen=True)
