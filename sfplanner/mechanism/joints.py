@@ -39,6 +39,9 @@ _UNSUPPORTED_HINT = {
     "JointModelSpherical": "model a spherical joint as three revolute joints with concurrent axes",
     "JointModelSphericalZYX": "model a spherical joint as three revolute joints with concurrent axes",
     "JointModelTranslation": "model it as three prismatic joints",
+    "JointModelComposite": "several joints in one MJCF body become one composite joint in Pinocchio 4.1.0 (named "
+                           "Composite_<first joint>), which sfplanner does not support yet: give each joint its "
+                           "own body (nest a body without geometry, at pos 0, for each further joint)",
 }
 
 

@@ -74,3 +74,9 @@ def test_joint_ranges_with_ref_are_in_mujocos_coordinates(tmp_path):
         pin.framesForwardKinematics(model, data, np.array([0.5, 0.1]))
         np.testing.assert_allclose(data.oMf[model.getFrameId("b")].translation, [1.0, 0.0, 0.0], atol=1e-12)
         assert _fix_mjcf_ref_ranges(model, path) == []  # applied once: a fixed parser is left alone
+
+
+def test_several_joints_in_one_body_get_a_clear_error(tmp_path):
+    xml = Path(__file__).resolve().parent / "data" / "two_hinges_one_body.xml"
+    msg = expect_error(tmp_path, f"mjcf: {xml}\nactuated: [ja]\n", "mjcf", "Composite_ja", "own body")
+    assert "use revolute" not in msg
