@@ -191,7 +191,8 @@ class Progress:
             return
         extra = (f"open {info['frontier']:>7d}" if "frontier" in info else
                  f"nodes {info['nodes']:>7d}" if "nodes" in info else
-                 f"w {info['weight']:g} bound {info['bound']:.3g} length {info['length']:.4g}" if "bound" in info else "")
+                 f"{'rrt' if info['weight'] is None else 'w ' + format(info['weight'], 'g')} bound {info['bound']:.3g} "
+                 f"length {info['length']:.4g}" if "bound" in info else "")
         sys.stderr.write(f"\r  charts {info['charts']:>8d}   {extra}   {info['seconds']:7.1f} s ")
         sys.stderr.flush()
         self.shown = True

@@ -195,3 +195,17 @@ def test_cli_planner_and_seed(tmp_path, capsys):
     with pytest.raises(SystemExit) as exc:
         main(args + ["--planner", "prm"])
     assert exc.value.code == 64 and "invalid choice: 'prm'" in capsys.readouterr().err
+
+
+def test_cli_progress_line_shows_each_planners_report(capsys, monkeypatch):
+    from sfplanner.cli import Progress
+
+    p = Progress(quiet=False)
+    p.enabled = True  # as on a terminal
+    for info in ({"charts": 3, "frontier": 2, "seconds": 0.1}, {"charts": 5, "nodes": 40, "seconds": 0.2},
+                 {"charts": 7, "weight": None, "bound": math.inf, "length": 11.7, "seconds": 0.3},
+                 {"charts": 9, "weight": 1.5, "bound": 1.2, "length": 11.6, "seconds": 0.4}):
+        p(info)
+    err = capsys.readouterr().err
+    assert "open       2" in err and "nodes      40" in err and "rrt bound inf length 11.7" in err
+    assert "w 1.5 bound 1.2 length 11.6" in err
