@@ -80,3 +80,10 @@ def test_several_joints_in_one_body_get_a_clear_error(tmp_path):
     xml = Path(__file__).resolve().parent / "data" / "two_hinges_one_body.xml"
     msg = expect_error(tmp_path, f"mjcf: {xml}\nactuated: [ja]\n", "mjcf", "Composite_ja", "own body")
     assert "use revolute" not in msg
+
+
+def test_locking_a_joint_named_like_a_body_is_a_clear_error(tmp_path):
+    (tmp_path / "clash.xml").write_text(XML.read_text().replace('name="rocker_j"', 'name="rocker"'))
+    msg = expect_error(tmp_path, "mjcf: clash.xml\nactuated: [crank_j]\nlocked: {rocker: 0.0}\n", "locked",
+                       "'rocker'", "rename")
+    assert "Several frames" in msg or "same name" in msg
