@@ -18,6 +18,7 @@ nothing of URDF.
 from __future__ import annotations
 
 import math
+import time
 from typing import TYPE_CHECKING, Mapping, cast
 
 import numpy as np
@@ -26,7 +27,12 @@ from scipy.linalg import lapack
 from ._dense import lu_det, lu_factor, lu_solve
 from ._jit import njit
 from .coords import index_of
-from .errors import NumericalError, QueryError
+from .errors import NumericalError, QueryError, SfPlannerError
+
+
+class BudgetExhausted(SfPlannerError):
+    """Internal signal: max_charts or time_limit reached (while growing the atlas, projecting, or
+    following a path)."""
 
 if TYPE_CHECKING:  # the contract a mechanism satisfies (sfplanner/contract.py)
     from .contract import MechanismLike
@@ -120,6 +126,9 @@ class Manifold:
                              and getattr(mech, "evaluate_into", None) is None)
         # the mechanism's (q, params, phi, J, H) -> None, if any: the Newton loop evaluates into these arrays
         self._into = getattr(mech, "evaluate_into", None)
+        #: perf_counter() time after which every Newton projection (eq. 9) raises BudgetExhausted
+        #: (:meth:`check_deadline`; set by the planner for ``time_limit``, None: no limit).
+        self.deadline: float | None = None
         self._into_params = np.ascontiguousarray(getattr(mech, "evaluate_params", np.zeros(0)), dtype=float)
         self._into_out = (np.zeros(self.ne), np.zeros((self.ne, self.nq)), np.zeros((self.ne, self.nq, self.nq)))
         self._det_scratch = (np.zeros(self.ne), np.zeros((self.ne, self.nq)), np.zeros((self.ne, self.nq, self.nq)))
@@ -129,6 +138,11 @@ class Manifold:
         self._periodic_idx = np.nonzero(self.is_periodic)[0]
         names = list(mech.names)
         self.coordinate_names: tuple[str, ...] = tuple(names + (["b"] if self.avoid else []))
+
+    def check_deadline(self) -> None:
+        """Raise BudgetExhausted when :attr:`deadline` has passed."""
+        if self.deadline is not None and time.perf_counter() > self.deadline:
+            raise BudgetExhausted("time_limit reached")
 
     # -- geometry ------------------------------------------------------------------
     def diff(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -212,11 +226,15 @@ class Manifold:
             phi, J, H = self._det_scratch
             into, params = self._into, self._into_params
             for i in range(m):
+                if not i & 63:
+                    self.check_deadline()  # the final check of a long path stays in the budget
                 into(Q[i], params, phi, J, H)
                 P[i] = phi
                 Js[i] = J
         else:
             for i in range(m):
+                if not i & 63:
+                    self.check_deadline()  # the final check of a long path stays in the budget
                 try:
                     ev = self._mech_eval(Q[i], 1)
                 except NumericalError:  # a NaN/inf the mechanism reported itself: not finite here
@@ -264,12 +282,16 @@ class Manifold:
             phi, J, H = self._det_scratch
             into, params = self._into, self._into_params
             for i in range(m):
+                if not i & 63:
+                    self.check_deadline()  # the final check of a long path stays in the budget
                 into(Q[i], params, phi, J, H)
                 P[i] = phi
                 Js[i] = J
                 Hs[i] = H
         else:
             for i in range(m):
+                if not i & 63:
+                    self.check_deadline()  # the final check of a long path stays in the budget
                 try:
                     ev = self._mech_eval(Q[i], 2)
                 except NumericalError:  # a NaN/inf the mechanism reported itself: not finite here
@@ -425,6 +447,7 @@ class Manifold:
         reject anyway).
         """
         m = self
+        m.check_deadline()  # the time budget holds inside every loop that projects (BudgetExhausted)
         x = np.array(x0, dtype=float)
         x0 = x.copy() if origin is None else np.array(origin, dtype=float)
         F = np.empty(m.nf)

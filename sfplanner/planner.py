@@ -398,11 +398,19 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], options: Atlas
     if not man.same_side(x_s, x_g):
         atlas.deadline = atlas.progress = None
         return _empty(man, "no_path", _opposite_sides(man, x_s, x_g), atlas, t0, params)
-    g = atlas.chart_at(x_g, which="goal") if man.distance(x_s, x_g) > 0 else s
     try:
+        if man.distance(x_s, x_g) > 0:
+            atlas._check_budget()  # max_charts is exact: the goal's chart counts (max_charts=1: the start's only)
+            g = atlas.chart_at(x_g, which="goal")
+        else:
+            g = s
         chain, pts, n_blocked, failures, gave_up = _search_and_follow(
             atlas, s, g, step, expand=True, legs_for=lambda ch: _center_legs(atlas, ch),
             weight=qopts.heuristic_weight, smooth=bool(smooth))
+        if chain is not None:
+            if len(pts) < 2:  # start and goal in the same chart
+                pts = [x_s, x_g]
+            _verified(man, pts, step, opts)  # within the time budget too
     except BudgetExhausted as exc:
         return _empty(man, "budget_exhausted", f"budget exhausted after {len(atlas)} charts ({exc}); "
                       "no conclusion: raise max_charts/time_limit", atlas, t0, params)
@@ -418,9 +426,6 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], options: Atlas
         if not opts.avoid_singularities:
             msg = f"no path: the start's C-space component was exhausted ({len(atlas)} charts) at r = {opts.r:g}"
         return _empty(man, "no_path", msg, atlas, t0, params)
-    if len(pts) < 2:  # start and goal in the same chart
-        pts = [x_s, x_g]
-    _verified(man, pts, step, opts)
     q, bvals, length = assemble(man, pts, q_s)
     msg = f"found: {len(chain)} charts on the path, {len(atlas)} in the atlas"
     moved = _moved(man, q_start, x_s, "start") + _moved(man, q_goal, x_g, "goal")

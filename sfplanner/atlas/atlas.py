@@ -15,8 +15,8 @@ from typing import Callable
 
 import numpy as np
 
-from ..errors import QueryError, SfPlannerError
-from ..manifold import Manifold, _null_basis, point_failure
+from ..errors import QueryError
+from ..manifold import BudgetExhausted, Manifold, _null_basis, point_failure
 from ..options import AtlasOptions
 from .chart import Chart, newton_project
 from .polytope import CHANGED, REL_TOL, UNCHANGED, Polytope, PolytopeStore, _add_box, _equal_ball_cut
@@ -26,10 +26,6 @@ from .spatial_index import PointIndex
 
 #: How many numerical failures an atlas keeps the details of (all are counted).
 MAX_FAILURES_KEPT = 100
-
-
-class BudgetExhausted(SfPlannerError):
-    """Internal signal: max_charts or time_limit reached while growing the atlas."""
 
 
 class Atlas:
@@ -57,7 +53,6 @@ class Atlas:
         #: Wall time spent compiling kernels during the build (not counted in :attr:`seconds`).
         self.compile_seconds = 0.0
         self.n_failed_expansions = 0
-        self.deadline: float | None = None
         #: Optional callable taking a dict {"charts", "frontier", "seconds"}; called
         #: when the atlas's first chart is added, then about every 0.25 s while it grows (for
         #: progress displays).
@@ -79,6 +74,16 @@ class Atlas:
         self.numerical_failures: list[dict] = []
         self.n_numerical_failures = 0
         self._last_reject = ""
+
+    @property
+    def deadline(self) -> float | None:
+        """perf_counter() time of the time budget (None: none); it is the manifold's, so that every
+        Newton projection checks it: chart creation, alpha retries, densification, shortcuts."""
+        return self.manifold.deadline
+
+    @deadline.setter
+    def deadline(self, value: float | None) -> None:
+        self.manifold.deadline = value
 
     # -- public read-only views (for plots and users) ---------------------------------
     @property

@@ -79,11 +79,14 @@ def plan_anytime(man: Manifold, opts, x_s: np.ndarray, x_g: np.ndarray, *, q_sta
     if opts.time_limit is not None:
         atlas.deadline = t0 + opts.time_limit
     s = atlas.chart_at(x_s, which="start")
-    g = atlas.chart_at(x_g, which="goal") if man.distance(x_s, x_g) > 0 else s
     stopped = None
     exhausted = False
     unproven = False  # the search ended with numerical failures, or gave up: "no path" is not proven
     try:
+        g = s
+        if man.distance(x_s, x_g) > 0:
+            atlas._check_budget()  # max_charts is exact: the goal's chart counts
+            g = atlas.chart_at(x_g, which="goal")
         for w in weights:
             chain, pts, n_blocked, failures, gave_up = _search_and_follow(
                 atlas, s, g, step, expand=True, legs_for=lambda ch: _center_legs(atlas, ch), weight=w, smooth=smooth)
