@@ -3,7 +3,8 @@
 Exit codes: 0 path found; 1 no path (the start's component was exhausted); 2 budget
 exhausted (no conclusion); 64 usage error; 65 bad input (mechanism, configuration,
 option); 66 an input file is missing; 69 an optional dependency an option needs is not
-installed; 70 internal error; 73 an output file cannot be written.  Errors are one line on
+installed; 70 internal error; 73 an output file cannot be written; 130 interrupted (Ctrl-C,
+SIGINT: no traceback, no temporary file left).  Errors are one line on
 stderr, never a traceback (set SFPLANNER_DEBUG=1 to see one).  Every argument and output path
 is checked before any planning starts.
 """
@@ -11,21 +12,23 @@ from __future__ import annotations
 
 import argparse
 import ast
+import contextlib
 import json
 import math
 import operator
 import os
 import sys
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Iterator, Sequence
 
 import numpy as np
 
-from ._yaml import preview
+from .errors import preview
 from .planners import PLANNERS
 
 EXIT = {"found": 0, "no_path": 1, "budget_exhausted": 2, "inconclusive": 3}
 EXIT_USAGE, EXIT_DATA, EXIT_NOINPUT, EXIT_UNAVAILABLE, EXIT_SOFTWARE, EXIT_CANTCREAT = 64, 65, 66, 69, 70, 73
+EXIT_INTERRUPTED = 130  # 128 + SIGINT, as shells report it
 
 
 class CliError(Exception):
@@ -332,9 +335,20 @@ def _check_mech_args(args, mech, names: Sequence[str]) -> None:
         _known(names, [c.strip() for c in args.plot_coords.split(",")], "--plot-coords")
 
 
+@contextlib.contextmanager
+def _output(what: str, path) -> Iterator[None]:
+    """Writing an output file: an OSError (disk full, a file that cannot be replaced) is one line,
+    exit 73, like an output checked before planning."""
+    try:
+        yield
+    except OSError as exc:
+        raise CliError(f"{what}: cannot write {path}: {exc.strerror or exc}", EXIT_CANTCREAT) from None
+
+
 def _write_outputs(args, mech, res) -> None:
     if getattr(args, "json", None):
-        Path(args.json).write_text(json.dumps(res.to_dict(), indent=1))
+        with _output("--json", args.json):
+            Path(args.json).write_text(json.dumps(res.to_dict(), indent=1))
         say(args, f"  json: {args.json}")
     if getattr(args, "html", None):
         if not res.found:
@@ -342,7 +356,8 @@ def _write_outputs(args, mech, res) -> None:
         else:
             from . import export_html
 
-            export_html(mech, res, args.html, frame=getattr(args, "frame", None))
+            with _output("--html", args.html):
+                export_html(mech, res, args.html, frame=getattr(args, "frame", None))
             say(args, f"  html: {args.html}")
     if getattr(args, "plot", None):
         import matplotlib
@@ -353,7 +368,8 @@ def _write_outputs(args, mech, res) -> None:
         coords = tuple(c.strip() for c in args.plot_coords.split(",")) if args.plot_coords else None
         fig = plot_atlas(res, coords=coords) if coords else plot_atlas(res)
         fig = getattr(fig, "figure", fig)
-        fig.savefig(args.plot, dpi=120)
+        with _output("--plot", args.plot):
+            fig.savefig(args.plot, dpi=120)
         say(args, f"  plot: {args.plot}")
 
 
@@ -414,7 +430,8 @@ def cmd_atlas(args) -> int:
         atlas = build_atlas(mech, q_s, opts, query, fixed=fixed or None, progress=prog)
     finally:
         prog.done()
-    atlas.save(args.output)
+    with _output("--output", args.output):
+        atlas.save(args.output)
     say(args, f"{atlas.message}; {atlas.seconds:.2f} s; written to {args.output}")
     if atlas.complete:
         return EXIT["inconclusive"] if atlas.n_numerical_failures else 0
@@ -464,7 +481,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="sfplanner", description="Singularity-free path planning for closed-chain "
                      "manipulators (Bohigas et al., IEEE T-RO 2013).",
                      epilog="Exit codes: 0 found, 1 no path, 2 budget exhausted, 64 usage, 65 bad input, "
-                     "66 missing file, 69 missing optional dependency, 70 internal error, 73 cannot write output.")
+                     "66 missing file, 69 missing optional dependency, 70 internal error, 73 cannot write output, "
+                     "130 interrupted.")
     parser.add_argument("--version", action="version", version=f"sfplanner {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
@@ -521,8 +539,12 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     from .errors import InternalError, SfPlannerError
 
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        parser = build_parser()
+        args = parser.parse_args(argv)
+    except KeyboardInterrupt:
+        print("sfplanner: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
     debug = bool(os.environ.get("SFPLANNER_DEBUG"))
     try:
         return int(args.func(args))
@@ -541,7 +563,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_DATA
     except KeyboardInterrupt:
         print("sfplanner: interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
     except Exception as exc:  # a bug: say so in one line
         if debug:
             raise

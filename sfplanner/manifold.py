@@ -27,7 +27,7 @@ from scipy.linalg import lapack
 from ._dense import lu_det, lu_factor, lu_solve
 from ._jit import njit
 from .coords import index_of
-from .errors import NumericalError, QueryError, SfPlannerError
+from .errors import MechanismError, NumericalError, QueryError, SfPlannerError, preview
 
 
 class BudgetExhausted(SfPlannerError):
@@ -79,6 +79,9 @@ class Manifold:
         #: x's last coordinate is b / b_scale (see the module docstring).
         self.b_scale = b_scale
         self.y = np.asarray(mech.unactuated, dtype=int)
+        if fixed is not None and not isinstance(fixed, Mapping):
+            raise QueryError(f"fixed: expected a mapping of coordinate names or indices to values (e.g. "
+                             f"{{'q3': 0.0}}), got {type(fixed).__name__}")
         fixed = dict(fixed or {})
         idx, val = [], []
         for key, value in fixed.items():
@@ -182,16 +185,22 @@ class Manifold:
 
     # -- equations -----------------------------------------------------------------
     def _mech_eval(self, q: np.ndarray, order: int):
-        if order == 2 and self._eval_det is not None:
-            return self._eval_det(q)
-        if self._eval is not None:
-            return self._eval(q, order)
-        m = self.mech
-        if order == 0:
-            return (m.phi(q),)
-        if order == 1:
-            return m.phi(q), m.jacobian(q)
-        return m.phi(q), m.jacobian(q), m.hessian(q)
+        try:
+            if order == 2 and self._eval_det is not None:
+                return self._eval_det(q)
+            if self._eval is not None:
+                return self._eval(q, order)
+            m = self.mech
+            if order == 0:
+                return (m.phi(q),)
+            if order == 1:
+                return m.phi(q), m.jacobian(q)
+            return m.phi(q), m.jacobian(q), m.hessian(q)
+        except SfPlannerError:
+            raise
+        except Exception as exc:  # a user function raised mid-plan: a MechanismError, as at construction
+            raise MechanismError(f"the mechanism's equations failed when evaluated at q = "
+                                 f"{np.array2string(np.asarray(q), precision=6)}: {preview(exc, 200)}") from exc
 
     def det_y(self, q: np.ndarray) -> float:
         """det(Phi_y(q))."""

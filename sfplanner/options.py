@@ -7,10 +7,26 @@ which has the units of ``1 / det(Phi_y)``).
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, replace
 from typing import cast
 
+import numpy as np
+
 from .errors import QueryError
+
+
+def _plain_numbers(obj, reals: tuple[str, ...], integers: tuple[str, ...]) -> None:
+    """NumPy scalars (``np.float32(0.25)``, ``np.int64(100)``) become the Python numbers they are,
+    so that an option accepts whatever a Python number is accepted as (bools stay refused)."""
+    for name in reals + integers:
+        v = getattr(obj, name)
+        if isinstance(v, (bool, np.bool_)) or type(v) in (int, float) or v is None:
+            continue
+        if name in integers and isinstance(v, numbers.Integral):
+            object.__setattr__(obj, name, int(v))
+        elif name in reals and isinstance(v, numbers.Real):
+            object.__setattr__(obj, name, float(v) if not isinstance(v, numbers.Integral) else int(v))
 
 
 @dataclass(frozen=True)
@@ -69,6 +85,9 @@ class AtlasOptions:
     b_scale: float | None = None
 
     def __post_init__(self) -> None:
+        _plain_numbers(self, ("b_max", "r", "epsilon", "time_limit", "alpha_shrink", "min_alpha", "newton_tol",
+                              "b_scale"), ("max_charts", "newton_max_iter"))
+
         def positive(name: str, value, allow_none: bool = False) -> None:
             if value is None and allow_none:
                 return
@@ -132,6 +151,7 @@ class QueryOptions:
     heuristic_weight: float = 1.0
 
     def __post_init__(self) -> None:
+        _plain_numbers(self, ("path_step", "snap_tol", "heuristic_weight"), ())
         w = self.heuristic_weight
         if isinstance(w, bool) or not isinstance(w, (int, float)) or not math.isfinite(w) or w < 1:
             raise QueryError(f"option heuristic_weight must be a finite number >= 1, got {w!r}")

@@ -32,6 +32,7 @@ removed by the next save to the same path once its process is gone.
 """
 from __future__ import annotations
 
+import errno
 import hashlib
 import io
 import json
@@ -191,6 +192,9 @@ def save_atlas(atlas, path: str | os.PathLike) -> None:
     """Write ``atlas`` to ``path`` atomically (see the module docstring)."""
     path = Path(path)
     arrays = atlas_arrays(atlas, path)
+    if os.path.lexists(path) and not (path.is_file() or path.is_symlink()):
+        # a rename would replace a device (/dev/full), a FIFO or a socket with the file: refuse
+        raise OSError(errno.EEXIST, "it exists and is not a regular file; not replaced", str(path))
     path.parent.mkdir(parents=True, exist_ok=True)
     _remove_stale_tmp(path)
     tmp = _tmp_name(path)

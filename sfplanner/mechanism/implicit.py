@@ -12,7 +12,7 @@ from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
-from ..errors import MechanismError, NumericalError
+from ..errors import MechanismError, NumericalError, SfPlannerError, preview
 from .derivatives import (ComplexStep, DetDerivatives, batched_output, complex_output, first_mismatch, hessian_from_jacobian,
                           richardson, second_differences, tolerance)
 
@@ -29,6 +29,12 @@ def _finite(name: str, value: np.ndarray, q: np.ndarray) -> np.ndarray:
         f"the mechanism's {name} returned a non-finite value (NaN or inf) at q = "
         f"{np.array2string(np.asarray(q), precision=6)}"
     )
+
+
+def _failed(name: str, q, exc: Exception) -> MechanismError:
+    """The error for a user function that raised: the same at construction and mid-plan."""
+    return MechanismError(f"{name} failed when called with q = {np.array2string(np.asarray(q), precision=6)}: "
+                          f"{preview(exc, 200)}")
 
 
 class _Undefined(Exception):
@@ -198,9 +204,13 @@ class ImplicitMechanism:
         q0 = np.where(np.isfinite(lo), lo, np.where(np.isfinite(hi), hi, 0.0))
         q0[both] = 0.5 * (lo[both] + hi[both])
         try:
-            val = np.asarray(phi(q0), dtype=float).reshape(-1)
+            raw = phi(q0)
+            val = np.asarray(raw, dtype=float).reshape(-1)
         except Exception as exc:  # the user's function failed: say where
             raise MechanismError(f"phi failed when called with q of length {self.nq}: {exc!r}") from exc
+        if raw is None:
+            raise MechanismError(f"phi returned None at the probe point q = {q0.tolist()}; it must return the "
+                                 "residual Phi(q), an array of ne numbers (did it miss a 'return'?)")
         self.ne = int(val.size)
         if self.ne == 0 or self.ne >= self.nq:
             raise MechanismError(
@@ -430,6 +440,10 @@ class ImplicitMechanism:
     # -- helpers -----------------------------------------------------------------
     def indices(self, items: Iterable[int | str], what: str) -> np.ndarray:
         """Map coordinate indices or names to an int array, with a clear error."""
+        if isinstance(items, (str, np.str_)):
+            items = [items]
+        elif items is None or not isinstance(items, Iterable):
+            raise MechanismError(f"{what}: expected a list of coordinate indices or names, got {preview(items)}")
         out = []
         for it in items:
             if isinstance(it, (str, np.str_)):
@@ -447,17 +461,33 @@ class ImplicitMechanism:
         return np.asarray(out, dtype=int)
 
     # -- equations ---------------------------------------------------------------
+    def _call(self, name: str, fn, q, shape: tuple[int, ...]) -> np.ndarray:
+        """fn(q) as a float array of ``shape``: a raising user function is a MechanismError (as at
+        construction), a wrong shape or a non-finite value a NumericalError, naming q."""
+        try:
+            raw = fn(q)
+            value = None if raw is None else np.asarray(raw, dtype=float)
+        except SfPlannerError:
+            raise
+        except Exception as exc:  # the user's function (or its value) failed: say which and where
+            raise _failed(name, q, exc) from exc
+        if value is None or value.size != math.prod(shape):
+            got = "None" if value is None else str(value.shape)
+            raise NumericalError(f"the mechanism returned an array of the wrong shape at q = "
+                                 f"{np.array2string(np.asarray(q), precision=6)}: {name} {got}, expected {shape}")
+        return _finite(name, value.reshape(shape), q)
+
     def phi(self, q: np.ndarray) -> np.ndarray:
         """Loop-closure residual Phi(q), shape (ne,)."""
-        return _finite("phi", np.asarray(self._phi(q), dtype=float).reshape(-1), q)
+        return self._call("phi", self._phi, q, (self.ne,))
 
     def jacobian(self, q: np.ndarray) -> np.ndarray:
         """Phi_q(q), shape (ne, nq) (given, fused, or as :attr:`derivatives` says)."""
-        return _finite("jacobian", np.asarray(self._jac_src(q), dtype=float), q)
+        return self._call("jacobian", self._jac_src, q, (self.ne, self.nq))
 
     def hessian(self, q: np.ndarray) -> np.ndarray:
         """Second derivatives, shape (ne, nq, nq): H[i, j, k] = d^2 Phi_i / dq_j dq_k."""
-        return _finite("hessian", np.asarray(self._hess_src(q), dtype=float), q)
+        return self._call("hessian", self._hess_src, q, (self.ne, self.nq, self.nq))
 
     def evaluate(self, q: np.ndarray, order: int = 1) -> tuple[np.ndarray, ...]:
         """``(phi,)``, ``(phi, J)`` or ``(phi, J, H)`` for ``order`` 0, 1 or 2.
@@ -468,16 +498,21 @@ class ImplicitMechanism:
         """
         if order not in (0, 1, 2):
             raise ValueError(f"evaluate: order must be 0, 1 or 2, got {order!r}")
-        if self._fused is not None:
-            out = self._fused(q, order)
-            return out if len(out) == order + 1 else tuple(out[: order + 1])
-        phi = self._phi(q)
-        if order == 0:
-            return (phi,)
-        J = self._jac_src(q)
-        if order == 1:
-            return phi, J
-        return phi, J, self._hess_src(q)
+        try:
+            if self._fused is not None:
+                out = self._fused(q, order)
+                return out if len(out) == order + 1 else tuple(out[: order + 1])
+            phi = self._phi(q)
+            if order == 0:
+                return (phi,)
+            J = self._jac_src(q)
+            if order == 1:
+                return phi, J
+            return phi, J, self._hess_src(q)
+        except SfPlannerError:
+            raise
+        except Exception as exc:  # a user function raised mid-plan: wrapped as at construction
+            raise _failed("evaluate" if self._fused is not None else "phi/jacobian/hessian", q, exc) from exc
 
     def _evaluate_for_det(self, q: np.ndarray) -> tuple[np.ndarray, ...]:
         return self._det(q)
