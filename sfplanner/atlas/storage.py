@@ -470,10 +470,22 @@ def load_atlas(cls, path: str | os.PathLike, mechanism=None):
     if (man.nx, man.d) != data["bases"].shape[1:]:
         raise _err(path, f"the arrays are for nx, d = {data['bases'].shape[1:]}, the options give {(man.nx, man.d)}")
     centers = data["centers"]
+    if centers.shape[0]:  # |F| at every center, batched: Phi, the fixed coordinates, det(Phi_y) b - 1
+        q = centers[:, : man.nq]
+        res, det = man.residual_and_det_many(q)
+        res = np.where(np.isfinite(res), res, np.inf)
+        if man.nfix:
+            res = np.maximum(res, np.abs(q[:, man.fixed_idx] - man.fixed_val).max(axis=1))
+        if man.avoid:
+            with np.errstate(all="ignore"):
+                eq = np.abs(man.b_scale * det * centers[:, -1] - 1.0)
+            res = np.maximum(res, np.where(np.isfinite(eq), eq, np.inf))
+        bad = np.nonzero(~(res <= CENTER_TOL))[0]
+        if bad.size:
+            i = int(bad[0])
+            raise _err(path, f"member 'centers': chart {i}'s center is off the manifold "
+                       f"(|F| = {res[i]:.3g} > {CENTER_TOL:g})")
     for i in range(centers.shape[0]):
-        res = float(np.abs(man.F(centers[i])).max())
-        if not res <= CENTER_TOL:
-            raise _err(path, f"member 'centers': chart {i}'s center is off the manifold (|F| = {res:.3g} > {CENTER_TOL:g})")
         if man.in_domain(centers[i]) != bool(data["in_domain"][i]):
             raise _err(path, f"member 'in_domain': chart {i}'s flag disagrees with the domain D")
     atlas = cls(man, opts)

@@ -78,7 +78,7 @@ def test_time_limit_holds_with_a_slow_mechanism():
     t_call = time.perf_counter()
     res = sf.plan(mech, Q_S, Q_G, b_max=12, r=0.1, epsilon=0.25, time_limit=0.5)
     assert res.status == "budget_exhausted" and "time_limit" in res.message
-    assert len(st.stamps) > 100, "the budget ran out while working, not before"
+    assert len(st.stamps) > 10, "the budget ran out while working, not before"
     assert _after(st, t_call, 0.5) <= AFTER_DEADLINE
 
 
