@@ -45,6 +45,8 @@ LOOP_KEYS = ("name", "frames", "constrain", "axes", "offsets", "distance", "disa
 #: Most entries of ``actuated`` and of ``loops`` (a mechanism has tens of joints; the bound keeps
 #: every later check of a list linear in a small number).
 MAX_ENTRIES = 1000
+#: Longest problem statement in a MechanismError (characters; lists of known names fit).
+MAX_MESSAGE = 1000
 DEFAULT_KEYS = ("b_max", "b_scale", "r", "epsilon", "max_charts", "time_limit", "path_step")
 
 
@@ -53,6 +55,8 @@ def error(source: str | Path, fieldname: str, message: str, fix: str) -> Mechani
     ``message`` is shown with :func:`~sfplanner._yaml.preview`, bounded)."""
     if len(fieldname) > 100:
         fieldname = fieldname[:97] + "..."
+    if len(message) > MAX_MESSAGE:  # a value from the file (a 500 kB joint name) never in full
+        message = message[: MAX_MESSAGE - 300] + " ... " + message[-295:]
     return MechanismError(f"{source}: field '{fieldname}': {message}. Fix: {fix}")
 
 

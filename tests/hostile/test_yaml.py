@@ -160,3 +160,13 @@ def test_a_huge_number_in_a_mechanism_file(tmp_path):
     path.write_text(mechanism_with("defaults: {b_max: " + "9" * 400 + ", r: 0.1}"))
     with pytest.raises(MechanismError, match="field 'defaults.b_max'.*too large"):
         sf.load_mechanism(path)
+
+
+def test_a_500_kB_joint_name_is_shown_bounded(tmp_path):
+    path = tmp_path / "m.yaml"
+    path.write_text(mechanism_with("actuated: [" + "crank" * 100_000 + "]"))
+    with pytest.raises(MechanismError) as exc:
+        sf.load_mechanism(path)
+    msg = str(exc.value)
+    assert "field 'actuated'" in msg and "unknown joint" in msg and len(msg) < 1300
+    assert "Fix:" in msg  # the end of the message is kept
