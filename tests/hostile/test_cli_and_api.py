@@ -71,17 +71,24 @@ def test_an_output_that_fails_while_written_is_exit_73(tmp_path, capsys):
 
 def _interrupt(delay_after_ready: float) -> subprocess.CompletedProcess:
     """Run the console script's entry (sfplanner_entry.main) on a long query; SIGINT it
-    ``delay_after_ready`` s after the child says it is about to import sfplanner."""
-    code = ("import sys; print('ready', flush=True)\nimport sfplanner_entry\n"
+    ``delay_after_ready`` s after the child says it is about to import sfplanner (the entry module,
+    a few lines, is imported: the console script's own import is the only window left)."""
+    code = ("import sys\nimport sfplanner_entry  # the console script's first line; sfplanner is not imported yet\n"
+            "print('ready', flush=True)\n"
             "sys.exit(sfplanner_entry.main(['plan', 'sinusoid', '--start', '0,4.33,-0.38', '--goal', "
             "'0,-4.33,-0.38', '--b-max', '12', '--r', '0.005', '-q']))")
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    # kernels as plain Python: no compilation (nor a background one) in the child, whose timing
+    # would otherwise depend on numba's cache
+    env = dict(os.environ, PYTHONPATH=str(ROOT), SFPLANNER_JIT="python")
     proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             env=env, cwd=str(ROOT))
     assert proc.stdout.readline().strip() == "ready"
     time.sleep(delay_after_ready)
     proc.send_signal(signal.SIGINT)
-    out, err = proc.communicate(timeout=120)
+    try:
+        out, err = proc.communicate(timeout=120)
+    finally:
+        proc.kill()
     return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
 
 
