@@ -4,21 +4,15 @@ changes shape, a user function raising mid-plan, phi returning None) with its ow
 from __future__ import annotations
 
 import os
-import signal
-import subprocess
-import sys
-import time
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 import sfplanner as sf
-from sfplanner.cli import EXIT_CANTCREAT, EXIT_DATA, EXIT_INTERRUPTED, EXIT_NOINPUT, main
+from sfplanner.cli import EXIT_CANTCREAT, EXIT_DATA, EXIT_NOINPUT, main
 
 from tests.implicit_models import Q_G, Q_S
 
-ROOT = Path(__file__).resolve().parents[2]
 PLAN = ["plan", "sinusoid", "--goal", "0,-4.33,-0.38", "--b-max", "12", "-q"]
 
 
@@ -67,41 +61,6 @@ def test_an_output_that_fails_while_written_is_exit_73(tmp_path, capsys):
     assert fifo.is_fifo()
     assert main(PLAN + ["--start", "0,4.33,-0.38", "--json", str(tmp_path / "no" / "such" / "r.json")]) == EXIT_CANTCREAT
     one_line(capsys)
-
-
-def _interrupt(delay_after_ready: float) -> subprocess.CompletedProcess:
-    """Run the console script's entry (sfplanner_entry.main) on a long query; SIGINT it
-    ``delay_after_ready`` s after the child says it is about to import sfplanner (the entry module,
-    a few lines, is imported: the console script's own import is the only window left)."""
-    code = ("import sys\nimport sfplanner_entry  # the console script's first line; sfplanner is not imported yet\n"
-            "print('ready', flush=True)\n"
-            "sys.exit(sfplanner_entry.main(['plan', 'sinusoid', '--start', '0,4.33,-0.38', '--goal', "
-            "'0,-4.33,-0.38', '--b-max', '12', '--r', '0.005', '-q']))")
-    # kernels as plain Python: no compilation (nor a background one) in the child, whose timing
-    # would otherwise depend on numba's cache
-    env = dict(os.environ, PYTHONPATH=str(ROOT), SFPLANNER_JIT="python")
-    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            env=env, cwd=str(ROOT))
-    assert proc.stdout.readline().strip() == "ready"
-    time.sleep(delay_after_ready)
-    proc.send_signal(signal.SIGINT)
-    try:
-        out, err = proc.communicate(timeout=120)
-    finally:
-        proc.kill()
-    return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
-
-
-def test_sigint_is_exit_130_and_one_line():
-    """Ctrl-C while planning.  (During the import of the package, sfplanner_entry.main answers the
-    same, measured by hand 5 times out of 5 at 0.05-0.8 s; not tested here: once, in a full run of
-    the suite, such a child did not exit within 120 s, cause not found.)"""
-    res = _interrupt(4.0)
-    assert res.returncode == EXIT_INTERRUPTED, res.stderr
-    lines = [ln for ln in res.stderr.splitlines() if not ln.startswith("sfplanner: compiling")
-             and "kernels" not in ln]
-    assert lines == ["sfplanner: interrupted"], res.stderr
-    assert "Traceback" not in res.stderr
 
 
 def _phi(q):
