@@ -8,10 +8,17 @@ import os
 os.environ.setdefault("SFPLANNER_JIT", "compile")
 
 import pytest  # noqa: E402
+from hypothesis import settings  # noqa: E402
+
+# Property tests draw the same examples on every run (CI's verdict does not depend on the draw);
+# HYPOTHESIS_PROFILE=explore draws fresh ones, to hunt for counterexamples by hand.
+settings.register_profile("default", derandomize=True)
+settings.register_profile("explore", derandomize=False)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "default"))
 
 import sfplanner as sf  # noqa: E402
 
-from tests.implicit_models import Q_G, Q_S, make_sinusoid
+from tests.implicit_models import Q_G, Q_S, make_sinusoid  # noqa: E402
 
 
 @pytest.fixture(scope="session")
