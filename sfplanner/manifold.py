@@ -224,13 +224,14 @@ class Manifold:
         """det(Phi_y) at each row of Q (m, nq) -> (m,); NaN where it is not finite."""
         return self.residual_and_det_many(Q)[1]
 
-    def residual_and_det_many(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(max |Phi|, det(Phi_y)) at each row of Q (m, nq), each (m,), from one evaluation of the
-        mechanism per row (NaN where a value is not finite)."""
-        Q = np.ascontiguousarray(Q, dtype=float).reshape(-1, self.nq)
+    def _evaluate_rows(self, Q: np.ndarray, order: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Phi (m, ne), Phi_q (m, ne, nq) and, for ``order`` 2, Phi_qq (m, ne, nq, nq) (else an
+        empty array) at each row of Q (m, nq), one evaluation of the mechanism per row; NaN rows
+        where the mechanism reported a non-finite value itself."""
         m, ne, nq = Q.shape[0], self.ne, self.nq
         P = np.empty((m, ne))
         Js = np.empty((m, ne, nq))
+        Hs = np.empty((m, ne, nq, nq) if order == 2 else (0, ne, nq, nq))
         if self._into is not None:
             phi, J, H = self._det_scratch
             into, params = self._into, self._into_params
@@ -240,22 +241,39 @@ class Manifold:
                 into(Q[i], params, phi, J, H)
                 P[i] = phi
                 Js[i] = J
-        else:
-            for i in range(m):
-                if not i & 63:
-                    self.check_deadline()  # the final check of a long path stays in the budget
-                try:
-                    ev = self._mech_eval(Q[i], 1)
-                except NumericalError:  # a NaN/inf the mechanism reported itself: not finite here
-                    P[i] = np.nan
-                    Js[i] = np.nan
-                    continue
-                phi = np.asarray(ev[0], dtype=float).reshape(-1)
-                J = np.asarray(ev[1], dtype=float)
-                if J.shape != (ne, nq) or phi.shape != (ne,):
+                if order == 2:
+                    Hs[i] = H
+            return P, Js, Hs
+        for i in range(m):
+            if not i & 63:
+                self.check_deadline()  # the final check of a long path stays in the budget
+            try:
+                ev = self._mech_eval(Q[i], order)
+            except NumericalError:  # a NaN/inf the mechanism reported itself: not finite here
+                P[i] = np.nan
+                Js[i] = np.nan
+                if order == 2:
+                    Hs[i] = np.nan
+                continue
+            phi = np.asarray(ev[0], dtype=float).reshape(-1)
+            J = np.asarray(ev[1], dtype=float)
+            if phi.shape != (ne,) or J.shape != (ne, nq):
+                raise self._eval_error(BAD_SHAPE, Q[i])
+            P[i] = phi
+            Js[i] = J
+            if order == 2:
+                H = np.asarray(ev[2], dtype=float)
+                if H.shape != (ne, nq, nq):
                     raise self._eval_error(BAD_SHAPE, Q[i])
-                P[i] = phi
-                Js[i] = J
+                Hs[i] = H
+        return P, Js, Hs
+
+    def residual_and_det_many(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(max |Phi|, det(Phi_y)) at each row of Q (m, nq), each (m,), from one evaluation of the
+        mechanism per row (NaN where a value is not finite)."""
+        Q = np.ascontiguousarray(Q, dtype=float).reshape(-1, self.nq)
+        m, ne = Q.shape[0], self.ne
+        P, Js, _ = self._evaluate_rows(Q, 1)
         A = Js[:, :, self.y]
         res = np.abs(P).max(axis=1) if ne else np.zeros(m)
         res[~np.isfinite(res)] = np.nan
@@ -284,37 +302,7 @@ class Manifold:
         evaluation of the mechanism per row (see :meth:`det_and_grad_many`); NaN where not finite."""
         Q = np.ascontiguousarray(Q, dtype=float).reshape(-1, self.nq)
         m, ne, nq, y = Q.shape[0], self.ne, self.nq, self.y
-        P = np.empty((m, ne))
-        Js = np.empty((m, ne, nq))
-        Hs = np.empty((m, ne, nq, nq))
-        if self._into is not None:
-            phi, J, H = self._det_scratch
-            into, params = self._into, self._into_params
-            for i in range(m):
-                if not i & 63:
-                    self.check_deadline()  # the final check of a long path stays in the budget
-                into(Q[i], params, phi, J, H)
-                P[i] = phi
-                Js[i] = J
-                Hs[i] = H
-        else:
-            for i in range(m):
-                if not i & 63:
-                    self.check_deadline()  # the final check of a long path stays in the budget
-                try:
-                    ev = self._mech_eval(Q[i], 2)
-                except NumericalError:  # a NaN/inf the mechanism reported itself: not finite here
-                    P[i] = np.nan
-                    Js[i] = np.nan
-                    Hs[i] = np.nan
-                    continue
-                phi = np.asarray(ev[0], dtype=float).reshape(-1)
-                J, H = np.asarray(ev[1], dtype=float), np.asarray(ev[2], dtype=float)
-                if phi.shape != (ne,) or J.shape != (ne, nq) or H.shape != (ne, nq, nq):
-                    raise self._eval_error(BAD_SHAPE, Q[i])
-                P[i] = phi
-                Js[i] = J
-                Hs[i] = H
+        P, Js, Hs = self._evaluate_rows(Q, 2)
         res = np.abs(P).max(axis=1) if ne else np.zeros(m)
         res[~np.isfinite(res)] = np.nan
         A = Js[:, :, y]
