@@ -86,11 +86,9 @@ def _wrap_parse(src: Path, fieldname: str, fn, *args):
     return out
 
 
-def _mjcf_default_joint_pos(xml_path: Path) -> dict[str, np.ndarray]:
-    """Joints whose ``pos`` comes from a ``<default>`` class (not written on the joint itself)."""
-    import xml.etree.ElementTree as ET
-
-    root = ET.parse(str(xml_path)).getroot()
+def _mjcf_joint_classes(root: Any) -> dict[str, dict[str, str]]:
+    """The ``<joint>`` attributes each MJCF ``<default>`` class gives (inherited down the class
+    tree; the top class is "main"): class name -> attributes."""
     classes: dict[str, dict[str, str]] = {}
 
     def walk_defaults(elem: Any, inherited: dict[str, str], name: str) -> None:
@@ -104,6 +102,15 @@ def _mjcf_default_joint_pos(xml_path: Path) -> dict[str, np.ndarray]:
 
     for top in root.findall("default"):
         walk_defaults(top, {}, top.get("class", "main"))
+    return classes
+
+
+def _mjcf_default_joint_pos(xml_path: Path) -> dict[str, np.ndarray]:
+    """Joints whose ``pos`` comes from a ``<default>`` class (not written on the joint itself)."""
+    import xml.etree.ElementTree as ET
+
+    root = ET.parse(str(xml_path)).getroot()
+    classes = _mjcf_joint_classes(root)
     out: dict[str, np.ndarray] = {}
 
     def walk_bodies(elem: Any, childclass: str) -> None:
@@ -133,19 +140,7 @@ def _mjcf_joint_refs(xml_path: Path) -> dict[str, tuple[float, tuple[float, floa
     root = ET.parse(str(xml_path)).getroot()
     comp = root.find("compiler")
     degrees = (comp.get("angle", "degree") if comp is not None else "degree").strip().lower() == "degree"
-    classes: dict[str, dict[str, str]] = {}
-
-    def walk_defaults(elem: Any, inherited: dict[str, str], name: str) -> None:
-        attrs = dict(inherited)
-        j = elem.find("joint")
-        if j is not None:
-            attrs.update(j.attrib)
-        classes[name] = attrs
-        for child in elem.findall("default"):
-            walk_defaults(child, attrs, child.get("class", name))
-
-    for top in root.findall("default"):
-        walk_defaults(top, {}, top.get("class", "main"))
+    classes = _mjcf_joint_classes(root)
     out: dict[str, tuple[float, tuple[float, float], float]] = {}
 
     def walk_bodies(elem: Any, childclass: str) -> None:
