@@ -19,7 +19,7 @@ from ..errors import QueryError
 from ..manifold import BudgetExhausted, Manifold, _null_basis, point_failure
 from ..options import AtlasOptions
 from .chart import Chart, newton_project
-from .polytope import CHANGED, REL_TOL, UNCHANGED, Polytope, PolytopeStore, _add_box, _equal_ball_cut
+from .polytope import CHANGED, REL_TOL, UNCHANGED, Polytope, PolytopeStore, add_box, equal_ball_cut
 from .._dense import lu_det, lu_factor
 from .._jit import njit
 from .spatial_index import PointIndex
@@ -174,7 +174,7 @@ class Atlas:
         # the new polytope (the box) and every cut of it and of the candidates' (in candidate
         # order): one call, resumed when the store had to grow
         while True:
-            code = _coordinate(*store.arrays(), *store.box, self._C, self._B, idx, chart.center, basis, man.period,
+            code = _coordinate(store.arrays, store.box, self._C, self._B, idx, chart.center, basis, man.period,
                                4.0 * r * r, j, parent, REL_TOL * r, man.d - 1, state, linked)
             if code == UNCHANGED:
                 break
@@ -454,11 +454,12 @@ def _det_cross(Bi, Bj):
 
 
 @njit
-def _coordinate(V, M, N2, vs, vn, vc, maxn2, FN, Fo, Fown, fs, fn, fc, tops, BV, BM, BN, half, spare, C, B, idx, x,
-                basis, period, near2, j, parent, rel_tol, need, state, linked):
+def _coordinate(S, box, C, B, idx, x, basis, period, near2, j, parent, rel_tol, need, state, linked):
     """The neighbour coordination of a new chart j at x (basis (nx, d)) with the candidates
-    idx (K,), on the polytope store (its arrays and its box first): j's polytope is made
-    (the box, :func:`~sfplanner.atlas.polytope._add_box`), then cut by the ball of
+    idx (K,), on the polytope store (its :class:`~sfplanner.atlas.polytope.StoreArrays` S and
+    its :class:`~sfplanner.atlas.polytope.Box`); C (n, nx) and B (n, nx, d) are the charts'
+    centers and bases.  j's polytope is made
+    (the box, :func:`~sfplanner.atlas.polytope.add_box`), then cut by the ball of
     every candidate whose center lies strictly within 2r in j's tangent space, in order,
     then each such candidate's polytope by j's ball (:func:`_relative_coords` gives the
     tangent coordinates both ways).  ``linked[t]`` is set when a cut changed either
@@ -467,7 +468,7 @@ def _coordinate(V, M, N2, vs, vn, vc, maxn2, FN, Fo, Fown, fs, fn, fc, tops, BV,
     stops there and returns the store's status (grow it and call again); UNCHANGED when done.
     """
     if state[0] == 0:
-        code = _add_box(V, M, N2, vs, vn, vc, maxn2, FN, Fo, Fown, fs, fn, fc, tops, j, BV, BM, BN, half, spare)
+        code = add_box(S, j, box)
         if code > CHANGED:
             return code
         state[0] = 1
@@ -476,8 +477,7 @@ def _coordinate(V, M, N2, vs, vn, vc, maxn2, FN, Fo, Fown, fs, fn, fc, tops, BV,
     if state[0] == 1:
         for t in range(state[1], K):
             if cut_j[t]:
-                code = _equal_ball_cut(V, M, N2, vs, vn, vc, maxn2, FN, Fo, Fown, fs, fn, fc, tops, j, u_j[t],
-                                       n_j[t], idx[t], rel_tol, need)
+                code = equal_ball_cut(S, j, u_j[t], n_j[t], idx[t], rel_tol, need)
                 if code > CHANGED:
                     state[1] = t
                     return code
@@ -487,8 +487,7 @@ def _coordinate(V, M, N2, vs, vn, vc, maxn2, FN, Fo, Fown, fs, fn, fc, tops, BV,
         state[1] = 0
     for t in range(state[1], K):
         if cut_k[t]:
-            code = _equal_ball_cut(V, M, N2, vs, vn, vc, maxn2, FN, Fo, Fown, fs, fn, fc, tops, idx[t], u_k[t],
-                                   n_k[t], j, rel_tol, need)
+            code = equal_ball_cut(S, idx[t], u_k[t], n_k[t], j, rel_tol, need)
             if code > CHANGED:
                 state[1] = t
                 return code

@@ -15,11 +15,19 @@ coordination of a new chart with all its neighbours, every cut of every polytope
 involved, is one compiled call (:func:`sfplanner.atlas.atlas._coordinate`).  :class:`Polytope`
 is a view of one block (a standalone ``Polytope(d, r)`` has a store of its own).
 
+The kernels take the store's arrays grouped as one :class:`StoreArrays` (a NamedTuple: numba
+compiles it as a tuple of arrays) and the initial box as one :class:`Box`.  They are this
+module's public kernels, for the atlas's coordination kernel to call: :func:`add_box`,
+:func:`cut_store`, :func:`equal_ball_cut` (and :func:`outside_direction`).  Each returns a status:
+:data:`UNCHANGED`, :data:`CHANGED`, or the room it needs (:data:`NEED_V`, :data:`NEED_F`,
+:data:`NEED_W`; nothing was changed: :meth:`PolytopeStore.grow` makes it and the call is repeated).
+
 A chart is *open* while some vertex lies outside the ball (``|v| > r``).
 """
 from __future__ import annotations
 
 import itertools
+from typing import NamedTuple
 
 import numpy as np
 
@@ -37,15 +45,51 @@ SPARE_FACES = 8
 UNCHANGED, CHANGED, NEED_V, NEED_F, NEED_W = 0, 1, 2, 3, 4
 
 
+class StoreArrays(NamedTuple):
+    """The arrays of a :class:`PolytopeStore`, as its kernels take them (one argument).
+
+    Rows ``vs[p] .. vs[p] + vn[p] - 1`` of ``V``, ``M``, ``N2`` are polytope p's vertices (room
+    for ``vc[p]`` rows), rows ``fs[p] .. fs[p] + fn[p] - 1`` of ``FN``, ``Fo``, ``Fown`` its faces
+    (room for ``fc[p]``).  The kernels write into the arrays (never replace them); the store
+    re-packs the tuple when it reallocates one (growth).
+    """
+
+    V: np.ndarray  #: (capV, d) vertices
+    M: np.ndarray  #: (capV, W) uint64 face bit sets: bit k says the vertex lies on face k
+    N2: np.ndarray  #: (capV,) squared vertex norms
+    vs: np.ndarray  #: (capP,) int64 first vertex row of each polytope
+    vn: np.ndarray  #: (capP,) int64 number of vertices
+    vc: np.ndarray  #: (capP,) int64 vertex rows reserved
+    maxn2: np.ndarray  #: (capP,) largest squared vertex norm (0 when empty)
+    FN: np.ndarray  #: (capF, d) face normals
+    Fo: np.ndarray  #: (capF,) face offsets: ``FN[f] . u <= Fo[f]``
+    Fown: np.ndarray  #: (capF,) int64 the chart that made the face (-1: the box)
+    fs: np.ndarray  #: (capP,) int64 first face row of each polytope
+    fn: np.ndarray  #: (capP,) int64 number of faces
+    fc: np.ndarray  #: (capP,) int64 face rows reserved
+    tops: np.ndarray  #: (2,) int64 first free row of V and of FN
+
+
+class Box(NamedTuple):
+    """The initial polytope ``[-half, half]^d``, as :func:`add_box` writes it."""
+
+    V: np.ndarray  #: (2^d, d) vertices
+    M: np.ndarray  #: (2^d, W) uint64 face bit sets (faces 2k: +u_k, 2k+1: -u_k)
+    N: np.ndarray  #: (2d, d) face normals
+    half: float  #: every face's offset (BOX_MARGIN r)
+    spare: int  #: face rows reserved beyond the box's (SPARE_FACES)
+
+
 class PolytopeStore:
-    """The polytopes of one atlas (dimension d, radius r) in shared arrays.
+    """The polytopes of one atlas (dimension d, radius r) in shared arrays (:attr:`arrays`).
 
     Rows ``vs[p] .. vs[p] + vn[p] - 1`` of ``V`` (vertices, (capV, d)), ``M`` (face bit
     sets, (capV, W) uint64: bit k says the vertex lies on the polytope's face k) and
     ``N2`` (squared norms) are polytope p's; its faces are rows ``fs[p] .. fs[p] +
     fn[p] - 1`` of ``FN`` (normals), ``Fo`` (offsets) and ``Fown`` (the chart that made
     the face, -1 for the box's).  A block that outgrows its capacity moves to the end of
-    the arrays with twice the room; the arrays double when full.
+    the arrays with twice the room; the arrays double when full (and :attr:`arrays` is
+    re-packed: hold on to the tuple only while nothing grows).
     """
 
     def __init__(self, d: int, r: float, capacity: int = 64) -> None:
@@ -54,81 +98,75 @@ class PolytopeStore:
         self.d, self.r = int(d), float(r)
         half = BOX_MARGIN * self.r
         signs = np.array(list(itertools.product((1.0, -1.0), repeat=self.d)))
-        self._box_V = signs * half  # (2^d, d)
+        box_V = signs * half  # (2^d, d)
         words = (2 * self.d + 63) // 64
         box_M = np.zeros((len(signs), words), dtype=np.uint64)
         for v, row in enumerate(signs):
             for k, sgn in enumerate(row):
                 face = 2 * k if sgn > 0 else 2 * k + 1
                 box_M[v, face // 64] |= np.uint64(1) << np.uint64(face % 64)
-        self._box_M = box_M
-        self._box_N = np.zeros((2 * self.d, self.d))
+        box_N = np.zeros((2 * self.d, self.d))
         for k in range(self.d):
-            self._box_N[2 * k, k] = 1.0
-            self._box_N[2 * k + 1, k] = -1.0
+            box_N[2 * k, k] = 1.0
+            box_N[2 * k + 1, k] = -1.0
+        #: The initial box as :func:`add_box` takes it.
+        self.box = Box(box_V, box_M, box_N, half, SPARE_FACES)
         nbox = len(signs)
         cap = max(1, int(capacity))
-        self.V = np.zeros((cap * 2 * nbox, self.d))
-        self.M = np.zeros((cap * 2 * nbox, words), dtype=np.uint64)
-        self.N2 = np.zeros(cap * 2 * nbox)
-        self.FN = np.zeros((cap * (2 * self.d + SPARE_FACES), self.d))
-        self.Fo = np.zeros(cap * (2 * self.d + SPARE_FACES))
-        self.Fown = np.full(cap * (2 * self.d + SPARE_FACES), -1, dtype=np.int64)
-        self.vs, self.vn, self.vc = (np.zeros(cap, dtype=np.int64) for _ in range(3))
-        self.fs, self.fn, self.fc = (np.zeros(cap, dtype=np.int64) for _ in range(3))
-        self.maxn2 = np.zeros(cap)
-        self.tops = np.zeros(2, dtype=np.int64)  # first free row of V and of FN
+        nv, nf = cap * 2 * nbox, cap * (2 * self.d + SPARE_FACES)
+        ints = [np.zeros(cap, dtype=np.int64) for _ in range(6)]
+        #: The arrays, grouped as the kernels take them (re-packed when one is reallocated).
+        self.arrays = StoreArrays(
+            V=np.zeros((nv, self.d)), M=np.zeros((nv, words), dtype=np.uint64), N2=np.zeros(nv),
+            vs=ints[0], vn=ints[1], vc=ints[2], maxn2=np.zeros(cap),
+            FN=np.zeros((nf, self.d)), Fo=np.zeros(nf), Fown=np.full(nf, -1, dtype=np.int64),
+            fs=ints[3], fn=ints[4], fc=ints[5], tops=np.zeros(2, dtype=np.int64))
         self.count = 0
 
     # -- growth ------------------------------------------------------------------
     def _reserve_rows(self, need_v: int = 0, need_f: int = 0) -> None:
         """Room for need_v more vertex rows and need_f more face rows after the tops."""
-        if self.tops[0] + need_v > self.V.shape[0]:
-            cap = max(2 * self.V.shape[0], int(self.tops[0] + need_v))
-            self.V = _grown(self.V, cap)
-            self.M = _grown(self.M, cap)
-            self.N2 = _grown(self.N2, cap)
-        if self.tops[1] + need_f > self.Fo.shape[0]:
-            cap = max(2 * self.Fo.shape[0], int(self.tops[1] + need_f))
-            self.FN = _grown(self.FN, cap)
-            self.Fo = _grown(self.Fo, cap)
-            self.Fown = _grown(self.Fown, cap, fill=-1)
+        a = self.arrays
+        if a.tops[0] + need_v > a.V.shape[0]:
+            cap = max(2 * a.V.shape[0], int(a.tops[0] + need_v))
+            a = a._replace(V=_grown(a.V, cap), M=_grown(a.M, cap), N2=_grown(a.N2, cap))
+        if a.tops[1] + need_f > a.Fo.shape[0]:
+            cap = max(2 * a.Fo.shape[0], int(a.tops[1] + need_f))
+            a = a._replace(FN=_grown(a.FN, cap), Fo=_grown(a.Fo, cap), Fown=_grown(a.Fown, cap, fill=-1))
+        self.arrays = a
 
     def _more_words(self) -> None:
-        M = np.zeros((self.M.shape[0], self.M.shape[1] + 1), dtype=np.uint64)
-        M[:, : self.M.shape[1]] = self.M
-        self.M = M
+        old = self.arrays.M
+        M = np.zeros((old.shape[0], old.shape[1] + 1), dtype=np.uint64)
+        M[:, : old.shape[1]] = old
+        self.arrays = self.arrays._replace(M=M)
 
     def grow(self, code: int) -> None:
         """Make the room a kernel asked for (its status code: NEED_V, NEED_F or NEED_W)."""
         if code == NEED_V:
-            self._reserve_rows(need_v=self.V.shape[0])
+            self._reserve_rows(need_v=self.arrays.V.shape[0])
         elif code == NEED_F:
-            self._reserve_rows(need_f=self.Fo.shape[0])
+            self._reserve_rows(need_f=self.arrays.Fo.shape[0])
         elif code == NEED_W:
             self._more_words()
 
     def slot(self) -> int:
         """A new polytope's index, its block not yet written (a kernel writes :attr:`box` there
-        with :func:`_add_box`; :meth:`new` does both)."""
+        with :func:`add_box`; :meth:`new` does both)."""
         p = self.count
-        if p == self.vs.shape[0]:
+        a = self.arrays
+        if p == a.vs.shape[0]:
             cap = 2 * p
-            for name in ("vs", "vn", "vc", "fs", "fn", "fc", "maxn2"):
-                setattr(self, name, _grown(getattr(self, name), cap))
+            self.arrays = a._replace(**{name: _grown(getattr(a, name), cap)
+                                        for name in ("vs", "vn", "vc", "fs", "fn", "fc", "maxn2")})
         self.count += 1
         return p
-
-    @property
-    def box(self) -> tuple:
-        """The initial box as :func:`_add_box` takes it: vertices, bit sets, normals, offset, spare faces."""
-        return self._box_V, self._box_M, self._box_N, BOX_MARGIN * self.r, SPARE_FACES
 
     def new(self) -> int:
         """A new polytope, the initial box; returns its index."""
         p = self.slot()
         while True:
-            code = _add_box(*self.arrays(), p, *self.box)
+            code = add_box(self.arrays, p, self.box)
             if code == CHANGED:
                 return p
             self.grow(code)
@@ -140,54 +178,56 @@ class PolytopeStore:
         normals = np.asarray(normals, dtype=float).reshape(-1, self.d)
         n, nf = vertices.shape[0], normals.shape[0]
         masks = np.asarray(masks, dtype=np.uint64).reshape(n, -1)
-        while self.M.shape[1] * 64 < max(nf, 1):
+        while self.arrays.M.shape[1] * 64 < max(nf, 1):
             self._more_words()
         vcap, fcap = max(2 * n, 2 ** self.d), nf + SPARE_FACES
         self._reserve_rows(vcap, fcap)
         p = self.slot()
-        a, b = int(self.tops[0]), int(self.tops[1])
-        self.V[a:a + n] = vertices
-        self.M[a:a + n] = 0
-        w = min(masks.shape[1], self.M.shape[1])
-        self.M[a:a + n, :w] = masks[:, :w]
+        S = self.arrays
+        a, b = int(S.tops[0]), int(S.tops[1])
+        S.V[a:a + n] = vertices
+        S.M[a:a + n] = 0
+        w = min(masks.shape[1], S.M.shape[1])
+        S.M[a:a + n, :w] = masks[:, :w]
         n2 = np.einsum("ij,ij->i", vertices, vertices)
-        self.N2[a:a + n] = n2
-        self.FN[b:b + nf] = normals
-        self.Fo[b:b + nf] = np.asarray(offsets, dtype=float).reshape(-1)
-        self.Fown[b:b + nf] = np.asarray(owners, dtype=np.int64).reshape(-1)
-        self.vs[p], self.vn[p], self.vc[p] = a, n, vcap
-        self.fs[p], self.fn[p], self.fc[p] = b, nf, fcap
-        self.maxn2[p] = float(n2.max()) if n else 0.0
-        self.tops[0] += vcap
-        self.tops[1] += fcap
+        S.N2[a:a + n] = n2
+        S.FN[b:b + nf] = normals
+        S.Fo[b:b + nf] = np.asarray(offsets, dtype=float).reshape(-1)
+        S.Fown[b:b + nf] = np.asarray(owners, dtype=np.int64).reshape(-1)
+        S.vs[p], S.vn[p], S.vc[p] = a, n, vcap
+        S.fs[p], S.fn[p], S.fc[p] = b, nf, fcap
+        S.maxn2[p] = float(n2.max()) if n else 0.0
+        S.tops[0] += vcap
+        S.tops[1] += fcap
         return p
-
-    def arrays(self) -> tuple:
-        """The store's arrays, in the order the kernels take them."""
-        return (self.V, self.M, self.N2, self.vs, self.vn, self.vc, self.maxn2,
-                self.FN, self.Fo, self.Fown, self.fs, self.fn, self.fc, self.tops)
 
     # -- cuts ----------------------------------------------------------------------
     def cut(self, p: int, normal: np.ndarray, offset: float, owner: int, tol: float) -> bool:
         """Cut polytope p by ``normal . u <= offset`` (vertices within tol of the plane are on it)."""
         while True:
-            code = _cut_store(*self.arrays(), p, normal, offset, owner, tol, self.d - 1)
+            code = cut_store(self.arrays, p, normal, offset, owner, tol, self.d - 1)
             if code <= CHANGED:
                 return code == CHANGED
             self.grow(code)
 
     # -- reading ---------------------------------------------------------------------
     def vertices(self, p: int) -> np.ndarray:
-        a = self.vs[p]
-        return self.V[a:a + self.vn[p]]
+        """(n, d) polytope p's vertices (a view)."""
+        S = self.arrays
+        a = S.vs[p]
+        return S.V[a:a + S.vn[p]]
 
     def masks(self, p: int) -> np.ndarray:
-        a = self.vs[p]
-        return self.M[a:a + self.vn[p]]
+        """(n, W) uint64 polytope p's face bit sets (a view)."""
+        S = self.arrays
+        a = S.vs[p]
+        return S.M[a:a + S.vn[p]]
 
     def faces(self, p: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        b, n = self.fs[p], self.fn[p]
-        return self.FN[b:b + n], self.Fo[b:b + n], self.Fown[b:b + n]
+        """Polytope p's faces: normals (F, d), offsets (F,), owners (F,) (views)."""
+        S = self.arrays
+        b, n = S.fs[p], S.fn[p]
+        return S.FN[b:b + n], S.Fo[b:b + n], S.Fown[b:b + n]
 
 
 def _grown(a: np.ndarray, rows: int, fill=0) -> np.ndarray:
@@ -253,15 +293,15 @@ class Polytope:
 
     @property
     def n_faces(self) -> int:
-        return int(self.store.fn[self.index])
+        return int(self.store.arrays.fn[self.index])
 
     # -- queries -----------------------------------------------------------------
     def n_vertices(self) -> int:
-        return int(self.store.vn[self.index])
+        return int(self.store.arrays.vn[self.index])
 
     def max_norm2(self) -> float:
         """Largest squared vertex norm (0 when empty)."""
-        return float(self.store.maxn2[self.index])
+        return float(self.store.arrays.maxn2[self.index])
 
     def _outside2(self) -> float:
         """Squared norm beyond which a vertex lies outside the ball (relative tolerance REL_TOL)."""
@@ -269,13 +309,12 @@ class Polytope:
 
     def is_open(self) -> bool:
         """Whether some vertex lies outside the ball of radius r."""
-        return bool(self.store.maxn2[self.index] > self._outside2())
+        return bool(self.store.arrays.maxn2[self.index] > self._outside2())
 
     def outside_direction(self) -> np.ndarray | None:
         """The unit vector toward the farthest vertex when it lies outside the ball (the
         direction Algorithm 1 expands in), else None; (d,)."""
-        s = self.store
-        u = _outside_direction(s.V, s.N2, s.vs, s.vn, self.index, self._outside2())
+        u = outside_direction(self.store.arrays, self.index, self._outside2())
         return u if u.size else None
 
     def contains(self, u: np.ndarray, tol: float | None = None) -> bool:
@@ -350,14 +389,16 @@ def _shared(M, i, o):
 
 
 @njit
-def _cut_store(V, M, N2, vs, vn, vc, maxn2, FN, Fo, Fown, fs, fn, fc, tops, p, normal, offset, owner, tol, need):
-    """Cut polytope p of the store by ``normal . u <= offset``.
+def cut_store(S, p, normal, offset, owner, tol, need):
+    """Cut polytope p of the store S (:class:`StoreArrays`) by ``normal . u <= offset`` (normal (d,)).
 
-    Vertices beyond the plane (by more than tol) go; those on it gain the new face; each
-    (inside, outside) pair sharing at least ``need`` faces is an edge and yields its
-    intersection with the plane.  Returns UNCHANGED, CHANGED, or NEED_V / NEED_F /
+    Vertices beyond the plane (by more than tol) go; those on it gain the new face (its owner
+    ``owner``); each (inside, outside) pair sharing at least ``need`` (d - 1) faces is an edge and
+    yields its intersection with the plane.  Returns UNCHANGED, CHANGED, or NEED_V / NEED_F /
     NEED_W (more vertex rows, face rows or mask words are needed: nothing was changed).
     """
+    V, M, N2, FN, Fo, Fown = S.V, S.M, S.N2, S.FN, S.Fo, S.Fown
+    vs, vn, vc, maxn2, fs, fn, fc, tops = S.vs, S.vn, S.vc, S.maxn2, S.fs, S.fn, S.fc, S.tops
     a = vs[p]
     n = vn[p]
     d = V.shape[1]
@@ -467,10 +508,13 @@ def _write_rows(V, M, N2, a, SV, SM):
 
 
 @njit
-def _add_box(V, M, N2, vs, vn, vc, maxn2, FN, Fo, Fown, fs, fn, fc, tops, p, BV, BM, BN, half, spare):
-    """Polytope p as the initial box (vertices BV, bit sets BM, normals BN, offsets half) at the
-    tops of the arrays, with twice its vertices and ``spare`` more faces: CHANGED, or the room
-    it needs (NEED_V, NEED_F)."""
+def add_box(S, p, box):
+    """Polytope p of the store S (:class:`StoreArrays`) as the initial box (a :class:`Box`) at the
+    tops of the arrays, with room for twice its vertices and ``box.spare`` more faces: CHANGED, or
+    the room it needs (NEED_V, NEED_F)."""
+    V, M, N2, FN, Fo, Fown = S.V, S.M, S.N2, S.FN, S.Fo, S.Fown
+    vs, vn, vc, maxn2, fs, fn, fc, tops = S.vs, S.vn, S.vc, S.maxn2, S.fs, S.fn, S.fc, S.tops
+    BV, BM, BN, half, spare = box.V, box.M, box.N, box.half, box.spare
     nv, d = BV.shape
     if tops[0] + 2 * nv > V.shape[0]:
         return NEED_V
@@ -494,9 +538,10 @@ def _add_box(V, M, N2, vs, vn, vc, maxn2, FN, Fo, Fown, fs, fn, fc, tops, p, BV,
 
 
 @njit
-def _outside_direction(V, N2, vs, vn, p, thr):
-    """V[k] / |V[k]| for the first vertex k of polytope p with the largest squared norm, when
-    that exceeds thr; else an empty array."""
+def outside_direction(S, p, thr):
+    """V[k] / |V[k]| (d,) for the first vertex k of polytope p of the store S with the largest
+    squared norm, when that exceeds thr; else an empty array."""
+    V, N2, vs, vn = S.V, S.N2, S.vs, S.vn
     a = vs[p]
     best = -1
     bn = -1.0
@@ -518,11 +563,12 @@ def _outside_direction(V, N2, vs, vn, p, thr):
 
 
 @njit
-def _equal_ball_cut(V, M, N2, vs, vn, vc, maxn2, FN, Fo, Fown, fs, fn, fc, tops, p, c, cc, owner, rel_tol, need):
-    """Cut polytope p by the bisector plane ``c . u <= cc / 2`` of an equal ball centered at c
-    (squared norm cc); a plane beyond every vertex is skipped.  Status as :func:`_cut_store`."""
-    if cc > 4.0 * maxn2[p] * (1 + 1e-6):
+def equal_ball_cut(S, p, c, cc, owner, rel_tol, need):
+    """Cut polytope p of the store S by the bisector plane ``c . u <= cc / 2`` of an equal ball
+    centered at c (d,) (squared norm cc); a plane beyond every vertex is skipped.  The tolerance is
+    ``rel_tol max(|c|, 1)``; status as :func:`cut_store`."""
+    if cc > 4.0 * S.maxn2[p] * (1 + 1e-6):
         return UNCHANGED
     nrm = np.sqrt(cc)
     tol = rel_tol * (nrm if nrm > 1.0 else 1.0)
-    return _cut_store(V, M, N2, vs, vn, vc, maxn2, FN, Fo, Fown, fs, fn, fc, tops, p, c, 0.5 * cc, owner, tol, need)
+    return cut_store(S, p, c, 0.5 * cc, owner, tol, need)

@@ -136,7 +136,7 @@ def test_a_store_that_must_grow_all_the_time_gives_the_same_atlas(sinusoid, monk
     monkeypatch.setattr(polytope, "SPARE_FACES", 0)
     monkeypatch.setattr(atlas_mod, "PolytopeStore", lambda d, r: polytope.PolytopeStore(d, r, capacity=1))
     tiny = build()
-    assert tiny.polytopes.V.shape[0] < 4 * ref.polytopes.V.shape[0]  # grown from almost nothing
+    assert tiny.polytopes.arrays.V.shape[0] < 4 * ref.polytopes.arrays.V.shape[0]  # grown from almost nothing
     assert len(tiny) == len(ref) and tiny.complete
     np.testing.assert_array_equal(tiny.centers, ref.centers)
     for a, b in zip(tiny.charts, ref.charts):

@@ -19,7 +19,7 @@ ROOT = Path(__file__).resolve().parents[2]
 PROBE = ("import sys, sfplanner as sf\n"
          "from sfplanner import _jit, paper\n"
          "from sfplanner.atlas import polytope\n"
-         "print(_jit.MODE, hasattr(polytope._equal_ball_cut, 'py_func'))\n")
+         "print(_jit.MODE, hasattr(polytope.equal_ball_cut, 'py_func'))\n")
 
 
 def _probe(cache: Path, mode: str = "auto"):
