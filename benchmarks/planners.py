@@ -7,12 +7,14 @@ Gough-Stewart queries (issue 15), in one run.
   the Stewart ones, each in a subprocess of its own with ``time_limit = --astar-limit``, so that
   its peak memory is its own): status, seconds, charts, length; per chart, the polytope's vertices
   and faces (the exact-polytope cost against the dimension d).
-* **rrt**: ``planner="rrt"`` with seeds 0..N-1: success, time to the first path (the search, then
-  the whole ``sf.plan`` with shortcut and checks), charts, length after the shortcut.
+* **rrt**: ``planner="rrt"`` with seeds 0..N-1: success, time to the first path (wall and CPU
+  seconds of the search up to its first connection; then the whole ``sf.plan`` with shortcut and
+  checks), charts, length after the shortcut.
 * **anytime**: ``planner="anytime"`` (``time_limit = --astar-limit``): time to its first path, its
   bound then, the final bound, length, charts.
 * **OMPL** (``benchmarks.ompl_side``, one process per run, seeds 1..N): AtlasStateSpace and
-  TangentBundleStateSpace + RRTConnect, goal angles as given (raw) and the nearest 2 pi copy.
+  TangentBundleStateSpace + RRTConnect, goal angles as given (raw) and the nearest 2 pi copy; wall
+  and CPU seconds of ``solve``.  On a shared machine the CPU seconds are the steadier comparison.
 
 Every path goes through the independent check of :mod:`benchmarks.check`.  Writes
 ``benchmarks/results/planners.json``; ``python -m benchmarks.report`` adds its tables to
@@ -70,6 +72,7 @@ def run_planner(q: problems.Query, planner: str, seed: int = 0, time_limit: floa
     st = res.stats
     if planner == "rrt":
         out.update(search_seconds=st.get("search_seconds"), first_path_seconds=st.get("first_connection_seconds"),
+                   first_path_cpu_seconds=st.get("first_connection_cpu_seconds"),
                    samples=st.get("samples"), nodes=st.get("nodes"),
                    length_before_shortcut=st.get("length_before_shortcut"))
     if planner == "anytime":
@@ -119,6 +122,7 @@ def summarize_rrt(runs: list[dict]) -> dict:
             "statuses": {s: sum(r["status"] == s for r in runs) for s in {r["status"] for r in runs}},
             "first_path_seconds_median": med("first_path_seconds"), "first_path_seconds_max":
                 max((r["first_path_seconds"] for r in ok), default=None),
+            "first_path_cpu_seconds_median": med("first_path_cpu_seconds"),
             "search_seconds_median": med("search_seconds"), "seconds_median": med("seconds"),
             "seconds_max": max((r["seconds"] for r in ok), default=None),
             "charts_median": med("charts"), "length_median": med("length"),
@@ -131,6 +135,8 @@ def summarize_ompl(runs: list[dict]) -> dict:
             "statuses": {s: sum(r.get("status") == s for r in runs) for s in {r.get("status") for r in runs}},
             "seconds_median": statistics.median(r["seconds"] for r in runs) if runs else None,
             "seconds_median_verified": statistics.median(r["seconds"] for r in ok) if ok else None,
+            "cpu_seconds_median": statistics.median(r["cpu_seconds"] for r in runs if r.get("cpu_seconds") is not None)
+            if any(r.get("cpu_seconds") is not None for r in runs) else None,
             "charts_median": statistics.median(r["charts"] for r in runs if r.get("charts") is not None) if runs else None,
             "length_median": statistics.median(r["length"] for r in ok) if ok else None}
 
@@ -156,7 +162,10 @@ def main(argv=None) -> int:
             print("ompl is not installed (pip install -e '.[bench]'); running sfplanner only", flush=True)
             args.no_ompl = True
     t_all = time.perf_counter()
-    out = {"meta": {"machine": machine(), "command": "python -m benchmarks.planners " + " ".join(argv or sys.argv[1:]),
+    from sfplanner import _jit
+
+    out = {"meta": {"machine": machine(), "kernels": _jit.MODE,
+                    "command": "python -m benchmarks.planners " + " ".join(argv or sys.argv[1:]),
                     "seeds": args.seeds, "ompl_budget": args.ompl_budget, "astar_limit": args.astar_limit,
                     "ompl": None if args.no_ompl else list(OMPL_CONFIGS)}, "queries": {}}
     for q in queries:  # warm up: every kernel compiled before anything is timed

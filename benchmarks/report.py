@@ -334,7 +334,7 @@ def planners_section(pd: dict) -> list[str]:
     m = meta["machine"]
     n = meta["seeds"]
     L = ["## The three planners and OMPL, paper and Gough-Stewart queries (`python -m benchmarks.planners`)", "",
-         f"{m['date_utc']}, commit `{m.get('git_commit')}`, load average at start "
+         f"{m['date_utc']}, commit `{m.get('git_commit')}`, kernels {meta.get('kernels', 'compile')}, load average at start "
          f"{', '.join(f'{v:.1f}' for v in m.get('load_average_at_start', []))} on {m['cores']} cores (shared with other "
          f"jobs: compare ratios within this run); total {meta.get('total_seconds', float('nan')):.0f} s. `astar`: the "
          "paper's A* (median of 3 runs on the paper's queries; one run with `time_limit` = "
@@ -374,14 +374,18 @@ def planners_section(pd: dict) -> list[str]:
         if e["expect"] == "found":
             targets.append((name, e, s, label, best))
     L += ["", "### Against the issue's targets", "",
-          "| query | rrt found | rrt first path s (median) | best OMPL (all seeds verified) | its median s | rrt / OMPL time | rrt length / A* length |",
-          "|---|---|---|---|---|---|---|"]
+          "| query | rrt found | rrt first path s (median) | best OMPL (all seeds verified) | its median s | rrt / OMPL time "
+          "| CPU s: rrt / OMPL (medians) | rrt length / A* length |",
+          "|---|---|---|---|---|---|---|---|"]
     for name, e, s, label, best in targets:
         a_len = e["astar"].get("length")
         om = best["seconds_median"] if best else None
         fp = s["first_path_seconds_median"]
+        fc, oc = s.get("first_path_cpu_seconds_median"), (best or {}).get("cpu_seconds_median")
+        cpu = f"{_f(fc)} / {_f(oc)} = {_f(fc / oc)}" if (fc and oc) else "-"
         L.append(f"| {name} | {s['found_verified']}/{s['runs']} | {_f(fp)} | {label or '-'} | {_f(om)} | "
-                 f"{_f(fp / om) if (fp and om) else '-'} | {_f(s['length_median'] / a_len) if (a_len and s['length_median']) else '- (A* found none)'} |")
+                 f"{_f(fp / om) if (fp and om) else '-'} | {cpu} | "
+                 f"{_f(s['length_median'] / a_len) if (a_len and s['length_median']) else '- (A* found none)'} |")
     L += ["", "### The exact-polytope A* against the dimension d", "",
           "| query | d | status | seconds | charts | polytope vertices per chart (median / max) | faces per chart (median / max) | peak memory MB (process; before the A*) |",
           "|---|---|---|---|---|---|---|---|"]

@@ -10,12 +10,14 @@ how M is covered:
   of half-spaces ``u . u_k <= |u_k|^2 / 2``, one per chart k whose center lies within 2r
   (``u_k`` = k's center in this chart's coordinates): no polytope, no vertex
   enumeration, so a chart costs the same in any dimension d.  Charts are made where the
-  trees go, not exhaustively.
+  trees go, not exhaustively.  The chart set's arrays grow by doubling, and a new chart is
+  linked to the earlier ones (both sides of each half-space) in one compiled kernel.
 * **Two trees**, from the start and from the goal, grown RRT-Connect style: a random
   point is sampled in the tangent space of a random chart (a ball of radius
   :data:`EXPLORE` r, rejected where another chart's half-space covers it, so the samples
-  go where M is not yet covered); one tree is extended toward it, the other toward the
-  new node; the trees swap.  When an extension reaches the other tree, the path is the two
+  go where M is not yet covered; :data:`SAMPLE_TRIES` tries drawn at once, checked in one
+  compiled call); one tree is extended toward it from its nearest node (a compiled scan,
+  angles wrapped), the other toward the new node; the trees swap.  When an extension reaches the other tree, the path is the two
   branches joined.
 * **Extension.** From a node, a step of length ``h`` (at most the path step) is taken in
   the current chart's tangent space toward the target and projected onto M (eq. 9).  The
@@ -52,6 +54,8 @@ if TYPE_CHECKING:
 
 #: Samples are drawn in a ball of radius EXPLORE * r of a chart's tangent space.
 EXPLORE = 1.5
+#: Tries per sample (drawn at once) before a covered point is taken anyway.
+SAMPLE_TRIES = 10
 #: Default number of samples (iterations) when no time limit is given.
 MAX_SAMPLES = 20_000
 #: Largest number of steps of one extension toward a node of the other tree.
@@ -81,62 +85,77 @@ class RRTOutcome:
 
 
 class ChartSet:
-    """Charts made on demand: centers (n, nx), bases (nx, d) each, and half-spaces.
+    """Charts made on demand: centers ``C`` (cap, nx), bases ``B`` (cap, nx, d) and half-spaces.
 
     Chart j's half-space from chart k is ``u . u_jk <= |u_jk|^2 / 2`` with ``u_jk`` k's
     center in j's tangent coordinates (the bisector of the two centers as seen from j).
     Two charts are neighbours when their centers are within 2r and each center lies
     within epsilon of the other's tangent space (the same sheet of M there).
+
+    Storage grows by doubling (amortised O(1) per chart): the half-spaces of chart j are rows
+    ``N[j, :M[j]]`` (normals u_jk, (cap, mcap, d)), ``O[j, :M[j]]`` (offsets |u_jk|^2 / 2) and
+    ``K[j, :M[j]]`` (the neighbour k); one compiled kernel finds a new chart's neighbours and
+    writes both sides of each pair.
     """
 
-    def __init__(self, man: Manifold, r: float, eps: float) -> None:
+    def __init__(self, man: Manifold, r: float, eps: float, capacity: int = 64, per_chart: int = 8) -> None:
         self.man = man
         self.r = r
         self.eps = eps
         self.n = 0
-        self.C = np.empty((64, man.nx))
-        self.B: list[np.ndarray] = []
-        self.N: list[np.ndarray] = []  # (m, d) half-space normals u_jk
-        self.O: list[np.ndarray] = []  # (m,) offsets |u_jk|^2 / 2
-        self.K: list[list[int]] = []  # the neighbour of each half-space
+        nx, d = man.nx, man.d
+        self.C = np.empty((capacity, nx))
+        self.B = np.empty((capacity, nx, d))
+        self.N = np.empty((capacity, per_chart, d))
+        self.O = np.empty((capacity, per_chart))  # noqa: E741
+        self.K = np.empty((capacity, per_chart), dtype=np.int64)
+        self.M = np.zeros(capacity, dtype=np.int64)
+        self._period = np.ascontiguousarray(man.period, dtype=float)
+        self._scratch = np.empty((capacity, 2 * d))
+
+    def _grow(self, charts: int, per_chart: int) -> None:
+        """Room for ``charts`` charts of ``per_chart`` half-spaces each (capacities doubled)."""
+        cap, mcap = self.C.shape[0], self.N.shape[1]
+        new_cap, new_m = cap, mcap
+        while new_cap < charts:
+            new_cap *= 2
+        while new_m < per_chart:
+            new_m *= 2
+        if new_cap == cap and new_m == mcap:
+            return
+        n, nx, d = self.n, self.man.nx, self.man.d
+        C, B = np.empty((new_cap, nx)), np.empty((new_cap, nx, d))
+        C[:n], B[:n] = self.C[:n], self.B[:n]
+        N, O, K = np.empty((new_cap, new_m, d)), np.empty((new_cap, new_m)), np.empty((new_cap, new_m), np.int64)  # noqa: E741
+        N[:n, :mcap], O[:n, :mcap], K[:n, :mcap] = self.N[:n], self.O[:n], self.K[:n]
+        M = np.zeros(new_cap, dtype=np.int64)
+        M[:n] = self.M[:n]
+        self.C, self.B, self.N, self.O, self.K, self.M = C, B, N, O, K, M
+        if self._scratch.shape[0] < new_cap:
+            self._scratch = np.empty((new_cap, 2 * d))
 
     def add(self, x: np.ndarray, basis: np.ndarray) -> int:
-        man, j = self.man, self.n
-        if j == self.C.shape[0]:
-            C = np.empty((2 * j, man.nx))
-            C[:j] = self.C
-            self.C = C
-        self.C[j] = x
-        self.B.append(basis)
-        normals, offsets, nbrs = [], [], []
-        if j:
-            D = man.diff(self.C[:j], x)  # (j, nx): other centers minus x
-            d2 = np.einsum("ij,ij->i", D, D)
-            for k in np.nonzero(d2 < 4.0 * self.r * self.r)[0].tolist():
-                u_jk = basis.T @ D[k]
-                u_kj = -(self.B[k].T @ D[k])
-                e2 = self.eps * self.eps
-                if d2[k] - u_jk @ u_jk > e2 or d2[k] - u_kj @ u_kj > e2:
-                    continue  # k is not on the sheet of M this tangent space describes
-                normals.append(u_jk)
-                offsets.append(0.5 * float(u_jk @ u_jk))
-                nbrs.append(k)
-                self.N[k] = np.vstack([self.N[k], u_kj])
-                self.O[k] = np.append(self.O[k], 0.5 * float(u_kj @ u_kj))
-                self.K[k].append(j)
-        d = man.d
-        self.N.append(np.array(normals).reshape(-1, d))
-        self.O.append(np.array(offsets, dtype=float))
-        self.K.append(nbrs)
+        j = self.n
+        self._grow(j + 1, 1)
+        four_r2, e2 = 4.0 * self.r * self.r, self.eps * self.eps
+        while True:
+            self.C[j] = x  # (again after a _grow: it copies the first n charts only)
+            self.B[j] = basis
+            need = _link_chart(self.C, self.B, self.N, self.O, self.K, self.M, j, self._period, four_r2, e2,
+                               self._scratch)
+            if need == 0:
+                break
+            self._grow(j + 1, need)  # a chart ran out of half-space rows: nothing was written
         self.n += 1
         return j
 
     def violated(self, c: int, u: np.ndarray) -> int:
         """The neighbour whose half-space u crosses most in chart c, or -1 (u inside all)."""
-        if not self.K[c]:
-            return -1
-        k = _most_violated(self.N[c], self.O[c], u)
-        return self.K[c][k] if k >= 0 else -1
+        return _most_violated(self.N, self.O, self.K, self.M, c, u)
+
+    def neighbours(self, c: int) -> list[int]:
+        """The charts whose half-spaces bound chart c, in the order they were linked."""
+        return self.K[c, : self.M[c]].tolist()
 
 
 class Tree:
@@ -149,6 +168,7 @@ class Tree:
         self.parent = [-1]
         self.chart = [chart]
         self.n = 1
+        self._period = np.ascontiguousarray(man.period, dtype=float)
 
     def add(self, x: np.ndarray, parent: int, chart: int) -> int:
         if self.n == self.X.shape[0]:
@@ -162,8 +182,8 @@ class Tree:
         return self.n - 1
 
     def nearest(self, x: np.ndarray) -> int:
-        D = self.man.diff(self.X[: self.n], x)
-        return int(np.argmin(np.einsum("ij,ij->i", D, D)))
+        """The node nearest x (periodic coordinates wrapped; the first of equals)."""
+        return _nearest(self.X, self.n, x, self._period)
 
     def branch(self, i: int) -> list[np.ndarray]:
         """Nodes from the root to node i."""
@@ -195,6 +215,7 @@ class BiRRT:
         self.stats = {"samples": 0, "steps": 0, "sign_rejections": 0, "domain_rejections": 0,
                       "newton_failures": 0, "chart_switches": 0, "connections_tried": 0}
         self._t0 = time.perf_counter()
+        self._c0 = time.process_time()
         self._t_progress = self._t0
         self._period = np.ascontiguousarray(man.period, dtype=float)
         self._raw = False  # extensions toward a target use the wrapped difference (see extend)
@@ -317,16 +338,13 @@ class BiRRT:
 
     def sample(self) -> np.ndarray:
         """A point near M: uniform in a ball of radius EXPLORE r of a random chart's tangent space,
-        outside its neighbours' half-spaces (ten tries, then the last one)."""
-        cs, d = self.charts, self.man.d
-        R = EXPLORE * self.r
-        for _ in range(10):
-            c = int(self.rng.integers(cs.n))
-            g = self.rng.standard_normal(d)
-            u = g * (R * self.rng.random() ** (1.0 / d) / max(float(np.linalg.norm(g)), 1e-300))
-            if cs.violated(c, u) < 0:
-                break
-        return cs.C[c] + cs.B[c] @ u
+        outside its neighbours' half-spaces (:data:`SAMPLE_TRIES` tries drawn at once, the first that
+        is outside; else the last one)."""
+        cs, d, rng, n = self.charts, self.man.d, self.rng, SAMPLE_TRIES
+        idx = rng.integers(cs.n, size=n)
+        G = rng.standard_normal((n, d))
+        R = rng.random(n)
+        return _pick_sample(cs.C, cs.B, cs.N, cs.O, cs.K, cs.M, idx, G, R, EXPLORE * self.r)
 
     def run(self, accept: Callable[[list[np.ndarray]], object] | None = None) -> RRTOutcome:
         """Search until the trees connect into a path that ``accept`` (called with the dense
@@ -373,6 +391,7 @@ class BiRRT:
         """The path through start-tree node i and goal-tree node j, or None when ``accept`` refused it."""
         pts = ts.branch(i) + tg.branch(j)[::-1]
         self.stats.setdefault("first_connection_seconds", time.perf_counter() - self._t0)
+        self.stats.setdefault("first_connection_cpu_seconds", time.process_time() - self._c0)
         verdict = True if self.accept is None else self.accept(pts)
         if not verdict:
             self.stats["refused_paths"] = self.stats.get("refused_paths", 0) + 1
@@ -479,17 +498,131 @@ def _tangent_step(C, B, cur, target, h, period, r, raw, u_new, x0, guess):
 
 
 @njit
-def _most_violated(N, O, u):  # noqa: E741 - N, O: the normals and offsets
-    """The row k maximising N[k] . u - O[k] when that is > 0, else -1."""
+def _most_violated(N, O, K, M, c, u):  # noqa: E741 - N, O, K, M: ChartSet's half-space arrays
+    """The neighbour K[c, k] of the row k maximising N[c, k] . u - O[c, k] when that is > 0, else -1."""
     best = 0.0
     arg = -1
-    for k in range(N.shape[0]):
-        v = -O[k]
+    for k in range(M[c]):
+        v = -O[c, k]
         for t in range(u.shape[0]):
-            v += N[k, t] * u[t]
+            v += N[c, k, t] * u[t]
         if v > best:
             best = v
             arg = k
+    return K[c, arg] if arg >= 0 else -1
+
+
+@njit
+def _pick_sample(C, B, N, O, K, M, idx, G, R, radius):  # noqa: E741
+    """The first of the tries t (chart idx[t], direction G[t], radius fraction R[t] ** (1/d): uniform
+    in the ball of the given radius) whose tangent point u lies outside every neighbour's half-space
+    of its chart, else the last try; returned as the point C + B u (nx,) near M."""
+    d = G.shape[1]
+    nx = C.shape[1]
+    u = np.empty(d)
+    c = 0
+    for s in range(idx.shape[0]):
+        c = idx[s]
+        g2 = 0.0
+        for t in range(d):
+            g2 += G[s, t] * G[s, t]
+        f = radius * R[s] ** (1.0 / d) / max(math.sqrt(g2), 1e-300)
+        for t in range(d):
+            u[t] = G[s, t] * f
+        if _most_violated(N, O, K, M, c, u) < 0:
+            break
+    x = np.empty(nx)
+    for i in range(nx):
+        a = C[c, i]
+        for t in range(d):
+            a += B[c, i, t] * u[t]
+        x[i] = a
+    return x
+
+
+@njit
+def _link_chart(C, B, N, O, K, M, j, period, four_r2, e2, U):  # noqa: E741
+    """Chart j's half-spaces against charts 0..j-1 (see :class:`ChartSet`), written on both sides.
+
+    Returns 0 when written, else the number of half-space rows per chart needed (nothing written).
+    U (>= j, 2 d) is scratch: u_jk and u_kj of each neighbour."""
+    nx = C.shape[1]
+    d = B.shape[2]
+    mcap = N.shape[1]
+    nb = np.empty(j, dtype=np.int64)
+    m = 0
+    need = 0
+    dk = np.empty(nx)
+    for k in range(j):
+        d2 = 0.0
+        for i in range(nx):
+            v = C[k, i] - C[j, i]
+            p = period[i]
+            if p > 0.0:
+                v -= p * np.round(v / p)
+            dk[i] = v
+            d2 += v * v
+        if not d2 < four_r2:
+            continue
+        a2 = 0.0
+        b2 = 0.0
+        for t in range(d):
+            a = 0.0
+            b = 0.0
+            for i in range(nx):
+                a += B[j, i, t] * dk[i]
+                b -= B[k, i, t] * dk[i]
+            U[m, t] = a
+            U[m, d + t] = b
+            a2 += a * a
+            b2 += b * b
+        if d2 - a2 > e2 or d2 - b2 > e2:
+            continue  # k is not on the sheet of M this tangent space describes
+        nb[m] = k
+        m += 1
+        if M[k] + 1 > need:
+            need = M[k] + 1
+    if m > need:
+        need = m
+    if need > mcap:
+        return need
+    for s in range(m):
+        k = nb[s]
+        a2 = 0.0
+        b2 = 0.0
+        r = M[k]
+        for t in range(d):
+            a = U[s, t]
+            b = U[s, d + t]
+            N[j, s, t] = a
+            N[k, r, t] = b
+            a2 += a * a
+            b2 += b * b
+        O[j, s] = 0.5 * a2
+        K[j, s] = k
+        O[k, r] = 0.5 * b2
+        K[k, r] = j
+        M[k] = r + 1
+    M[j] = m
+    return 0
+
+
+@njit
+def _nearest(X, n, x, period):
+    """argmin over rows 0..n-1 of X of |X[i] - x| (periodic coordinates wrapped), the first of equals."""
+    best = np.inf
+    arg = 0
+    for i in range(n):
+        s = 0.0
+        for k in range(x.shape[0]):
+            v = X[i, k] - x[k]
+            p = period[k]
+            if p > 0.0:
+                v -= p * np.round(v / p)
+            s += v * v
+        if s < best:
+            best = s
+            arg = i
     return arg
 
 
