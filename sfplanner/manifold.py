@@ -26,6 +26,7 @@ from scipy.linalg import lapack
 
 from ._dense import lu_det, lu_factor, lu_solve
 from ._jit import njit
+from .codes import Newton
 from .coords import index_of
 from .errors import MechanismError, NumericalError, QueryError, SfPlannerError, preview
 
@@ -41,6 +42,9 @@ if TYPE_CHECKING:  # the contract a mechanism satisfies (sfplanner/contract.py)
 TWO_PI = 2.0 * np.pi
 _NO_H = np.zeros((0, 0, 0))  # the kernels' Hessian argument when F_x needs none
 _F64 = np.dtype(np.float64)
+#: |det(Phi_y)| at or below which the det row of F_x is taken from the SVD's adjugate (status
+#: SINGULAR_DET of the kernels; inside D, |det| >= 1 / b_max is far above it).
+DET_SVD_TOL = 1e-10
 
 
 def adjugate(A: np.ndarray, det: float | None = None) -> np.ndarray:
@@ -49,7 +53,7 @@ def adjugate(A: np.ndarray, det: float | None = None) -> np.ndarray:
     if n == 1:
         return np.ones((1, 1))
     det = np.linalg.det(A) if det is None else det
-    if abs(det) > 1e-10:  # inside D, |det| >= 1 / b_max: the plain formula is accurate
+    if abs(det) > DET_SVD_TOL:  # inside D, |det| >= 1 / b_max: the plain formula is accurate
         return det * np.linalg.inv(A)
     U, S, Vt = np.linalg.svd(A)
     others = np.array([np.prod(np.delete(S, i)) for i in range(n)])
@@ -623,8 +627,9 @@ def point_failure(exc: BaseException) -> bool:
     return isinstance(exc, NumericalError) and not isinstance(exc, _BadShape)
 
 
-#: Status codes of the compiled kernels.
-OK, CONVERGED, FAILED, SINGULAR_DET, NONFINITE, BAD_SHAPE = 0, 1, 2, 3, 4, 5
+# The kernels' status ints (sfplanner.codes.Newton; module-level ints: numba constants).
+OK, CONVERGED, FAILED = int(Newton.OK), int(Newton.CONVERGED), int(Newton.FAILED)
+SINGULAR_DET, NONFINITE, BAD_SHAPE = int(Newton.SINGULAR_DET), int(Newton.NONFINITE), int(Newton.BAD_SHAPE)
 
 
 @njit
@@ -636,7 +641,8 @@ def _assemble(phi, J, H, x, y, fixed_idx, fixed_val, avoid, b_scale, F, Fx):
     s det(A)]``.  Without ``avoid``,
     ``F = [phi; q_f - value]``.  Returns OK, BAD_SHAPE (the mechanism's arrays do not
     have the shapes nq and ne imply), NONFINITE (NaN or inf in what was read), or
-    SINGULAR_DET (|det A| <= 1e-10, where the caller takes the adjugate from the SVD).
+    SINGULAR_DET (|det A| <= DET_SVD_TOL, where the caller takes the adjugate from the SVD);
+    see :class:`sfplanner.codes.Newton`.
     """
     nf, nx = Fx.shape
     nfix = fixed_idx.shape[0]
@@ -677,7 +683,7 @@ def _assemble(phi, J, H, x, y, fixed_idx, fixed_val, avoid, b_scale, F, Fx):
     Fx[last, nq] = det
     if not np.isfinite(acc + det * b):
         return NONFINITE
-    if abs(raw) <= 1e-10:
+    if abs(raw) <= DET_SVD_TOL:
         return SINGULAR_DET
     # d det / dq_k = det tr(A^-1 dA/dq_k), dA[a, c]/dq_k = H[a, y[c], k]; column c of A^-1
     inv = np.empty((ne, ne))

@@ -5,7 +5,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 PKG = ROOT / "sfplanner"
-ENGINE = ["coords.py", "manifold.py", "search.py", "path.py", "options.py", "contract.py", "errors.py", "_jit.py", "_dense.py",
+ENGINE = ["codes.py", "coords.py", "manifold.py", "search.py", "path.py", "options.py", "contract.py", "errors.py",
+          "_jit.py", "_dense.py",
           "atlas/atlas.py", "atlas/chart.py", "atlas/polytope.py", "atlas/spatial_index.py", "atlas/storage.py"]
 
 

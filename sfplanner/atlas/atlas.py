@@ -15,6 +15,7 @@ from typing import Callable
 
 import numpy as np
 
+from ..codes import Accept
 from ..errors import QueryError
 from ..manifold import BudgetExhausted, Manifold, _null_basis, point_failure
 from ..options import AtlasOptions
@@ -295,7 +296,7 @@ class Atlas:
         # the first-order distance to the singularity locus at x
         verdict = _accept(x, x0, Fx, chart.basis, opt.epsilon, basis, chart.center, man.period,
                           man.nq if man.avoid else -1)
-        if verdict == _FAR:  # then det(Phi_y) must keep its sign at the midpoint in q too
+        if verdict == Accept.FAR:  # then det(Phi_y) must keep its sign at the midpoint in q too
             q = x[: man.nq]
             mid = q + 0.5 * man.diff(chart.center[: man.nq], q)
             self.stats["midpoint_checks"] += 1
@@ -303,11 +304,11 @@ class Atlas:
                 self.stats["sign_rejections"] += 1
                 self._last_reject = "det(Phi_y) changes sign between the chart and the projected point"
                 return None
-            verdict = _ACCEPTED
-        if verdict != _ACCEPTED:
-            self.stats[_REJECTIONS[verdict]] += 1
-            self._last_reject = {_EQ11: "eq. 11 rejected it", _EQ12: "eq. 12 rejected it",
-                                 _SINGULAR: "F_x is rank deficient there"}[verdict]
+            verdict = Accept.ACCEPTED
+        if verdict != Accept.ACCEPTED:
+            stat, why = _REJECTIONS[Accept(verdict)]
+            self.stats[stat] += 1
+            self._last_reject = why
             return None
         return x, basis
 
@@ -399,16 +400,22 @@ class Atlas:
         return load_atlas(cls, path, mechanism)
 
 
-_ACCEPTED, _EQ11, _SINGULAR, _EQ12, _FAR = 0, 1, 2, 3, 4
-_REJECTIONS = {_EQ11: "eq11_rejections", _SINGULAR: "singular_basis", _EQ12: "eq12_rejections"}
+# _accept's verdicts (sfplanner.codes.Accept; module-level ints: numba constants)
+_ACCEPTED, _EQ11, _RANK_DEFICIENT = int(Accept.ACCEPTED), int(Accept.EQ11), int(Accept.RANK_DEFICIENT)
+_EQ12, _FAR = int(Accept.EQ12), int(Accept.FAR)
+#: A rejection's counter in Atlas.stats and its reason.
+_REJECTIONS = {Accept.EQ11: ("eq11_rejections", "eq. 11 rejected it"),
+               Accept.RANK_DEFICIENT: ("singular_basis", "F_x is rank deficient there"),
+               Accept.EQ12: ("eq12_rejections", "eq. 12 rejected it")}
 
 
 @njit
 def _accept(x, x0, Fx, Bi, eps, Q, center, period, nq):
     """Whether a projected point x (from the tangent point x0 of a chart with basis Bi) makes a
     new chart: eq. 11 (|x - x0| <= eps), a tangent basis of ker(Fx) written into Q (nx, d), and
-    eq. 12 (|det(Bi^T Q)| >= 1 - eps).  Returns _ACCEPTED or the first test that failed; or, with
-    ``nq >= 0`` (singularity avoidance: x = [q, beta], the last row of Fx the det row), _FAR when all
+    eq. 12 (|det(Bi^T Q)| >= 1 - eps).  Returns ACCEPTED or the first test that failed (an int of
+    :class:`sfplanner.codes.Accept`); or, with
+    ``nq >= 0`` (singularity avoidance: x = [q, beta], the last row of Fx the det row), FAR when all
     passed but x lies farther from ``center`` in q (periodic coordinates wrapped) than the first-order
     distance to the locus at x, ``|det| / |grad det| = |Fx[-1, nq] beta| / |Fx[-1, :nq]|``."""
     dd = 0.0
@@ -418,7 +425,7 @@ def _accept(x, x0, Fx, Bi, eps, Q, center, period, nq):
     if dd > eps * eps:
         return _EQ11
     if not _null_basis(Fx, Q):
-        return _SINGULAR
+        return _RANK_DEFICIENT
     if abs(_det_cross(Bi, Q)) < 1.0 - eps:
         return _EQ12
     if nq >= 0:

@@ -18,9 +18,9 @@ is a view of one block (a standalone ``Polytope(d, r)`` has a store of its own).
 The kernels take the store's arrays grouped as one :class:`StoreArrays` (a NamedTuple: numba
 compiles it as a tuple of arrays) and the initial box as one :class:`Box`.  They are this
 module's public kernels, for the atlas's coordination kernel to call: :func:`add_box`,
-:func:`cut_store`, :func:`equal_ball_cut` (and :func:`outside_direction`).  Each returns a status:
-:data:`UNCHANGED`, :data:`CHANGED`, or the room it needs (:data:`NEED_V`, :data:`NEED_F`,
-:data:`NEED_W`; nothing was changed: :meth:`PolytopeStore.grow` makes it and the call is repeated).
+:func:`cut_store`, :func:`equal_ball_cut` (and :func:`outside_direction`).  Each returns a status
+(:class:`sfplanner.codes.Cut`): UNCHANGED, CHANGED, or the room it needs (NEED_V, NEED_F, NEED_W;
+nothing was changed: :meth:`PolytopeStore.grow` makes it and the call is repeated).
 
 A chart is *open* while some vertex lies outside the ball (``|v| > r``).
 """
@@ -32,6 +32,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .._jit import njit
+from ..codes import Cut
 
 #: Relative tolerance (times r) for "on the plane" and "outside the ball".
 REL_TOL = 1e-9
@@ -41,8 +42,9 @@ BOX_MARGIN = 1.01
 #: Spare face rows a new polytope starts with (its block moves, doubled, when full).
 SPARE_FACES = 8
 
-#: Status codes of the store kernels: above CHANGED, the room a cut needs (nothing was changed).
-UNCHANGED, CHANGED, NEED_V, NEED_F, NEED_W = 0, 1, 2, 3, 4
+# The store kernels' status ints (sfplanner.codes.Cut; module-level ints: numba constants).
+UNCHANGED, CHANGED = int(Cut.UNCHANGED), int(Cut.CHANGED)
+NEED_V, NEED_F, NEED_W = int(Cut.NEED_V), int(Cut.NEED_F), int(Cut.NEED_W)
 
 
 class StoreArrays(NamedTuple):
