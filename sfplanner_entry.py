@@ -15,10 +15,11 @@ EXIT_INTERRUPTED = 130  # the same as sfplanner.cli.EXIT_INTERRUPTED (128 + SIGI
 def main(argv: Sequence[str] | None = None) -> int:
     try:
         from sfplanner.cli import main as cli_main
+
+        return cli_main(argv)  # (it answers an interrupt itself; this catches the instants around it)
     except KeyboardInterrupt:
         print("sfplanner: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
-    return cli_main(argv)
 
 
 if __name__ == "__main__":

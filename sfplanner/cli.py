@@ -23,6 +23,7 @@ from typing import Any, Iterator, Sequence
 
 import numpy as np
 
+from ._atomic import atomic_output
 from .errors import preview
 from .planners import PLANNERS
 
@@ -348,7 +349,9 @@ def _output(what: str, path) -> Iterator[None]:
 def _write_outputs(args, mech, res) -> None:
     if getattr(args, "json", None):
         with _output("--json", args.json):
-            Path(args.json).write_text(json.dumps(res.to_dict(), indent=1))
+            text = json.dumps(res.to_dict(), indent=1)
+            with atomic_output(args.json, "w", encoding="utf-8") as fh:
+                fh.write(text)
         say(args, f"  json: {args.json}")
     if getattr(args, "html", None):
         if not res.found:
@@ -369,7 +372,8 @@ def _write_outputs(args, mech, res) -> None:
         fig = plot_atlas(res, coords=coords) if coords else plot_atlas(res)
         fig = getattr(fig, "figure", fig)
         with _output("--plot", args.plot):
-            fig.savefig(args.plot, dpi=120)
+            with atomic_output(args.plot, "wb") as fh:
+                fig.savefig(fh, dpi=120, format=Path(args.plot).suffix[1:].lower() or "png")
         say(args, f"  plot: {args.plot}")
 
 

@@ -32,14 +32,11 @@ removed by the next save to the same path once its process is gone.
 """
 from __future__ import annotations
 
-import errno
 import hashlib
 import io
 import json
 import math
 import os
-import re
-import secrets
 import tokenize
 import zipfile
 import zlib
@@ -48,6 +45,7 @@ from typing import Any
 
 import numpy as np
 
+from .._atomic import atomic_output
 from ..errors import preview
 from ..errors import QueryError
 from ..manifold import Manifold
@@ -156,59 +154,13 @@ def checksum(arrays: dict[str, np.ndarray]) -> str:
     return h.hexdigest()
 
 
-def _tmp_name(path: Path) -> Path:
-    return path.with_name(f"{path.name}.sfplanner-{os.getpid()}-{secrets.token_hex(4)}.tmp")
-
-
-_TMP = re.compile(r"\.sfplanner-(\d+)-[0-9a-f]{8}\.tmp$")
-
-
-def _remove_stale_tmp(path: Path) -> None:
-    """Remove temporary files of earlier saves to ``path`` whose process is gone (a SIGKILL)."""
-    try:
-        names = os.listdir(path.parent)
-    except OSError:
-        return
-    for name in names:
-        if not name.startswith(path.name + ".sfplanner-"):
-            continue
-        m = _TMP.search(name[len(path.name):])
-        if m is None or int(m.group(1)) == os.getpid():
-            continue
-        try:
-            os.kill(int(m.group(1)), 0)
-            continue  # that process is alive: maybe saving right now
-        except ProcessLookupError:
-            pass
-        except (PermissionError, OverflowError, OSError):
-            continue
-        try:
-            os.unlink(path.parent / name)
-        except OSError:
-            pass
-
-
 def save_atlas(atlas, path: str | os.PathLike) -> None:
     """Write ``atlas`` to ``path`` atomically (see the module docstring)."""
     path = Path(path)
     arrays = atlas_arrays(atlas, path)
-    if os.path.lexists(path) and not (path.is_file() or path.is_symlink()):
-        # a rename would replace a device (/dev/full), a FIFO or a socket with the file: refuse
-        raise OSError(errno.EEXIST, "it exists and is not a regular file; not replaced", str(path))
     path.parent.mkdir(parents=True, exist_ok=True)
-    _remove_stale_tmp(path)
-    tmp = _tmp_name(path)
-    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)  # 0o666 & ~umask, as open() does
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            np.savez_compressed(fh, **arrays)  # type: ignore[arg-type]  # numpy stubs: allow_pickle
-        os.replace(tmp, path)
-    except BaseException:  # KeyboardInterrupt too: no temporary file is left behind
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+    with atomic_output(path, "wb", special="refuse") as fh:
+        np.savez_compressed(fh, **arrays)  # type: ignore[arg-type]  # numpy stubs: allow_pickle
 
 
 def _relative_to(source, folder: Path) -> str:

@@ -4,6 +4,7 @@ from __future__ import annotations
 import os
 from typing import Any, Sequence
 
+from .._atomic import atomic_output
 from .meshcat_scene import SceneInfo, build_scene
 from .recording import RecordingWindow, recording_to_html
 
@@ -71,6 +72,6 @@ def export_html(
         status = getattr(result, "status", None)
         title = "sfplanner path" + (f" ({status})" if status else "")
     page = recording_to_html(window, title=title, caption=info.caption())
-    with open(os.fspath(path), "w", encoding="utf-8") as fh:
+    with atomic_output(path, "w", encoding="utf-8") as fh:  # Ctrl-C: no partial page, no temporary file
         fh.write(page)
     return info
