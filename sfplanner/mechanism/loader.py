@@ -19,11 +19,11 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from ..errors import MechanismError
-from .joints import body_name, check_joint_types, joint_frame
+from .joints import body_name, check_joint_types, joint_frame, split_joints
 from .loops import add_anchor_frames
 from .pinocchio_model import Mechanism, MechanismWarning
 from .shapes import simple_shapes
-from .spec import COMPONENTS, LoopSpec, MechanismSpec, closest, error, read_spec
+from .spec import COMPONENTS, JointOverride, LoopSpec, MechanismSpec, closest, error, read_spec
 
 
 def _first_line(exc: BaseException) -> str:
@@ -234,14 +234,15 @@ LOCK_ADJUST_TOL = 1e-3
 
 
 def _assemble_locked(pin: Any, model: Any, loops: Sequence[LoopSpec], spec: MechanismSpec,
-                     q_ref: np.ndarray) -> dict[str, float]:
+                     q_ref: np.ndarray) -> dict[str, np.ndarray]:
     """The values of the ``locked`` joints, assembled with the rest of the full model.
 
     Newton onto the loop equations of the full model from ``q_ref`` with ``home`` and the locked
     values applied, holding the locked joints that have a value (a ``null`` one is solved for) and
     moving every other joint.  If that fails (the held values leave a loop open), Newton moves
     the locked joints too; changes up to LOCK_ADJUST_TOL are accepted (logged), larger ones are a
-    :class:`MechanismError` giving the nearest assembled values.
+    :class:`MechanismError` giving the nearest assembled values.  Returns each locked joint's
+    slice of Pinocchio's configuration (a ball joint's unit quaternion; its value must be ``null``).
     """
     from . import assembly
     from .joints import JointLayout
@@ -249,21 +250,41 @@ def _assemble_locked(pin: Any, model: Any, loops: Sequence[LoopSpec], spec: Mech
 
     src = spec.source
     layout = JointLayout.from_model(model, src, validate=False)
+    def slices(qp: np.ndarray) -> dict[str, np.ndarray]:
+        out = {}
+        for k in spec.locked:
+            jm = model.joints[int(model.getJointId(k))]
+            out[k] = np.array(qp[jm.idx_q:jm.idx_q + jm.nq], dtype=float)
+        return out
+
+    balls = [k for k, _ in layout.joints if _ == "ball"]
+    for k, v in spec.locked.items():
+        if k in balls and v is not None:
+            raise error(src, f"locked.{k}", f"{k!r} is a ball joint; its locked value is a rotation, not a number",
+                        f"write {k}: null (its orientation is then assembled with the rest)")
     try:
         loopset = LoopSet(resolve_loops(model, loops, src))
-    except MechanismError:
-        return {k: float(v) for k, v in spec.locked.items() if v is not None}  # the Mechanism reports it
+    except MechanismError:  # the Mechanism reports it
+        qp = np.array(q_ref, dtype=float)
+        for k, v in spec.locked.items():
+            jm = model.joints[int(model.getJointId(k))]
+            if v is not None and jm.nq == 2:
+                qp[jm.idx_q:jm.idx_q + 2] = (math.cos(v), math.sin(v))
+            elif v is not None:
+                qp[jm.idx_q] = v
+        return slices(qp)
     data = model.createData()
 
     def evaluate(q: np.ndarray, order: int = 1) -> tuple[np.ndarray, ...]:
-        return loopset.evaluate_at(pin, model, data, layout.to_pinocchio(q), order, spec.phi_scale)
+        return layout.lift(q, loopset.evaluate_at(pin, model, data, layout.to_pinocchio(q), order, spec.phi_scale),
+                           order)
 
     q0 = layout.from_pinocchio(np.asarray(q_ref, dtype=float))
     for k, v in spec.home.items():
         if k in layout.names:
             q0[layout.names.index(k)] = v
     held = np.zeros(layout.nq, dtype=bool)
-    idx = {k: layout.names.index(k) for k in spec.locked}
+    idx = {k: layout.names.index(k) for k in spec.locked if k not in balls}
     for k, v in spec.locked.items():
         if v is not None:
             q0[idx[k]] = v
@@ -271,7 +292,7 @@ def _assemble_locked(pin: Any, model: Any, loops: Sequence[LoopSpec], spec: Mech
     tol, it = assembly.ASSEMBLY_TOL, assembly.ASSEMBLY_MAX_ITER
     q, res, ok = assembly.newton(evaluate, q0.copy(), held, tol=tol, max_iter=it)
     if not ok:
-        worst = loopset.rows[int(np.argmax(np.abs(evaluate(q, 0)[0])))]
+        worst = (loopset.rows + layout.norm_rows)[int(np.argmax(np.abs(evaluate(q, 0)[0])))]
         q2, _, ok2 = assembly.newton(evaluate, q0.copy(), np.zeros_like(held), tol=tol, max_iter=it)
         moved = {k: float(q2[i] - q0[i]) for k, i in idx.items() if held[i]}
         if not ok2 or max((abs(v) for v in moved.values()), default=0.0) > LOCK_ADJUST_TOL:
@@ -283,7 +304,7 @@ def _assemble_locked(pin: Any, model: Any, loops: Sequence[LoopSpec], spec: Mech
                         "that should follow the others (they are then solved for)")
         log.info("%s: locked values adjusted to close the loops: %s", src, moved)
         q = q2
-    return {k: float(q[i]) for k, i in idx.items()}
+    return slices(layout.to_pinocchio(q))
 
 
 def _mjcf_xml_info(xml_path: Path) -> tuple[list[str], list[tuple[str, str | None, str, str, bool]]]:
@@ -316,6 +337,81 @@ def _mjcf_root_bodies(xml_path: Path) -> list[str]:
     return [b.get("name") or "<unnamed>" for wb in root.findall("worldbody") for b in wb.findall("body")]
 
 
+def _urdf_with_overrides(src: Path, urdf_path: Path, overrides: Mapping[str, JointOverride]) -> str | None:
+    """The URDF text with each fixed joint that a ``joints:`` entry turns into a ball or universal
+    joint made continuous (Pinocchio merges fixed joints into frames; :func:`split_joints` then
+    gives it its type), or None when no joint needs it.  Unknown names are an error."""
+    import xml.etree.ElementTree as ET
+
+    if not overrides:
+        return None
+    try:
+        tree = ET.parse(str(urdf_path))
+    except Exception:  # Pinocchio reports unreadable files
+        return None
+    joints = {j.get("name"): j for j in tree.getroot().iter("joint") if j.get("name")}
+    changed = False
+    for name, o in overrides.items():
+        if name not in joints:
+            raise error(src, o.field, f"unknown joint {name!r} in {urdf_path.name}; {closest(name, list(joints))}",
+                        "name a <joint> of the URDF (a fixed joint can become a ball or universal joint)")
+        j = joints[name]
+        if j.get("type") == "fixed" and o.kind in ("ball", "universal"):
+            j.set("type", "continuous")
+            for ax in j.findall("axis"):
+                j.remove(ax)
+            ET.SubElement(j, "axis", {"xyz": "0 0 1"})
+            changed = True
+    return ET.tostring(tree.getroot(), encoding="unicode") if changed else None
+
+
+def _mjcf_composites(xml_path: Path) -> dict[str, list[str]]:
+    """Bodies with several joints: Pinocchio's composite name ``Composite_<first>`` -> the joints'
+    names in file order (Pinocchio 4.1.0 keeps only the composite's name)."""
+    import xml.etree.ElementTree as ET
+
+    try:
+        root = ET.parse(str(xml_path)).getroot()
+    except Exception:  # Pinocchio reports unreadable files
+        return {}
+    out: dict[str, list[str]] = {}
+    for body in root.iter("body"):
+        names = [j.get("name") or "" for j in body.findall("joint")] + [
+            j.get("name") or "" for j in body.findall("freejoint")]
+        if len(names) > 1 and names[0]:
+            out[f"Composite_{names[0]}"] = [n or f"Composite_{names[0]}.{k + 1}" for k, n in enumerate(names)]
+    return out
+
+
+def _split_model(pin: Any, src: Path, model: Any, visual: Any, q_ref: np.ndarray, spec: MechanismSpec,
+                 composites: Mapping[str, Sequence[str]]) -> tuple[Any, Any, np.ndarray, dict[str, np.ndarray]]:
+    """:func:`split_joints` with the YAML ``joints:`` entries; returns the model, its visual
+    geometry, the reference configuration and the joints to fix ({joint: Pinocchio q slice}, the
+    pieces of every ``fixed`` entry at the reference configuration)."""
+    known = [model.names[j] for j in range(1, model.njoints)] + [n for ns in composites.values() for n in ns]
+    for name, o in spec.joints.items():
+        if name not in known:
+            raise error(src, o.field, f"unknown joint {name!r}; {closest(name, known)}", "name a joint of the model")
+        if o.kind in ("ball", "universal") and model.existJointName(name):
+            jm = model.joints[int(model.getJointId(name))]
+            if jm.nv != 1 and jm.shortname() != "JointModelSpherical":
+                raise error(src, o.field, f"joint {name!r} is a {jm.shortname()} with {jm.nv} degrees of freedom",
+                            "turn 1-DoF (or URDF fixed) joints into ball/universal joints")
+    turn = {k: o for k, o in spec.joints.items() if o.kind in ("ball", "universal")}
+    model, visual, convert = split_joints(pin, model, visual, turn, composites)
+    q_ref = convert(q_ref)
+    fixed: dict[str, np.ndarray] = {}
+    for name, o in spec.joints.items():
+        if o.kind != "fixed":
+            continue
+        for j in range(1, model.njoints):
+            n = model.names[j]
+            if n == name or n.startswith(name + "."):  # the joint, or the pieces split from it
+                jm = model.joints[j]
+                fixed[n] = np.array(q_ref[jm.idx_q:jm.idx_q + jm.nq], dtype=float)
+    return model, visual, q_ref, fixed
+
+
 def load_mechanism(path: str | Path) -> Mechanism:
     """Load a mechanism from its YAML description (see docs/yaml.md); ``mech.load_seconds`` is the time taken."""
     t0 = time.perf_counter()
@@ -333,16 +429,24 @@ def _load(path: str | Path) -> Mechanism:
     mjcf_loops: list[LoopSpec] = []
     visual = None
     if spec.kind == "urdf":
-        model = _wrap_parse(src, fieldname, pin.buildModelFromUrdf, str(spec.model_path))
-        check_joint_types(model, src, fieldname)
+        xml_text = _urdf_with_overrides(src, spec.model_path, spec.joints)
+        if xml_text is None:
+            model = _wrap_parse(src, fieldname, pin.buildModelFromUrdf, str(spec.model_path))
+        else:
+            model = _wrap_parse(src, fieldname, lambda _p: pin.buildModelFromXML(xml_text), str(spec.model_path))
         try:
-            visual = pin.buildGeomFromUrdf(model, str(spec.model_path), pin.GeometryType.VISUAL,
-                                           package_dirs=[str(spec.model_path.parent)])
+            if xml_text is None:
+                visual = pin.buildGeomFromUrdf(model, str(spec.model_path), pin.GeometryType.VISUAL,
+                                               package_dirs=[str(spec.model_path.parent)])
+            else:
+                visual = pin.buildGeomFromUrdfString(model, xml_text, pin.GeometryType.VISUAL,
+                                                     package_dirs=[str(spec.model_path.parent)])
         except Exception as exc:
             warnings.warn(f"{src}: visual geometry of {spec.model_path.name} not loaded ({_first_line(exc)}); "
                           "using simple shapes", MechanismWarning, stacklevel=2)
             visual = simple_shapes(pin, model)
-        q_ref = pin.neutral(model)
+        model, visual, q_ref, fixed = _split_model(pin, src, model, visual, pin.neutral(model), spec, {})
+        check_joint_types(model, src, fieldname)
     else:
         roots = _mjcf_root_bodies(spec.model_path)
         if len(roots) > 1:
@@ -352,7 +456,6 @@ def _load(path: str | Path) -> Mechanism:
                         "(<body name='ground'> ... </body>)")
         model, point_cons, frame_cons = _wrap_parse(src, fieldname, pin.buildModelAndConstraintsFromMJCF,
                                                     str(spec.model_path))
-        check_joint_types(model, src, fieldname)
         shifted = _fix_mjcf_ref_ranges(model, spec.model_path)
         if shifted:
             warnings.warn(f"{src}: Pinocchio's MJCF parser shifted (or, for slides in a file in degrees, "
@@ -407,6 +510,9 @@ def _load(path: str | Path) -> Mechanism:
         q_ref = pin.neutral(model)
         if "qpos0" in model.referenceConfigurations:
             q_ref = np.array(model.referenceConfigurations["qpos0"])
+        model, visual, q_ref, fixed = _split_model(pin, src, model, visual, q_ref, spec,
+                                                   _mjcf_composites(spec.model_path))
+        check_joint_types(model, src, fieldname)
 
     # Loops: YAML entries add loops, or restrict MJCF ones by name.
     by_name = {lp.name: lp for lp in mjcf_loops}
@@ -441,20 +547,18 @@ def _load(path: str | Path) -> Mechanism:
 
     # Locked joints: Pinocchio's reduced model.
     home: Mapping[str, float] | np.ndarray | None = dict(spec.home) if spec.home else None
-    if spec.locked:
+    if spec.locked or fixed:
         for jn in spec.locked:
             if not model.existJointName(jn):
                 raise error(src, f"locked.{jn}", f"unknown joint {jn!r}; {closest(jn, list(model.names)[1:])}",
                             "use joint names of the model")
-        locked = _assemble_locked(pin, model, loops, spec, q_ref)
+        locked = _assemble_locked(pin, model, loops, spec, q_ref) if spec.locked else {}
+        locked.update(fixed)
         ids = []
         for jn, val in locked.items():
             j = int(model.getJointId(jn))
             jm = model.joints[j]
-            if jm.nq == 2:
-                q_ref[jm.idx_q:jm.idx_q + 2] = (math.cos(val), math.sin(val))
-            else:
-                q_ref[jm.idx_q] = val
+            q_ref[jm.idx_q:jm.idx_q + jm.nq] = val
             ids.append(j)
         keep_q = [k for j in range(1, model.njoints) if j not in ids
                   for k in range(model.joints[j].idx_q, model.joints[j].idx_q + model.joints[j].nq)]

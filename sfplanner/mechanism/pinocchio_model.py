@@ -4,15 +4,17 @@ Built by :func:`~sfplanner.mechanism.loader.load_mechanism` from a URDF or MJCF 
 YAML file (:mod:`.spec`).  It provides the interface the planning engine consumes (the same as
 :class:`~sfplanner.mechanism.implicit.ImplicitMechanism`):
 
-* ``q`` holds one coordinate per joint, in Pinocchio's velocity order (``names``); a continuous
-  joint is one angle here and ``(cos, sin)`` in Pinocchio (:meth:`Mechanism.to_pinocchio`);
+* ``q`` holds one coordinate per 1-DoF joint, in Pinocchio's velocity order (``names``); a
+  continuous joint is one angle here and ``(cos, sin)`` in Pinocchio (:meth:`Mechanism.to_pinocchio`);
+  a ball joint is four quaternion coordinates with a norm row ``<joint>.unit`` appended to Phi;
   see :mod:`.joints`.
 * ``Phi`` stacks, for every loop, the selected components of the translation difference
   ``p_a - p_b`` of its two frames (world axes) and of ``log3(R_a^T R_b)`` (rotation); see
   :mod:`.loops`.
 * ``Phi_q`` comes from frame Jacobians (``LOCAL_WORLD_ALIGNED``); the second derivatives
   from Pinocchio's kinematic Hessians (translation) plus the exact derivative of ``Jlog3``
-  (rotation, :mod:`.so3`).  All are exact everywhere, not only at closure.
+  (rotation, :mod:`.so3`), lifted from Pinocchio's tangent space to q where there are ball
+  joints (:meth:`.joints.JointLayout.lift`).  All are exact everywhere, not only at closure.
 
 The checks made when the mechanism is built (redundant and dependent rows, mobility, home)
 use :mod:`.assembly`.
@@ -35,6 +37,17 @@ from .so3 import _jlog3_coeffs, jlog3, jlog3_derivative  # noqa: F401  (re-expor
 from .spec import LoopSpec, closest, error
 
 log = logging.getLogger("sfplanner.mechanism")
+
+
+def universal_axes_about(w: np.ndarray) -> list[list[float]]:
+    """Axes [a1, a2] (unit, rounded) of a universal joint that cannot turn about ``w`` near its
+    zero: a2 perpendicular to w, a1 = w x a2."""
+    w = np.asarray(w, dtype=float) / np.linalg.norm(w)
+    e = np.eye(3)[int(np.argmin(np.abs(w)))]
+    a2 = np.cross(w, e)
+    a2 /= np.linalg.norm(a2)
+    a1 = np.cross(w, a2)
+    return [[round(float(x), 6) for x in a1], [round(float(x), 6) for x in a2]]
 
 
 class MechanismWarning(UserWarning):
@@ -83,6 +96,7 @@ class Mechanism:
         self._joints = JointLayout.from_model(model, self.source, bounds)
         self.nq = self._joints.nq
         self.names: tuple[str, ...] = self._joints.names
+        #: Kind of each coordinate ("ball" for each of a ball joint's four quaternion coordinates).
         self.joint_kinds: tuple[str, ...] = self._joints.kinds
         self.lower = self._joints.lower
         self.upper = self._joints.upper
@@ -104,7 +118,8 @@ class Mechanism:
         self.loops_resolved: tuple[Loop, ...] = loopset.loops
         self.loops: tuple[str, ...] = loopset.names
         self._row_info = loopset.row_info
-        self.rows: tuple[str, ...] = loopset.rows
+        #: Names of the rows of Phi: the loop rows, then one norm row per ball joint.
+        self.rows: tuple[str, ...] = loopset.rows + self._joints.norm_rows
         self._frame_ids = loopset.frame_ids
 
     def _check_rows(self, seed: int, home_guess: np.ndarray | None) -> None:
@@ -119,8 +134,9 @@ class Mechanism:
         src = self.source
         rng = np.random.default_rng(seed)
         samples = [self._random_q(rng) for _ in range(4)]
-        vals = np.array([self.evaluate(q, 1)[0] for q in samples])
-        jacs = np.array([self.evaluate(q, 1)[1] for q in samples])
+        nl = self._loopset.ne  # the loop rows (the balls' norm rows follow them)
+        vals = np.array([self.evaluate(q, 1)[0][:nl] for q in samples])
+        jacs = np.array([self.evaluate(q, 1)[1][:nl] for q in samples])
         drop = assembly.identically_zero_rows(vals, jacs, self._row_info, self.loops_resolved, src)
         redundant = [f"{n}.{c}" for n, cs in drop.items() for c in cs]
         if drop:
@@ -142,8 +158,11 @@ class Mechanism:
         jacs_a = [self.jacobian(q) for q in assembled]
         ranks = [assembly.numerical_rank(J) for J in jacs_a]
         r = max(ranks)
-        if r < self._loopset.ne:
+        if r < self._loopset.ne + len(self._joints.balls):
+            # a norm row is orthogonal to every loop row (they do not move along the quaternion),
+            # so it is always in the basis: only loop rows are dropped
             dep = assembly.dependent_rows(jacs_a[int(np.argmax(ranks))], r)
+            dep = [i for i in dep if i < self._loopset.ne]
             dep_drop: dict[str, list[str]] = {}
             for i in dep:
                 li, comp = self._row_info[i]
@@ -156,7 +175,7 @@ class Mechanism:
                      src, redundant, r)
         #: Configurations where the rank was taken: assembled ones (Phi = 0) unless none was found.
         self.assembled_samples = np.array(assembled)
-        self.ne = len(self._row_info)
+        self.ne = len(self.rows)
         if self.ne >= self.nq:
             raise MechanismError(f"{src}: field 'loops': the loop equations have rank {self.ne} for {self.nq} "
                                  "joints, which leaves no mobility. Fix: check the loops (a loop closed twice, "
@@ -170,12 +189,16 @@ class Mechanism:
             if a not in self.names:
                 raise error(src, "actuated", f"unknown joint {a!r}; {closest(a, self.names)}",
                             "list joint names of the model (locked joints cannot be actuated)")
-            act.append(self.names.index(a))
+            k = self.names.index(a)
+            if self.joint_kinds[k] == "ball":
+                raise error(src, "actuated", f"{a!r} is a quaternion coordinate of a ball joint",
+                            "actuate 1-DoF joints (revolute, continuous, prismatic); a ball joint is passive")
+            act.append(k)
         if len(act) < d and getattr(self, "rank_at_closure", False):
             hint = self._idle_freedoms_hint(act)
             raise error(src, "actuated",
                         f"{len(act)} actuated joint(s) {list(actuated)} but the mobility is {d} "
-                        f"({self.nq} joints - {self.ne} independent loop equations"
+                        f"({self.nq} coordinates - {self.ne} independent equations"
                         + (f"; redundant rows dropped: {list(self.redundant_rows)}" if self.redundant_rows else "")
                         + f"): with the actuators held, {d - len(act)} freedom(s) remain: {hint}",
                         f"name exactly {d} actuated joint(s), one per degree of freedom; or, if the freedoms left "
@@ -185,7 +208,7 @@ class Mechanism:
         if len(act) != d:
             raise error(src, "actuated",
                         f"{len(act)} actuated joint(s) {list(actuated)} but the mobility is {d} "
-                        f"({self.nq} joints - {self.ne} independent loop equations"
+                        f"({self.nq} coordinates - {self.ne} independent equations"
                         + (f"; redundant rows dropped: {list(self.redundant_rows)}" if self.redundant_rows else "")
                         + ")",
                         f"name exactly {d} actuated joint(s), one per degree of freedom (only non-redundant "
@@ -199,14 +222,19 @@ class Mechanism:
         """Freedoms left at ``q`` with the ``actuated`` joints (indices; default :attr:`actuated`) held.
 
         A basis of the null space of Phi_y (the other columns), normalised so that each vector
-        has a 1 at its own ``lock`` joint and 0 at the others' (pivoted QR): locking those joints
-        removes all of them.  Each entry: ``lock`` (joint name), ``value`` (its value at q),
-        ``joints`` {name: rate} (the motion, rates relative to the lock joint) and ``moving``
-        (the body frames that move).  Idle freedoms move a few small bodies only (a rod's spin).
+        has a 1 at its own ``lock`` joint and 0 at the others' (pivoted QR over the 1-DoF
+        coordinates): locking those joints removes them.  Each entry: ``lock`` (joint name),
+        ``value`` (its value at q), ``joints`` {name: rate} (the motion, rates relative to the
+        lock joint) and ``moving`` (the body frames that move).  A freedom that moves ball joints
+        only (a rod between two balls spinning about its axis) has ``lock`` None, ``ball`` (the
+        first ball it turns) and ``axis`` (its rotation axis in that ball's child frame, unit):
+        a universal joint with both axes perpendicular to it (``universal_axes``) removes it.
+        Idle freedoms move a few small bodies only.
         """
-        from scipy.linalg import qr
+        from scipy.linalg import null_space, qr
 
         pin = self._pin
+        q = np.asarray(q, dtype=float)
         act = list(self.actuated if actuated is None else actuated)
         pas = [k for k in range(self.nq) if k not in act]
         Jy = self.jacobian(q)[:, pas]
@@ -216,32 +244,56 @@ class Mechanism:
         k = N.shape[1]
         if k == 0:
             return []
-        _, _, piv = qr(N.T, pivoting=True)
-        lock = list(piv[:k])
-        Nr = N @ np.linalg.inv(N[lock])
+        one = [i for i in range(len(pas)) if self.joint_kinds[pas[i]] != "ball"]
+        r1 = assembly.numerical_rank(N[one]) if one else 0
+        lock: list[int] = []
+        if r1:
+            _, _, piv = qr(N[one].T, pivoting=True)
+            lock = [one[i] for i in piv[:r1]]
+        M = N[lock]
+        cols = [N @ np.linalg.pinv(M)] if r1 else []
+        if r1 < k:  # motions of the balls alone
+            Z = N @ null_space(M) if r1 else N
+            cols.append(Z / np.abs(Z).max(axis=0))
+        Nr = np.hstack(cols)
         m, d = self.pin_model, self._data
         pin.computeJointJacobians(m, d, self.to_pinocchio(q))
         pin.updateFramePlacements(m, d)
         bodies = [i for i, f in enumerate(m.frames) if str(f.type).endswith("BODY")]
         LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
         Jb = {i: pin.getFrameJacobian(m, d, i, LWA) for i in bodies}
+        V = self._joints.tangent_map(q)
         out = []
         for c in range(k):
             dq = np.zeros(self.nq)
             dq[pas] = Nr[:, c]
+            dv = V @ dq
             joints = {self.names[pas[i]]: round(float(Nr[i, c]), 6) for i in range(len(pas)) if abs(Nr[i, c]) > 1e-6}
-            moving = [m.frames[i].name for i in bodies if np.abs(Jb[i] @ dq).max() > 1e-8]
-            out.append({"lock": self.names[pas[lock[c]]], "value": float(q[pas[lock[c]]]), "joints": joints,
-                        "moving": moving})
+            moving = [m.frames[i].name for i in bodies if np.abs(Jb[i] @ dv).max() > 1e-8]
+            entry: dict[str, Any] = {"lock": None, "value": None, "joints": joints, "moving": moving}
+            if c < r1:
+                entry["lock"] = self.names[pas[lock[c]]]
+                entry["value"] = float(q[pas[lock[c]]])
+            else:
+                b = max(self._joints.balls, key=lambda b: float(np.abs(dv[b.pin_v]).max()))
+                w = dv[b.pin_v] / np.linalg.norm(dv[b.pin_v])
+                entry.update(ball=b.name, axis=[round(float(x), 6) for x in w],
+                             universal_axes=universal_axes_about(w))
+            out.append(entry)
         return out
 
     def _idle_freedoms_hint(self, act: Sequence[int]) -> str:
         q = self.assembled_samples[0]
+        free = self.idle_freedoms(q, act)
         parts = []
-        for i, f in enumerate(self.idle_freedoms(q, act)):
+        for i, f in enumerate(free):
             parts.append(f"#{i + 1} moves joints {list(f['joints'])} and bodies {f['moving']}")
-        locks = {f["lock"]: round(f["value"], 6) for f in self.idle_freedoms(q, act)}
-        return "; ".join(parts) + f"; to remove them: locked: {locks}"
+        locks = {f["lock"]: round(f["value"], 6) for f in free if f["lock"] is not None}
+        balls = {f["ball"]: {"type": "universal", "axes": f["universal_axes"]} for f in free if f["lock"] is None}
+        fixes = ([f"locked: {locks}"] if locks else []) + ([f"joints: {balls} (a ball whose spin about "
+                                                           "its rod is idle becomes a universal joint)"]
+                                                          if balls else [])
+        return "; ".join(parts) + "; to remove them: " + " and ".join(fixes)
 
     def _home_guess(self, home: Mapping[str, float] | np.ndarray) -> np.ndarray:
         src = self.source
@@ -291,7 +343,7 @@ class Mechanism:
         return assembly.random_q(self.lower, self.upper, rng)
 
     def _default_guess(self) -> np.ndarray:
-        return assembly.default_guess(self.lower, self.upper, self.periodic)
+        return self._joints.neutral(assembly.default_guess(self.lower, self.upper, self.periodic))
 
     def _dependent_rows(self, J: np.ndarray, rank: int) -> list[int]:
         return assembly.dependent_rows(J, rank)
@@ -324,13 +376,13 @@ class Mechanism:
             from ..errors import NumericalError
 
             raise NumericalError(f"{self.source}: non-finite configuration q = {np.asarray(q)}")
-        return self._loopset.evaluate_at(pin, m, d, qp, order, self.phi_scale)
+        return self._joints.lift(q, self._loopset.evaluate_at(pin, m, d, qp, order, self.phi_scale), order)
 
     def closure_residual(self, q: np.ndarray) -> np.ndarray:
         """Every loop row as written, including the redundant rows dropped from Phi (an independent
         check that ``q`` closes the loops; identically zero rows are left out)."""
-        return self._full_loopset.evaluate_at(self._pin, self.pin_model, self._data, self.to_pinocchio(q), 0,
-                                              self.phi_scale)[0]
+        return self._joints.lift(q, self._full_loopset.evaluate_at(self._pin, self.pin_model, self._data,
+                                                                   self.to_pinocchio(q), 0, self.phi_scale), 0)[0]
 
     def phi(self, q: np.ndarray) -> np.ndarray:
         """Loop-closure residual Phi(q), shape (ne,)."""
@@ -493,12 +545,14 @@ class Mechanism:
     def report(self) -> str:
         """A one-screen summary: joints, loops, rank, redundant rows, mobility, actuation, home."""
         kinds: dict[str, int] = {}
-        for k in self.joint_kinds:
+        for _, k in self._joints.joints:
             kinds[k] = kinds.get(k, 0) + 1
         act = [self.names[i] for i in self.actuated]
+        nb = len(self._joints.balls)
         lines = [f"mechanism {self.source}",
                  f"  joints: nq = {self.nq} (" + ", ".join(f"{v} {k}" for k, v in kinds.items()) + f"), "
-                 f"{self.periodic.size} periodic"]
+                 f"{self.periodic.size} periodic"
+                 + (f"; {nb} ball joint(s) as unit quaternions (4 coordinates and a norm row each)" if nb else "")]
         for lp in self.loops_resolved:
             fr = lp.shown or lp.frames
             axes = "world axes" if lp.axes < 0 else f"axes of {fr[lp.axes]}"

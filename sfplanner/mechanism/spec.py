@@ -10,6 +10,7 @@ A mechanism file looks like::
     defaults: {b_max: 3.333, r: 0.2, epsilon: 0.25}   # optional planner defaults
     locked: {left_driver_joint: 0.0}     # optional: joints frozen (Pinocchio reduced model); null: solved
     home: {A1: 0.5}                       # optional: a configuration near an assembly
+    joints: {ball1: ball, u1: {type: universal, axes: [[1, 0, 0], [0, 1, 0]]}, root: fixed}  # optional
     phi_scale: 1000                       # optional: unit of the translational rows of Phi
 
 This module knows nothing about Pinocchio: it checks the shape of the file only.  Names
@@ -40,7 +41,10 @@ SHORTHANDS: dict[str, tuple[str, ...]] = {
 }
 #: ``axes`` of a loop: world axes, or those of its first or second frame.
 WORLD = "world"
-TOP_LEVEL_KEYS = ("urdf", "mjcf", "actuated", "loops", "bounds", "defaults", "locked", "home", "phi_scale")
+TOP_LEVEL_KEYS = ("urdf", "mjcf", "actuated", "loops", "bounds", "defaults", "locked", "home", "phi_scale",
+                  "joints")
+#: Joint types a ``joints:`` entry can give a model's joint.
+JOINT_TYPES = ("ball", "universal", "fixed")
 LOOP_KEYS = ("name", "frames", "constrain", "axes", "offsets", "distance", "disable")
 #: Most entries of ``actuated`` and of ``loops`` (a mechanism has tens of joints; the bound keeps
 #: every later check of a list linear in a small number).
@@ -93,6 +97,19 @@ class LoopSpec:
 
 
 @dataclass(frozen=True)
+class JointOverride:
+    """A YAML ``joints:`` entry: the model's joint ``name`` becomes ``kind``: "ball" (at the
+    joint's origin), "universal" (two revolutes about ``axes``, unit 3-vectors in the joint's
+    frame, the first carried by the parent) or "fixed" (locked at the model's reference
+    configuration, any joint type, e.g. an MJCF free joint)."""
+
+    name: str
+    kind: str
+    axes: tuple[tuple[float, float, float], tuple[float, float, float]] | None = None
+    field: str = "joints"
+
+
+@dataclass(frozen=True)
 class MechanismSpec:
     """A validated mechanism file (paths absolute)."""
 
@@ -106,6 +123,46 @@ class MechanismSpec:
     locked: Mapping[str, float | None] = field(default_factory=dict)  # None: solved for
     home: Mapping[str, float] = field(default_factory=dict)
     phi_scale: float = 1.0
+    joints: Mapping[str, JointOverride] = field(default_factory=dict)
+
+
+def parse_joints(value: Any, source: Path | str) -> dict[str, JointOverride]:
+    """The ``joints:`` map: name -> ``ball`` | ``fixed`` | ``{type: universal, axes: [a1, a2]}``."""
+    out: dict[str, JointOverride] = {}
+    for name, val in _name_map(value, source, "joints").items():
+        fld = f"joints.{name}"
+        kind, axes_raw = (val, None) if isinstance(val, str) else (None, None)
+        if isinstance(val, Mapping):
+            bad = [k for k in val if k not in ("type", "axes")]
+            if bad:
+                raise error(source, f"{fld}.{bad[0]}", f"unknown key {preview(bad[0])}", "use only 'type' and 'axes'")
+            kind, axes_raw = val.get("type"), val.get("axes")
+        if kind not in JOINT_TYPES:
+            raise error(source, fld, f"unknown joint type {preview(kind)}",
+                        f"write one of {list(JOINT_TYPES)} (universal as {{type: universal, axes: [[1, 0, 0], "
+                        "[0, 1, 0]]}})")
+        axes = None
+        if kind == "universal":
+            if (not isinstance(axes_raw, (list, tuple)) or len(axes_raw) != 2
+                    or not all(isinstance(a, (list, tuple)) and len(a) == 3 for a in axes_raw)):
+                raise error(source, f"{fld}.axes", f"a universal joint needs its two axes, got {preview(axes_raw)}",
+                            "write {type: universal, axes: [[ax, ay, az], [bx, by, bz]]} (in the joint's frame; "
+                            "the first turns with the parent, the second with the child)")
+            vecs = []
+            for a in axes_raw:
+                v = [_number(c, source, f"{fld}.axes") for c in a]
+                n = math.sqrt(sum(c * c for c in v))
+                if not (n > 0 and math.isfinite(n)):
+                    raise error(source, f"{fld}.axes", f"axis {preview(a)} is zero or not finite", "give a non-zero axis")
+                vecs.append((v[0] / n, v[1] / n, v[2] / n))
+            if abs(sum(x * y for x, y in zip(vecs[0], vecs[1]))) > 1.0 - 1e-6:
+                raise error(source, f"{fld}.axes", "the two axes are parallel", "give two non-parallel axes "
+                            "(perpendicular for a Hooke joint)")
+            axes = (vecs[0], vecs[1])
+        elif axes_raw is not None:
+            raise error(source, f"{fld}.axes", f"a {kind} joint takes no axes", "remove 'axes'")
+        out[name] = JointOverride(name, str(kind), axes, fld)
+    return out
 
 
 def parse_constrain(value: Any, source: Path | str, fieldname: str) -> tuple[str, ...]:
@@ -345,9 +402,16 @@ def parse_spec(data: Any, source: Path) -> MechanismSpec:
         if not (phi_scale > 0 and math.isfinite(phi_scale)):
             raise error(source, "phi_scale", f"must be a finite positive number, got {phi_scale}",
                         "give e.g. phi_scale: 1000 to write the translational loop rows in millimetres")
+    joints = parse_joints(data.get("joints"), source)
+    for k, o in joints.items():
+        if k in act_set:
+            raise error(source, f"joints.{k}", f"joint {preview(k)} is actuated but becomes a {o.kind} joint",
+                        "actuate a 1-DoF joint")
+        if k in locked:
+            raise error(source, f"joints.{k}", f"joint {preview(k)} is also under 'locked'", "remove it from one")
     return MechanismSpec(source=source, kind=kind, model_path=model_path, actuated=tuple(act),
                          loops=tuple(loops), bounds=bounds, defaults=defaults, locked=locked, home=home,
-                         phi_scale=phi_scale)
+                         phi_scale=phi_scale, joints=joints)
 
 
 def read_spec(path: str | Path) -> MechanismSpec:

@@ -76,10 +76,12 @@ def test_joint_ranges_with_ref_are_in_mujocos_coordinates(tmp_path):
         assert _fix_mjcf_ref_ranges(model, path) == []  # applied once: a fixed parser is left alone
 
 
-def test_several_joints_in_one_body_get_a_clear_error(tmp_path):
+def test_several_joints_in_one_body_keep_their_names(tmp_path):
+    """Pinocchio makes one composite joint of them; sfplanner splits it back into the MJCF joints
+    (this open chain then stops at the loops, after the joints were read)."""
     xml = Path(__file__).resolve().parent / "data" / "two_hinges_one_body.xml"
-    msg = expect_error(tmp_path, f"mjcf: {xml}\nactuated: [ja]\n", "mjcf", "Composite_ja", "own body")
-    assert "use revolute" not in msg
+    msg = expect_error(tmp_path, f"mjcf: {xml}\nactuated: [ja]\n", "loops", "open chain")
+    assert "Composite" not in msg
 
 
 def test_locking_a_joint_named_like_a_body_is_a_clear_error(tmp_path):

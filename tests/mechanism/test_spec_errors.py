@@ -163,14 +163,17 @@ def test_rank_deficient_at_the_home_configuration(tmp_path):
     assert "loop.x" in msg or "loop.y" in msg
 
 
-def test_floating_and_planar_joints_are_rejected(tmp_path):
+def test_floating_and_planar_joints_need_bounds_or_fixed(tmp_path):
+    """A free or planar joint is split into translations (and a ball / an angle); its translations
+    have no limits: the error names them and both fixes."""
     for kind in ("floating", "planar"):
         (tmp_path / f"{kind}.urdf").write_text(PARALLELOGRAM.replace(
             '<joint name="crank" type="continuous">', f'<joint name="crank" type="{kind}">'))
-        msg = expect_error(tmp_path, f"urdf: {kind}.urdf\nactuated: [crank]\n"
+        msg = expect_error(tmp_path, f"urdf: {kind}.urdf\nactuated: [crank.theta]\n"
                            "loops: [{name: loop, frames: [coupler_tip, rocker_tip], constrain: [x, y]}]\n",
-                           "urdf", "'crank'", kind, filename=f"{kind}.yaml")
-        assert "out of scope" in msg
+                           "bounds", "'crank.x'", "'crank.y'", "crank.[xyz]", "joints: {crank: fixed}",
+                           filename=f"{kind}.yaml")
+        assert ("'crank.z'" in msg) == (kind == "floating")
 
 
 def test_malformed_urdf_is_not_a_pinocchio_traceback(tmp_path, capfd):
