@@ -45,7 +45,6 @@ from typing import TYPE_CHECKING, Callable
 import numpy as np
 
 from .._jit import njit
-from ..atlas.chart import newton_project
 from ..errors import QueryError
 from ..manifold import Manifold
 
@@ -249,18 +248,18 @@ class BiRRT:
         if code == _OUTSIDE:
             return "chart", None
         if switches < MAX_SWITCHES:
-            k = cs.violated(c, u_new)
+            k = _most_violated(cs.N, cs.O, cs.K, cs.M, c, u_new)
             if k >= 0:
                 return "switch", k
         # guess = x0 plus the normal offset of cur from the tangent space: a predictor only (eq. 9 fixes u)
-        x, _ = newton_project(man, guess, B, tol=self.tol, max_iter=self.max_iter, max_dist=self.eps, origin=x0)
+        x, _ = man.project(guess, B, tol=self.tol, max_iter=self.max_iter, max_dist=self.eps, origin=x0)
         if x is None:
             self.stats["newton_failures"] += 1
             return "chart", None
         if not man.in_domain(x):
             self.stats["domain_rejections"] += 1
             return "stop", None
-        if self.sign and not np.sign(x[-1]) == self.sign:
+        if self.sign and not x[-1] * self.sign > 0.0:
             self.stats["sign_rejections"] += 1  # the other sheet of b: never joined to this one
             return "stop", None
         if _dist(x, cur, self._period) > self.step:
