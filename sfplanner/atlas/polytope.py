@@ -391,6 +391,147 @@ def _shared(M, i, o):
 
 
 @njit
+def _faces_of(M, row, nf, out):
+    """The faces (< nf) of vertex row ``row`` of M written into out, ascending; returns their number."""
+    m = 0
+    for w in range(M.shape[1]):
+        x = M[row, w]
+        while x != np.uint64(0):
+            low = x & (~x + np.uint64(1))
+            f = 64 * w + _popcount(low - np.uint64(1))
+            if f < nf:
+                out[m] = f
+                m += 1
+            x ^= low
+    return m
+
+
+@njit
+def _key_hash(M, row, f):
+    """A hash of vertex row ``row``'s face bit set without face f (an edge's key)."""
+    h = np.uint64(0x9E3779B97F4A7C15)
+    for w in range(M.shape[1]):
+        x = M[row, w]
+        if f // 64 == w:
+            x &= ~(np.uint64(1) << np.uint64(f % 64))
+        # xorshift mixing (no wrapping multiply: also clean as plain Python without numba)
+        h ^= x
+        h ^= h << np.uint64(13)
+        h ^= h >> np.uint64(7)
+        h ^= h << np.uint64(17)
+    return h
+
+
+@njit
+def _same_key(M, i, fi, o, fo):
+    """Whether rows i and o of M have the same face bit set once face fi is removed from i's and fo from o's."""
+    for w in range(M.shape[1]):
+        x = M[i, w]
+        y = M[o, w]
+        if fi // 64 == w:
+            x &= ~(np.uint64(1) << np.uint64(fi % 64))
+        if fo // 64 == w:
+            y &= ~(np.uint64(1) << np.uint64(fo % 64))
+        if x != y:
+            return False
+    return True
+
+
+@njit
+def _crossing_edges(M, a, n, s, tol, need, nf):
+    """The (inside, outside) pairs of vertex rows ``a .. a + n - 1`` of M (signed distances s: inside
+    below -tol, outside above tol) that share at least ``need`` of the faces ``0 .. nf - 1``, as an
+    (ne, 2) array of row offsets sorted by inside then outside vertex: exactly the pairs, in the order,
+    of the double loop over all (inside, outside) pairs, at a fraction of its cost.
+
+    A vertex on exactly ``need + 1`` faces is *simple*.  Two simple vertices share ``need`` faces
+    exactly when dropping one face of each leaves the same set (the edge's key): each simple outside
+    vertex's ``need + 1`` keys go into a hash table, each simple inside vertex looks its keys up
+    (O(d) per vertex instead of O(n_out)).  A vertex on more (or fewer) faces, a degenerate one (a
+    vertex that lay on an earlier cutting plane), is tested against every vertex of the other side.
+    """
+    simple = need + 1
+    faces = np.empty(64 * M.shape[1], dtype=np.int64)
+    n_out = 0
+    for o in range(n):
+        if s[o] > tol:
+            n_out += 1
+    # the simple outside vertices' keys, in an open-addressing table (vertex row offset, dropped face)
+    size = 16
+    while size < 2 * simple * n_out + 2:
+        size *= 2
+    mask = np.uint64(size - 1)
+    T_v = np.full(size, -1, dtype=np.int64)
+    T_f = np.empty(size, dtype=np.int64)
+    T_h = np.empty(size, dtype=np.uint64)
+    degen_out = np.empty(n_out, dtype=np.int64)
+    n_degen = 0
+    for o in range(n):
+        if s[o] > tol:
+            m = _faces_of(M, a + o, nf, faces)
+            if m != simple:
+                degen_out[n_degen] = o
+                n_degen += 1
+                continue
+            for t in range(m):
+                h = _key_hash(M, a + o, faces[t])
+                slot = h & mask
+                while T_v[slot] >= 0:
+                    slot = (slot + np.uint64(1)) & mask
+                T_v[slot] = o
+                T_f[slot] = faces[t]
+                T_h[slot] = h
+    seen = np.full(n, -1, dtype=np.int64)  # the inside vertex that last tested each outside one
+    found = np.empty(max(n_out, 1), dtype=np.int64)
+    E = np.empty((max(simple * n_out, 8), 2), dtype=np.int64)
+    ne = 0
+    for i in range(n):
+        if s[i] >= -tol:
+            continue
+        nfound = 0
+        m = _faces_of(M, a + i, nf, faces)
+        if m != simple:  # degenerate: every outside vertex
+            for o in range(n):
+                if s[o] > tol and _shared(M, a + i, a + o) >= need:
+                    found[nfound] = o
+                    nfound += 1
+        else:
+            for t in range(m):
+                fi = faces[t]
+                h = _key_hash(M, a + i, fi)
+                slot = h & mask
+                while T_v[slot] >= 0:
+                    o = T_v[slot]
+                    if T_h[slot] == h and seen[o] != i and _same_key(M, a + i, fi, a + o, T_f[slot]):
+                        seen[o] = i
+                        found[nfound] = o
+                        nfound += 1
+                    slot = (slot + np.uint64(1)) & mask
+            for t in range(n_degen):
+                o = degen_out[t]
+                if _shared(M, a + i, a + o) >= need:
+                    found[nfound] = o
+                    nfound += 1
+            # ascending (insertion sort: a handful of entries)
+            for k in range(1, nfound):
+                v = found[k]
+                u = k
+                while u > 0 and found[u - 1] > v:
+                    found[u] = found[u - 1]
+                    u -= 1
+                found[u] = v
+        if ne + nfound > E.shape[0]:
+            E2 = np.empty((2 * (ne + nfound), 2), dtype=np.int64)
+            E2[:ne] = E[:ne]
+            E = E2
+        for k in range(nfound):
+            E[ne, 0] = i
+            E[ne, 1] = found[k]
+            ne += 1
+    return E[:ne]
+
+
+@njit
 def cut_store(S, p, normal, offset, owner, tol, need):
     """Cut polytope p of the store S (:class:`StoreArrays`) by ``normal . u <= offset`` (normal (d,)).
 
@@ -427,15 +568,8 @@ def cut_store(S, p, normal, offset, owner, tol, need):
             m += 1
     kept = m
     # the edges crossing the plane: (inside, outside) pairs sharing at least ``need`` faces
-    E = np.empty((n * n_out, 2), dtype=np.int64)
-    ne = 0
-    for i in range(n):
-        if s[i] < -tol:
-            for o in range(n):
-                if s[o] > tol and _shared(M, a + i, a + o) >= need:
-                    E[ne, 0] = i
-                    E[ne, 1] = o
-                    ne += 1
+    E = _crossing_edges(M, a, n, s, tol, need, face)
+    ne = E.shape[0]
     m = kept + ne
     if face == fc[p] and tops[1] + 2 * fc[p] + 4 > FN.shape[0]:
         return NEED_F

@@ -119,3 +119,54 @@ def test_a_shared_store_cuts_like_standalone_polytopes(ops, d):
         np.testing.assert_array_equal(p.owners, q.owners)
         np.testing.assert_array_equal(p.masks[:, 0], q.masks[:, 0])
         assert p.max_norm2() == pytest.approx(float((q.vertices ** 2).sum(axis=1).max()))
+
+
+def _all_pairs(M, n, s, tol, need):
+    """The reference: every (inside, outside) pair sharing at least ``need`` faces, by the double loop."""
+    out = []
+    for i in range(n):
+        if s[i] < -tol:
+            for o in range(n):
+                if s[o] > tol:
+                    shared = sum(bin(int(x)).count("1") for x in np.bitwise_and(M[i], M[o]))
+                    if shared >= need:
+                        out.append((i, o))
+    return out
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(2, 6), st.integers(3, 40), st.integers(0, 2 ** 31 - 1))
+def test_crossing_edges_are_the_double_loops_pairs(d, n_cuts, seed):
+    """The hashed edge search of a cut finds exactly the (inside, outside) pairs, in the order, of the
+    brute-force double loop: on random polytopes of d = 2..6 with degenerate vertices (some planes
+    pass through a vertex, which then lies on d + 1 faces) and masks of more than one word."""
+    from sfplanner.atlas.polytope import _crossing_edges
+
+    rng = np.random.default_rng(seed)
+    p = Polytope(d, 1.0)
+    for k in range(n_cuts):
+        c = rng.normal(size=d)
+        c *= rng.uniform(0.4, 1.9) / np.linalg.norm(c)
+        if k % 4 == 3:  # through a vertex inside: a degenerate vertex
+            V = p.vertices
+            v = V[rng.integers(len(V))]
+            c = c if c @ v > 0 else -c  # the origin stays strictly inside
+            p.cut(c, float(c @ v))
+        else:
+            p.cut_by_ball(c)
+        if k == n_cuts // 2:
+            for _ in range(70 - p.n_faces):  # faces beyond 64: a second mask word
+                e = rng.normal(size=d)
+                p.cut(e / np.linalg.norm(e), 3.0)  # beyond every vertex: adds no face, keeps the polytope
+    V, M = p.vertices, np.ascontiguousarray(p.masks)
+    for _ in range(5):
+        c = rng.normal(size=d)
+        if rng.uniform() < 0.3:
+            off = float(c @ V[rng.integers(len(V))])  # the plane through a vertex: one lies on it
+        else:
+            off = float(c @ V.mean(axis=0)) + rng.normal() * 0.1
+        s = V @ c - off
+        tol = 1e-9
+        E = _crossing_edges(M, 0, len(V), s, tol, d - 1, p.n_faces)
+        ref = _all_pairs(M, len(V), s, tol, d - 1)
+        assert [tuple(e) for e in np.asarray(E).tolist()] == ref

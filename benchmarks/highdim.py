@@ -1,0 +1,165 @@
+"""The exact-polytope A* against the dimension d (issue 15 item 3): charts, seconds, memory,
+polytope vertices and faces per chart, and where the time goes, on d = 2..6.
+
+    python -m benchmarks.highdim [--limit 60] [--only NAME ...] [--baseline COMMIT] [--no-profile]
+
+Each query is planned with ``planner="astar"`` in a fresh subprocess (its own peak memory,
+``ru_maxrss``), with ``time_limit = --limit`` seconds; kernels are compiled first by an untimed
+small run of the same query.  Per query: status, seconds, charts, charts expanded, charts whose
+polytope has its vertices (all of them when polytopes are exact everywhere), the median and largest
+vertex and face counts per polytope (over the charts that have vertices), the median neighbour
+count, peak RSS and its growth during the timed run, and (unless ``--no-profile``) the cProfile
+totals of the functions that take the time: the compiled kernels show as single calls
+(``_coordinate`` = the polytope and neighbour kernel of a new chart, ``project`` = Newton), the
+profile adds a little Python overhead to every call.
+
+``--baseline COMMIT`` runs the same measurement, in the same run, on the sources of another
+commit (``git archive`` of its ``sfplanner/`` into a cache directory beside the results, compiled
+there once): the "before" of a change against this worktree's "after".
+
+Writes ``benchmarks/results/highdim.json``.
+"""
+from __future__ import annotations
+
+import argparse
+import cProfile
+import json
+import os
+import pstats
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .run import RESULTS, ROOT, machine
+
+#: The queries, by d: the paper's (d = 2, 3) for the vertex counts, then the Gough-Stewart set.
+QUERIES = ("sinusoid", "rrr_mode_change", "stewart_4dof", "stewart_5dof", "stewart_move", "stewart_rotate",
+           "stewart_twist_nopath")
+#: The functions whose profile totals are reported (matched on the function name).
+PROFILED = ("_coordinate", "add_chart", "expand", "project", "query_radius", "astar", "_follow", "materialize",
+            "_outside_direction", "outside_direction", "plan")
+
+
+def _stats(atlas) -> dict:
+    charts = atlas.charts
+    # charts whose polytope has its vertices (a lazy polytope, when there are such, has not)
+    has = [c.polytope for c in charts if getattr(c.polytope, "has_vertices", lambda: True)()]
+    nv = [p.n_vertices() for p in has]
+    nf = [p.n_faces for p in has]
+    out = {"d": int(atlas.manifold.d), "expanded": int(atlas.n_expanded), "with_vertices": len(has),
+           "neighbors_median": float(np.median([len(c.neighbors) for c in charts])) if charts else 0.0}
+    if has:
+        out.update(vertices_median=float(np.median(nv)), vertices_max=int(max(nv)),
+                   faces_median=float(np.median(nf)), faces_max=int(max(nf)))
+    return out
+
+
+def one(name: str, limit: float, profile: bool) -> dict:
+    """A* on one query in this process (call it in a fresh one): the row of the table."""
+    import sfplanner as sf
+
+    from . import problems
+
+    q = problems.get([name])[0]
+    kw = q.plan_kwargs()
+    # compile every kernel A* uses, untimed: a small budget on the same query
+    sf.plan(q.make_mechanism(), q.q_start, q.q_goal, **kw, max_charts=40)
+    rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    prof = cProfile.Profile() if profile else None
+    t0 = time.perf_counter()
+    if prof is not None:
+        prof.enable()
+    res = sf.plan(q.make_mechanism(), q.q_start, q.q_goal, **kw, time_limit=limit)
+    if prof is not None:
+        prof.disable()
+    sec = time.perf_counter() - t0
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    row = {"query": name, "status": res.status, "seconds": sec, "charts": int(res.n_charts),
+           "length": float(res.length) if res.found else None, "maxrss_mb": rss / 1024,
+           "maxrss_growth_mb": (rss - rss0) / 1024, "message": res.message}
+    if res.atlas is not None and len(res.atlas):
+        row.update(_stats(res.atlas))
+        row["us_per_chart"] = 1e6 * sec / len(res.atlas)
+    if prof is not None:
+        st = pstats.Stats(prof).stats  # {(file, line, func): (cc, nc, tt, ct, callers)}
+        kern: dict = {}
+        for (_, _, func), (_, nc, tt, ct, _) in st.items():
+            if func in PROFILED:
+                k = kern.setdefault(func, {"calls": 0, "tottime": 0.0, "cumtime": 0.0})
+                k["calls"] += nc
+                k["tottime"] += tt
+                k["cumtime"] = max(k["cumtime"], ct)
+        row["profile"] = kern
+    return row
+
+
+def _subprocess(name: str, limit: float, profile: bool, src: Path) -> dict:
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(src), str(ROOT)] + ([env["PYTHONPATH"]] if env.get("PYTHONPATH") else []))
+    env["SFPLANNER_JIT"] = "compile"
+    cmd = [sys.executable, "-m", "benchmarks.highdim", "--one", name, "--limit", str(limit)]
+    if not profile:
+        cmd.append("--no-profile")
+    # cwd = src: ``python -m`` puts it first on sys.path, so that sfplanner comes from there
+    p = subprocess.run(cmd, cwd=src, env=env, capture_output=True, text=True, timeout=limit + 900)
+    for line in reversed(p.stdout.splitlines()):
+        if line.startswith("RESULT "):
+            return json.loads(line[7:])
+    return {"query": name, "status": "crashed", "stderr": p.stderr[-2000:]}
+
+
+def _baseline_sources(commit: str) -> Path:
+    """A directory holding ``sfplanner/`` as of ``commit`` (kept, so that its numba cache stays)."""
+    full = subprocess.run(["git", "rev-parse", commit], cwd=ROOT, capture_output=True, text=True,
+                          check=True).stdout.strip()
+    dest = Path(tempfile.gettempdir()) / f"sfplanner-baseline-{full[:12]}"
+    if not (dest / "sfplanner" / "__init__.py").exists():
+        dest.mkdir(parents=True, exist_ok=True)
+        arch = subprocess.run(["git", "archive", full, "sfplanner"], cwd=ROOT, capture_output=True, check=True).stdout
+        subprocess.run(["tar", "-x", "-C", str(dest)], input=arch, check=True)
+    return dest
+
+
+def _line(tag: str, r: dict) -> str:
+    return (f"[{tag}] {r['query']} d={r.get('d')}: {r['status']} {r.get('seconds', float('nan')):.2f} s, "
+            f"{r.get('charts')} charts ({r.get('expanded')} expanded, {r.get('with_vertices')} with vertices), "
+            f"vertices {r.get('vertices_median')} / {r.get('vertices_max')}, faces {r.get('faces_median')}, "
+            f"rss {r.get('maxrss_mb', float('nan')):.0f} MB (+{r.get('maxrss_growth_mb', float('nan')):.0f})")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m benchmarks.highdim", description=__doc__.splitlines()[0])
+    ap.add_argument("--limit", type=float, default=60.0, help="A*'s time_limit per query, seconds")
+    ap.add_argument("--only", nargs="+", help="query names (default: %s)" % ", ".join(QUERIES))
+    ap.add_argument("--baseline", help="also measure the sources of this commit (the 'before')")
+    ap.add_argument("--no-profile", action="store_true")
+    ap.add_argument("--out", default=str(RESULTS / "highdim.json"))
+    ap.add_argument("--one", help=argparse.SUPPRESS)
+    args = ap.parse_args(argv)
+    if args.one:
+        sys.stdout.write("\nRESULT " + json.dumps(one(args.one, args.limit, not args.no_profile), default=float) + "\n")
+        return 0
+    names = args.only or list(QUERIES)
+    runs = {"after": ROOT}
+    if args.baseline:
+        runs = {"before": _baseline_sources(args.baseline), "after": ROOT}
+    out: dict = {"meta": {"machine": machine(), "limit": args.limit, "baseline": args.baseline,
+                          "command": "python -m benchmarks.highdim " + " ".join(argv or sys.argv[1:])},
+                 "rows": {}}
+    for name in names:  # before and after of each query next to each other: the same machine load
+        for tag, src in runs.items():
+            r = _subprocess(name, args.limit, not args.no_profile, src)
+            out["rows"].setdefault(tag, []).append(r)
+            print(_line(tag, r), flush=True)
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text(json.dumps(out, indent=1, default=float))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
