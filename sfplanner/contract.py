@@ -18,7 +18,9 @@ can be planned on.  ``isinstance(obj, MechanismLike)`` checks that the members e
 Optional members the engine uses when present: ``evaluate_into(q, params, phi, J, H)`` with
 ``evaluate_params`` (writes the three into the engine's arrays; the fastest form),
 ``evaluate_for_det(q)`` ((phi, J, H) with H exact only on ``H[:, y, :]``, all the Jacobian of eq. 6
-reads; preferred for order 2), ``quasi_newton`` (True: Newton projections take the Hessian of their
+reads; preferred for order 2), ``evaluate_rows(Q, order)`` (phi (m, ne), J (m, ne, nq) and, for order 2,
+H (m, ne, nq, nq) exact on ``[:, :, y, :]`` at the rows of Q (m, nq) in few calls: the engine's checks of
+whole paths), ``quasi_newton`` (True: Newton projections take the Hessian of their
 first iterate, and an exact one where they converge),
 ``complete(fixed=..., guess=...)`` (the CLI completes a partial configuration), ``source`` (the
 file an atlas records), ``defaults`` (planner defaults from YAML).  The engine never imports a

@@ -40,7 +40,9 @@ if TYPE_CHECKING:  # the contract a mechanism satisfies (sfplanner/contract.py)
 
 
 TWO_PI = 2.0 * np.pi
-_NO_H = np.zeros((0, 0, 0))  # the kernels' Hessian argument when F_x needs none
+_NO_H = np.zeros((0, 0, 0))
+#: Quasi-Newton projections take a fresh Hessian after a step that shrank the residual by less than this factor.
+QN_SLOW = 0.25  # the kernels' Hessian argument when F_x needs none
 _F64 = np.dtype(np.float64)
 #: |det(Phi_y)| at or below which the det row of F_x is taken from the SVD's adjugate (status
 #: SINGULAR_DET of the kernels; inside D, |det| >= 1 / b_max is far above it).
@@ -127,10 +129,14 @@ class Manifold:
         self._eval = getattr(mech, "evaluate", None)
         # (q) -> (phi, J, H) exact only on H[:, y, :] (all F_x reads), where a mechanism computes H itself
         self._eval_det = getattr(mech, "evaluate_for_det", None)
-        #: Newton projections take the Hessian at their first iterate only (and an exact one where
-        #: they converge): a mechanism's opt-in (``quasi_newton``) where its Hessian is costly.
+        #: Newton projections keep a Hessian between iterates (:meth:`_project_qn`; exact F_x where they
+        #: converge): a mechanism's choice (``quasi_newton``) where its Hessian is costly.
         self.quasi_newton = (bool(getattr(mech, "quasi_newton", False)) and self.avoid
                              and getattr(mech, "evaluate_into", None) is None)
+        # (Q, order) -> (P, J, H) at many rows in few calls, if the mechanism has it (evaluate_rows)
+        self._rows = getattr(mech, "evaluate_rows", None)
+        # the H of the latest quasi-Newton projection that converged: the next one starts from it
+        self._qn_H: np.ndarray | None = None
         # the mechanism's (q, params, phi, J, H) -> None, if any: the Newton loop evaluates into these arrays
         self._into = getattr(mech, "evaluate_into", None)
         #: perf_counter() time after which every Newton projection (eq. 9) raises BudgetExhausted
@@ -222,7 +228,14 @@ class Manifold:
             self._into(np.ascontiguousarray(q, dtype=float), self._into_params, phi, J, H)
             d = float(J[0, self.y[0]]) if self.ne == 1 else float(np.linalg.det(J[:, self.y]))
             return d if math.isfinite(d) else math.nan
-        return float(self.det_y_many(np.asarray(q, dtype=float)[None, :])[0])
+        try:  # one point: the mechanism's order-1 evaluation, without the batch's arrays
+            J = np.asarray(self._mech_eval(q, 1)[1], dtype=float)
+        except NumericalError:  # a NaN/inf the mechanism reported itself
+            return math.nan
+        if J.shape != (self.ne, self.nq):
+            raise self._eval_error(BAD_SHAPE, np.asarray(q, dtype=float))
+        d = float(J[0, self.y[0]]) if self.ne == 1 else float(np.linalg.det(J[:, self.y]))
+        return d if math.isfinite(d) else math.nan
 
     def det_y_many(self, Q: np.ndarray) -> np.ndarray:
         """det(Phi_y) at each row of Q (m, nq) -> (m,); NaN where it is not finite."""
@@ -248,6 +261,14 @@ class Manifold:
                 if order == 2:
                     Hs[i] = H
             return P, Js, Hs
+        if self._rows is not None and m >= 4:
+            self.check_deadline()
+            try:  # many rows in few calls (a mechanism's batched complex step); per row below if it fails
+                P, Js, Hs = self._rows(Q, order)
+                if P.shape == (m, ne) and Js.shape == (m, ne, nq) and (order != 2 or Hs.shape == (m, ne, nq, nq)):
+                    return P, Js, Hs
+            except Exception:  # noqa: BLE001 - the per-row loop says which row failed and how
+                pass
         for i in range(m):
             if not i & 63:
                 self.check_deadline()  # the final check of a long path stays in the budget
@@ -456,36 +477,21 @@ class Manifold:
         max_dist2 = max_dist * max_dist
         nq, order, y, fidx, fval, avoid, bs = m.nq, m._order, m.y, m.fixed_idx, m.fixed_val, m.avoid, m.b_scale
         into = m._into
+        if m.quasi_newton and into is None:
+            return m._project_qn(x, x0, basis, tol, max_iter, max_dist2)
         if into is not None:
             params = m._into_params
             phi, J, H = m._into_out
             q = x[:nq]  # a view: follows the in-place updates of x
-        # quasi-Newton (a mechanism's opt-in, see quasi_newton): the Hessian of the first iterate
-        # only, and an exact one where it converges (the F_x returned is exact)
-        H1 = None
-        fresh = True
         for _ in range(max_iter + 1):
             if into is not None:
                 into(q, params, phi, J, H)
-            elif H1 is None:
-                phi, J, H = m._arrays(m._mech_eval(x[:nq], order), x)
-                if m.quasi_newton:
-                    H1 = H
             else:
-                ev = m._mech_eval(x[:nq], 1)
-                phi, J, H = m._arrays((ev[0], ev[1], H1), x)
-                fresh = False
+                phi, J, H = m._arrays(m._mech_eval(x[:nq], order), x)
             st = _newton_step(phi, J, H, x, x0, basis, y, fidx, fval, avoid, bs, tol, max_dist2, F, Fx)
             if st == OK:
                 continue
             if st == CONVERGED:
-                if not fresh:
-                    phi, J, H = m._arrays(m._mech_eval(x[:nq], order), x)
-                    st = _assemble(phi, J, H, x, y, fidx, fval, avoid, bs, F, Fx)
-                    if st == SINGULAR_DET:
-                        return x, m.F_and_jacobian(x)[1]
-                    if st != OK:
-                        raise m._eval_error(st, x)
                 return x, Fx
             if st == SINGULAR_DET:  # |det(Phi_y)| ~ 0 (outside D): the slow, exact step
                 F, Fx = m.F_and_jacobian(x)
@@ -503,6 +509,57 @@ class Manifold:
                 return None, None
             raise m._eval_error(st, x)
         return None, None
+
+    def _project_qn(self, x: np.ndarray, x0: np.ndarray, basis: np.ndarray, tol: float, max_iter: int,
+                    max_dist2: float) -> tuple[np.ndarray | None, np.ndarray | None]:
+        """:meth:`project` for a mechanism with ``quasi_newton``: every iterate evaluates phi and J
+        (F exact), the det row of F_x takes a kept Hessian (that of the latest converged projection,
+        else of the first iterate), taken afresh at an iterate where the residuals' rate predicts
+        convergence or where they shrink slowly; where it converges F_x is exact (a fresh Hessian),
+        so charts get exact tangent bases.  When it fails with a kept Hessian, the exact Newton
+        projection decides."""
+        m = self
+        start = x.copy()
+        F = np.empty(m.nf)
+        Fx = np.empty((m.nf, m.nx))
+        nq, order, y, fidx, fval, avoid, bs = m.nq, m._order, m.y, m.fixed_idx, m.fixed_val, m.avoid, m.b_scale
+        H1 = m._qn_H
+        take_h = H1 is None
+        prev = math.inf
+        for _ in range(max_iter + 1):
+            if take_h:
+                phi, J, H = m._arrays(m._mech_eval(x[:nq], order), x)
+                H1 = H
+            else:
+                ev = m._mech_eval(x[:nq], 1)
+                phi, J, H = m._arrays((ev[0], ev[1], H1), x)
+            st = _newton_step(phi, J, H, x, x0, basis, y, fidx, fval, avoid, bs, tol, max_dist2, F, Fx)
+            if st == OK:
+                res = float(np.abs(F).max())  # at the iterate before the step
+                # fresh where the next iterate should converge (the rate so far, linearly), or where
+                # the kept Hessian slows convergence
+                take_h = prev < math.inf and (res * res <= tol * prev or res > QN_SLOW * prev)
+                prev = res
+                continue
+            if st == CONVERGED:
+                if not take_h:  # converged with a kept Hessian: F_x with a fresh one
+                    phi, J, H = m._arrays(m._mech_eval(x[:nq], order), x)
+                    st = _assemble(phi, J, H, x, y, fidx, fval, avoid, bs, F, Fx)
+                    if st == SINGULAR_DET:
+                        return x, m.F_and_jacobian(x)[1]
+                    if st != OK:
+                        raise m._eval_error(st, x)
+                m._qn_H = H
+                return x, Fx
+            if st in (SINGULAR_DET, FAILED):
+                break
+            raise m._eval_error(st, x)
+        m._qn_H = None
+        m.quasi_newton = False  # the exact projection decides (from the same start)
+        try:
+            return m.project(start, basis, tol=tol, max_iter=max_iter, max_dist=math.sqrt(max_dist2), origin=x0)
+        finally:
+            m.quasi_newton = True
 
     def tangent_basis(self, Fx: np.ndarray) -> np.ndarray | None:
         """Orthonormal basis (nx, d) of ker(F_x), or None when F_x is rank deficient.

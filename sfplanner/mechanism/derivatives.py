@@ -240,42 +240,92 @@ class DetDerivatives:
     """``(q) -> (phi, J, H)`` with J exact and H exact on ``H[:, y, :]`` (d Phi_y / dq: all the
     derivative of det(Phi_y) reads, eq. 6's Jacobian), 0 elsewhere: ``ne`` directions, not nq.
 
-    Modes: ``jac`` given and complex-safe (``complex_jac``): ``H[:, y_c, :] = Im J(q + i h e_c) / h``;
-    ``jac`` given and ``cs`` batched: J from ``jac``, phi and H from the one batched call below;
-    ``jac`` given: one central difference of it per y_c (step eps^(1/3)); ``cs`` (complex step of
-    phi): central differences of the complex-step Jacobian, all in one call of phi when batched
-    (phi itself from a column of imaginary part 0); else (``phi`` only, not complex-safe):
-    Richardson second differences of phi.  ``phi`` is the real phi.
+    Modes: ``jac`` given and complex-safe (``complex_jac``): ``H[:, y_c, :] = Im J(q + i h e_c) / h``
+    and J the real part of the first of those calls (ne calls of jac in all);
+    ``cs`` batched (a complex-safe phi that evaluates a (nq, m) array; ``jac`` given or not): phi, J
+    and H from one call of phi (see :meth:`_columns`); ``jac`` given: one central difference of it
+    per y_c (step eps^(1/3)); ``cs`` not batched: central differences of the complex-step Jacobian;
+    else (``phi`` only, not complex-safe): Richardson second differences of phi.  ``phi`` is the
+    real phi.  :meth:`rows` evaluates many points in one call of phi (batched ``cs`` only).
     """
 
     def __init__(self, nq: int, ne: int, y: np.ndarray, phi: ArrayFn, *, jac: ArrayFn | None = None,
                  complex_jac: bool = False, cs: ComplexStep | None = None) -> None:
         self.nq, self.ne, self.y = nq, ne, np.asarray(y, dtype=int)
         self.jac, self.complex_jac, self.cs, self.phi = jac, complex_jac, cs, phi
-        m = self.y.size
         self._iy = 1j * COMPLEX_STEP * np.eye(nq)[self.y]  # (m, nq): i h e_{y_c}
-        if cs is not None and cs.batched:
-            # columns: q + i h e_k (k < nq), then q + d_c e_{y_c} + i h e_k and q - d_c e_{y_c} + i h e_k,
-            # then q itself (imaginary part 0: phi)
-            self._ih = np.hstack([np.tile(1j * COMPLEX_STEP * np.eye(nq), 1 + 2 * m), np.zeros((nq, 1))])
-            sel = np.zeros((nq, nq * (1 + 2 * m) + 1))
-            for c, k in enumerate(self.y):
-                sel[k, nq * (1 + c): nq * (2 + c)] = 1.0
-                sel[k, nq * (1 + m + c): nq * (2 + m + c)] = -1.0
-            self._sel = sel  # times the step d_k of coordinate k
+        self.batched = cs is not None and cs.batched and not complex_jac
+        if self.batched:
+            self._columns()
+
+    def _columns(self) -> None:
+        """The columns of the one batched call of phi: the complex step along every e_k at q (J), then
+        d^2 Phi / dq_{y_c} dq_k for the pairs (c, k) by central differences (step d_{y_c} along
+        e_{y_c}) of the complex step along e_k, each symmetric pair (both in y) once, then q itself
+        (imaginary part 0: phi).  Gather indices give H[:, y, :] from the imaginary parts."""
+        nq, y = self.nq, self.y
+        m = y.size
+        pos = {int(k): c for c, k in enumerate(y)}
+        disp: list[int] = []  # coordinate displaced by +-d (-1: none)
+        sgn: list[float] = []
+        imag: list[int] = []  # coordinate of the complex step
+        plus = np.empty((m, nq), dtype=np.int64)
+        minus = np.empty((m, nq), dtype=np.int64)
+        step = np.empty((m, nq), dtype=np.int64)  # coordinate whose step divides the difference
+        for k in range(nq):
+            disp.append(-1)
+            sgn.append(0.0)
+            imag.append(k)
+        for c, yc in enumerate(y):
+            for k in range(nq):
+                c2 = pos.get(k)
+                if c2 is not None and c2 < c:  # H[:, y_c, y_c2] = H[:, y_c2, y_c], made below
+                    continue
+                plus[c, k] = len(disp)
+                disp.append(int(yc))
+                sgn.append(1.0)
+                imag.append(k)
+                minus[c, k] = len(disp)
+                disp.append(int(yc))
+                sgn.append(-1.0)
+                imag.append(k)
+                step[c, k] = yc
+        for c, yc in enumerate(y):
+            for k in range(nq):
+                c2 = pos.get(k)
+                if c2 is not None and c2 < c:
+                    plus[c, k], minus[c, k], step[c, k] = plus[c2, yc], minus[c2, yc], step[c2, yc]
+        n = len(disp) + 1
+        sel = np.zeros((nq, n))
+        ih = np.zeros((nq, n), dtype=complex)
+        for col, (k, s, i) in enumerate(zip(disp, sgn, imag)):
+            if k >= 0:
+                sel[k, col] = s
+            ih[i, col] = 1j * COMPLEX_STEP
+        self._sel, self._ih, self._ncol = sel, ih, n
+        self._plus, self._minus, self._step = plus, minus, step
 
     def __call__(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         q = np.asarray(q, dtype=float)
         nq, ne, y = self.nq, self.ne, self.y
-        H = np.zeros((ne, nq, nq))
         inv = 1.0 / COMPLEX_STEP
-        batched = self.cs is not None and self.cs.batched
-        if self.jac is not None and (self.complex_jac or not batched):
-            J = np.asarray(self.jac(q), dtype=float)
+        if self.batched:
+            d = HESSIAN_STEP * np.maximum(1.0, np.abs(q))
+            W = np.asarray(self.cs.phi(q[:, None] + self._sel * d[:, None] + self._ih))  # type: ignore[union-attr]
+            V = W.imag * inv  # (ne, ncol)
+            H = np.zeros((ne, nq, nq))
+            H[:, y, :] = (V[:, self._plus] - V[:, self._minus]) * (0.5 / d[self._step])
+            return W[:, -1].real.copy(), V[:, :nq].copy(), H
+        H = np.zeros((ne, nq, nq))
+        if self.jac is not None:
             if self.complex_jac:
-                for c, k in enumerate(y):
-                    H[:, k, :] = np.asarray(self.jac(q + self._iy[c])).imag * inv
+                Jc = np.asarray(self.jac(q + self._iy[0]))
+                J = np.ascontiguousarray(Jc.real, dtype=float)  # J(q) to rounding (Re of the complex step)
+                H[:, y[0], :] = Jc.imag * inv
+                for c in range(1, y.size):
+                    H[:, y[c], :] = np.asarray(self.jac(q + self._iy[c])).imag * inv
             else:
+                J = np.asarray(self.jac(q), dtype=float)
                 d = HESSIAN_STEP * np.maximum(1.0, np.abs(q[y]))
                 for c, k in enumerate(y):
                     e = np.zeros(nq)
@@ -284,18 +334,7 @@ class DetDerivatives:
                         / (2.0 * d[c])
             return self.phi(q), J, H
         if self.cs is not None:
-            m = y.size
             d = HESSIAN_STEP * np.maximum(1.0, np.abs(q))
-            if self.cs.batched:
-                X = q[:, None] + self._sel * d[:, None] + self._ih
-                W = np.asarray(self.cs.phi(X))
-                V = W.imag * inv  # (ne, nq (1 + 2m) + 1)
-                J = V[:, :nq] if self.jac is None else np.asarray(self.jac(q), dtype=float)
-                for c, k in enumerate(y):
-                    jp = V[:, nq * (1 + c): nq * (2 + c)]
-                    jm = V[:, nq * (1 + m + c): nq * (2 + m + c)]
-                    H[:, k, :] = (jp - jm) / (2.0 * d[k])
-                return W[:, -1].real.copy(), J, H
             J = self.cs.jacobian(q)
             for k in y:
                 e = np.zeros(nq)
@@ -304,3 +343,37 @@ class DetDerivatives:
             return self.phi(q), J, H
         from_phi = second_differences(self.phi, q, ne, y)
         return self.phi(q), richardson(self.phi, q)[0].reshape(ne, nq), from_phi
+
+    #: Points evaluated per call of phi in :meth:`rows` (bounds the size of the complex array).
+    ROWS_CHUNK = 128
+
+    def rows(self, Q: np.ndarray, order: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Phi (m, ne), Phi_q (m, ne, nq) and, for ``order`` 2, Phi_qq exact on [:, :, y, :] (m, ne,
+        nq, nq; else an empty array) at the rows of Q (m, nq): the columns of :meth:`__call__` for
+        ROWS_CHUNK rows per call of phi (batched mode only).  Non-finite values come through as they are."""
+        Q = np.asarray(Q, dtype=float)
+        m, nq, ne, y = Q.shape[0], self.nq, self.ne, self.y
+        P = np.empty((m, ne))
+        Js = np.empty((m, ne, nq))
+        Hs = np.zeros((m, ne, nq, nq)) if order == 2 else np.empty((0, ne, nq, nq))
+        inv = 1.0 / COMPLEX_STEP
+        if order == 2:
+            sel, ih, n = self._sel, self._ih, self._ncol
+        else:  # J's columns and phi's only
+            sel = np.zeros((nq, nq + 1))
+            ih = np.hstack([1j * COMPLEX_STEP * np.eye(nq), np.zeros((nq, 1))])
+            n = nq + 1
+        for a in range(0, m, self.ROWS_CHUNK):
+            B = Q[a: a + self.ROWS_CHUNK]  # (b, nq)
+            b = B.shape[0]
+            d = HESSIAN_STEP * np.maximum(1.0, np.abs(B))  # (b, nq)
+            X = B.T[:, :, None] + sel[:, None, :] * d.T[:, :, None] + ih[:, None, :]  # (nq, b, n)
+            with np.errstate(all="ignore"):
+                W = np.asarray(self.cs.phi(X.reshape(nq, b * n))).reshape(ne, b, n)  # type: ignore[union-attr]
+                V = W.imag * inv
+                P[a: a + b] = W[:, :, -1].real.T
+                Js[a: a + b] = V[:, :, :nq].transpose(1, 0, 2)
+                if order == 2:
+                    G = (V[:, :, self._plus] - V[:, :, self._minus]) * (0.5 / d[:, self._step])[None]  # (ne, b, m_y, nq)
+                    Hs[a: a + b, :, y, :] = G.transpose(1, 0, 2, 3)
+        return P, Js, Hs

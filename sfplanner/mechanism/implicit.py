@@ -139,12 +139,15 @@ class ImplicitMechanism:
         Check the given derivatives as described (default True); False skips the checks,
         for functions that are not smooth at the probe points.
     quasi_newton:
-        Default False. True lets the engine's Newton projections (eq. 9) evaluate the Hessian at
-        their first iterate and where they converge only (in between, the det row of F_x keeps
-        the first iterate's dPhi_y/dq; F, phi and J are exact at every iterate, and F_x is exact
-        where a projection converges, so charts get exact tangent bases): fewer Hessian
-        evaluations where they are costly (computed ones, Python callbacks). The iterates, hence
-        the atlas, differ from the default at the level of the Newton tolerance.
+        Default False. True lets the engine's Newton projections (eq. 9) keep a Hessian (that of
+        the latest projection that converged) and take a fresh one only at an iterate after a step
+        that shrank the residual by less than 4x, or after which the rate so far predicts
+        convergence, and where they converge (in between, the det row of F_x uses the kept
+        dPhi_y/dq; F, phi and J are exact at every iterate, F_x is exact where a projection
+        converges, so charts get exact tangent bases; a projection that fails with a kept Hessian
+        is redone exactly): fewer Hessian evaluations where they are costly (computed ones, Python
+        callbacks), more iterations. The iterates, hence the atlas, differ from the default at the
+        level of the Newton tolerance.
     """
 
     def __init__(
@@ -356,6 +359,20 @@ class ImplicitMechanism:
                 else:
                     cs = None
             self._det = DetDerivatives(nq, ne, y, self._phi, jac=self._jac, complex_jac=complex_jac, cs=cs)
+        # many points in one call of phi (a batched complex-safe phi, derivatives not given): the engine's
+        # checks of whole paths (evaluate_rows)
+        rows = None
+        if self._hess is None and self._fused is None and not jdesc.startswith("Richardson"):
+            if self._det is not None and self._det.batched:
+                rows = self._det
+            else:
+                cs_rows = cs if cs is not None and cs.batched else self._complex_step(probes)
+                if cs_rows is not None and cs_rows.batched:
+                    rows = DetDerivatives(nq, ne, y, self._phi, cs=cs_rows)
+        #: ``(Q, order) -> (P (m, ne), J (m, ne, nq), H (m, ne, nq, nq) exact on [:, :, y, :], or empty for
+        #: order 1)`` at the rows of Q (m, nq), from few calls of a phi that evaluates a (nq, m) complex
+        #: array (:meth:`~sfplanner.mechanism.derivatives.DetDerivatives.rows`); None otherwise.
+        self.evaluate_rows = rows.rows if rows is not None else None
         #: How the Jacobian and the Hessian are obtained: "given", "fused" (from evaluate /
         #: evaluate_into), or the automatic method (see :mod:`sfplanner.mechanism.derivatives`).
         self.derivatives = {"jacobian": jdesc, "hessian": hdesc}

@@ -337,7 +337,7 @@ def test_phi_that_refuses_complex_input_gets_high_order_differences():
 
 
 def test_quasi_newton_projections_converge_to_the_same_manifold_with_an_exact_jacobian():
-    """quasi_newton=True: the Hessian of the first iterate only; the converged point is on M and the
+    """quasi_newton=True: a kept Hessian between iterates; the converged point is on M and the
     F_x returned is the exact one there (what the new chart's tangent basis is made of)."""
     from sfplanner.atlas.chart import newton_project
 
@@ -356,6 +356,41 @@ def test_quasi_newton_projections_converge_to_the_same_manifold_with_an_exact_ja
     assert r.status == "found"
     det = 0.25 * r.path[:, 2] * np.sin(0.25 * (r.path[:, 1] ** 2 + r.path[:, 2] ** 2))
     assert (np.all(det > 0) or np.all(det < 0)) and np.abs(det).min() >= 1 / 12 * (1 - 1e-9)
+
+
+def test_many_points_in_one_call_give_each_point_s_derivatives():
+    """evaluate_rows (a batched complex-safe phi, phi + J or phi alone): phi, J and H[:, y, :] at every
+    row as the exact functions of eq. 13 give them; the manifold's checks of whole paths use it and
+    agree with a mechanism given every derivative."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+    from implicit_models import rrr_hess, rrr_jac, rrr_phi, rrr_variants
+
+    variants = rrr_variants()
+    rng = np.random.default_rng(3)
+    Q = rng.uniform(-1.0, 1.0, size=(300, 9)) + np.array([0.9, 0.7, 0.0, 0.4, 2.0, 3.5, -0.6, 1.1, 2.9])
+    y = variants["phi"].unactuated
+    for name in ("phi", "phi+J"):
+        m = variants[name]
+        assert m.evaluate_rows is not None, name
+        P, Js, Hs = m.evaluate_rows(Q, 2)
+        for i in range(0, 300, 7):
+            np.testing.assert_allclose(P[i], rrr_phi(Q[i]), rtol=0, atol=1e-14)
+            np.testing.assert_allclose(Js[i], rrr_jac(Q[i]), rtol=0, atol=1e-14)
+            np.testing.assert_allclose(Hs[i][:, y, :], rrr_hess(Q[i])[:, y, :], rtol=0, atol=1e-9)
+            f, J, H = m.evaluate_for_det(Q[i])  # one point: the same columns
+            np.testing.assert_allclose(H[:, y, :], rrr_hess(Q[i])[:, y, :], rtol=0, atol=1e-9)
+            np.testing.assert_allclose(J, rrr_jac(Q[i]), rtol=0, atol=1e-14)
+        P1, J1, H1 = m.evaluate_rows(Q, 1)
+        assert H1.shape[0] == 0
+        np.testing.assert_allclose(J1, Js, rtol=0, atol=1e-14)
+        man, ref = sf.Manifold(m, b_max=3.333), sf.Manifold(variants["phi+J+H"], b_max=3.333)
+        got, want = man.evaluate_many(Q), ref.evaluate_many(Q)
+        for a, b in zip(got, want):
+            np.testing.assert_allclose(a, b, rtol=1e-8, atol=1e-9)
+    assert variants["phi+J+H"].evaluate_rows is None and variants["hand-fused"].evaluate_rows is None
 
 
 @pytest.mark.parametrize("c", [(0.5, 1.0, -0.7, 2.0), (-2.0, 2.5, 1.3, -0.4), (1.0, -0.3, 0.2, 1.0)])
