@@ -20,6 +20,7 @@ SUITE = {
     "cassie_leg": (9, 4, set(), {"knee": -0.3, "foot_crank": 0.5, "hip_roll": 0.0}, "rrt"),
     "delta_rods": (9, 6, set(), {"motor1": 0.7, "motor2": 0.4, "motor3": 0.5}, "astar"),
     "stewart": (24, 18, set(), {"leg1": 0.70, "leg2": 0.68, "leg4": 0.64}, "rrt"),
+    "stewart_ball": (42, 36, set(), {"leg1": 0.70, "leg2": 0.68, "leg4": 0.64}, "rrt"),
 }
 
 _cache: dict[str, sf.Mechanism] = {}
@@ -97,6 +98,10 @@ def test_model_plans_a_verified_path(name):
     loops = yaml.safe_load((URDF / f"{name}.yaml").read_text())["loops"]
     inside = (mech.lower - 1e-9 <= res.path) & (res.path <= mech.upper + 1e-9)
     assert inside.all()
+    quats = [[mech.names.index(f"{j}.{c}") for c in ("qx", "qy", "qz", "qw")]
+             for j, kind in mech._joints.joints if kind == "ball"]
+    for idx in quats:  # every ball's quaternion stays unit along the path
+        assert np.abs(np.linalg.norm(res.path[:, idx], axis=1) - 1.0).max() < 1e-6
     act = [mech.names[i] for i in mech.actuated]
     sign = np.sign(mech.det_phi_y(mech.home))
     for a, b in zip(res.path[:-1], res.path[1:]):
