@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 import time
-from typing import TYPE_CHECKING, Mapping, cast
+from typing import TYPE_CHECKING, Mapping, NamedTuple, cast
 
 import numpy as np
 from scipy.linalg import lapack
@@ -60,6 +60,22 @@ def adjugate(A: np.ndarray, det: float | None = None) -> np.ndarray:
     U, S, Vt = np.linalg.svd(A)
     others = np.array([np.prod(np.delete(S, i)) for i in range(n)])
     return np.linalg.det(U) * np.linalg.det(Vt) * (Vt.T * others) @ U.T
+
+
+class Equations(NamedTuple):
+    """How F (eq. 6) is made from Phi: what the Newton kernels (:func:`_assemble`,
+    :func:`_newton_step`) take besides the point and the mechanism's arrays.
+
+    The kernels take it as a plain tuple (:attr:`Manifold.equations`): numba dispatches a tuple
+    argument as fast as separate ones, a NamedTuple ~1 us slower per call (its type is computed
+    in Python), which would show on Newton iterations of a few microseconds.
+    """
+
+    y: np.ndarray  #: (ne,) int64 the unactuated coordinates (columns of Phi_y)
+    fixed_idx: np.ndarray  #: (nfix,) int64 the fixed coordinates
+    fixed_val: np.ndarray  #: (nfix,) their values
+    avoid: bool  #: singularity avoidance: x = [q, b / b_scale] and F's last row det(Phi_y) b - 1
+    b_scale: float  #: x's last coordinate is b / b_scale
 
 
 class Manifold:
@@ -151,6 +167,10 @@ class Manifold:
         self._periodic_idx = np.nonzero(self.is_periodic)[0]
         names = list(mech.names)
         self.coordinate_names: tuple[str, ...] = tuple(names + (["b"] if self.avoid else []))
+        #: :class:`Equations` as the Newton kernels take it (a plain tuple: see there).
+        self.equations = tuple(Equations(np.ascontiguousarray(self.y, dtype=np.int64),
+                                         np.ascontiguousarray(self.fixed_idx, dtype=np.int64),
+                                         np.ascontiguousarray(self.fixed_val, dtype=float), self.avoid, self.b_scale))
 
     def check_deadline(self) -> None:
         """Raise BudgetExhausted when :attr:`deadline` has passed."""
@@ -399,8 +419,7 @@ class Manifold:
         ev = self._mech_eval(x[: self.nq], self._order)
         F = np.empty(self.nf)
         Fx = np.empty((self.nf, self.nx))
-        st = _assemble(*self._arrays(ev, x), x, self.y, self.fixed_idx, self.fixed_val, self.avoid,
-                       self.b_scale, F, Fx)
+        st = _assemble(*self._arrays(ev, x), x, self.equations, F, Fx)
         if st == SINGULAR_DET:
             self._adjugate_row(ev, x, Fx)
         elif st != OK:
@@ -475,7 +494,7 @@ class Manifold:
         F = np.empty(m.nf)
         Fx = np.empty((m.nf, m.nx))
         max_dist2 = max_dist * max_dist
-        nq, order, y, fidx, fval, avoid, bs = m.nq, m._order, m.y, m.fixed_idx, m.fixed_val, m.avoid, m.b_scale
+        nq, order, eqs = m.nq, m._order, m.equations
         into = m._into
         if m.quasi_newton and into is None:
             return m._project_qn(x, x0, basis, tol, max_iter, max_dist2)
@@ -488,7 +507,7 @@ class Manifold:
                 into(q, params, phi, J, H)
             else:
                 phi, J, H = m._arrays(m._mech_eval(x[:nq], order), x)
-            st = _newton_step(phi, J, H, x, x0, basis, y, fidx, fval, avoid, bs, tol, max_dist2, F, Fx)
+            st = _newton_step(phi, J, H, x, x0, basis, eqs, tol, max_dist2, F, Fx)
             if st == OK:
                 continue
             if st == CONVERGED:
@@ -522,7 +541,7 @@ class Manifold:
         start = x.copy()
         F = np.empty(m.nf)
         Fx = np.empty((m.nf, m.nx))
-        nq, order, y, fidx, fval, avoid, bs = m.nq, m._order, m.y, m.fixed_idx, m.fixed_val, m.avoid, m.b_scale
+        nq, order, eqs = m.nq, m._order, m.equations
         H1 = m._qn_H
         take_h = H1 is None
         prev = math.inf
@@ -533,7 +552,7 @@ class Manifold:
             else:
                 ev = m._mech_eval(x[:nq], 1)
                 phi, J, H = m._arrays((ev[0], ev[1], H1), x)
-            st = _newton_step(phi, J, H, x, x0, basis, y, fidx, fval, avoid, bs, tol, max_dist2, F, Fx)
+            st = _newton_step(phi, J, H, x, x0, basis, eqs, tol, max_dist2, F, Fx)
             if st == OK:
                 res = float(np.abs(F).max())  # at the iterate before the step
                 # fresh where the next iterate should converge (the rate so far, linearly), or where
@@ -544,7 +563,7 @@ class Manifold:
             if st == CONVERGED:
                 if not take_h:  # converged with a kept Hessian: F_x with a fresh one
                     phi, J, H = m._arrays(m._mech_eval(x[:nq], order), x)
-                    st = _assemble(phi, J, H, x, y, fidx, fval, avoid, bs, F, Fx)
+                    st = _assemble(phi, J, H, x, eqs, F, Fx)
                     if st == SINGULAR_DET:
                         return x, m.F_and_jacobian(x)[1]
                     if st != OK:
@@ -690,8 +709,9 @@ SINGULAR_DET, NONFINITE, BAD_SHAPE = int(Newton.SINGULAR_DET), int(Newton.NONFIN
 
 
 @njit
-def _assemble(phi, J, H, x, y, fixed_idx, fixed_val, avoid, b_scale, F, Fx):
-    """Fill F (nf,) and its exact Jacobian Fx (nf, nx) from Phi, Phi_q and (avoid) Phi_qq.
+def _assemble(phi, J, H, x, eqs, F, Fx):
+    """Fill F (nf,) and its exact Jacobian Fx (nf, nx) from Phi (ne,), Phi_q (ne, nq) and (avoid)
+    Phi_qq (ne, nq, nq) at x (nx,); ``eqs`` is the manifold's :class:`Equations` (as a tuple).
 
     ``F = [phi; q_f - value; s det(A) beta - 1]`` with ``A = J[:, y]``, ``beta = x[-1] = b / s``
     and ``s = b_scale`` (eq. 6); the last row of F_x is ``[beta tr(A^-1 dA/dq_k) s det(A) ...,
@@ -701,6 +721,7 @@ def _assemble(phi, J, H, x, y, fixed_idx, fixed_val, avoid, b_scale, F, Fx):
     SINGULAR_DET (|det A| <= DET_SVD_TOL, where the caller takes the adjugate from the SVD);
     see :class:`sfplanner.codes.Newton`.
     """
+    y, fixed_idx, fixed_val, avoid, b_scale = eqs
     nf, nx = Fx.shape
     nfix = fixed_idx.shape[0]
     nq = nx - 1 if avoid else nx
@@ -765,16 +786,17 @@ def _assemble(phi, J, H, x, y, fixed_idx, fixed_val, avoid, b_scale, F, Fx):
 
 
 @njit
-def _newton_step(phi, J, H, x, x0, basis, y, fixed_idx, fixed_val, avoid, b_scale, tol, max_dist2, F, Fx):
-    """One iteration of the eq. 9 projection: assemble F, F_x at x; stop when max |F| <= tol,
-    else solve ``[F_x; Psi^T] dx = [F; 0]`` and update x in place.
+def _newton_step(phi, J, H, x, x0, basis, eqs, tol, max_dist2, F, Fx):
+    """One iteration of the eq. 9 projection (basis Psi (nx, d)): assemble F, F_x at x (see
+    :func:`_assemble`); stop when max |F| <= tol, else solve ``[F_x; Psi^T] dx = [F; 0]`` and
+    update x in place.
 
     Returns CONVERGED (F, Fx hold the values at x), OK (x was updated), FAILED (singular
     system, or x left the ball of radius sqrt(max_dist2) around x0), or a status of
     :func:`_assemble`.  The tangent rows Psi^T (x - x0) = 0 are linear: they hold at x0 and
     after every step (to rounding), so their right-hand side stays 0.
     """
-    st = _assemble(phi, J, H, x, y, fixed_idx, fixed_val, avoid, b_scale, F, Fx)
+    st = _assemble(phi, J, H, x, eqs, F, Fx)
     if st != OK:
         return st
     nf, nx = Fx.shape

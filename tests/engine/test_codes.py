@@ -6,14 +6,14 @@ import numpy as np
 from sfplanner.atlas import polytope
 from sfplanner.atlas.atlas import _accept
 from sfplanner.codes import Accept, Cut, Newton
-from sfplanner.manifold import _assemble, _newton_step
+from sfplanner.manifold import Equations, _assemble, _newton_step
+
+EQS = tuple(Equations(np.array([1]), np.zeros(0, dtype=np.int64), np.zeros(0), True, 1.0))
 
 
-def _assemble_status(phi, J, H, x, avoid=True):
-    nq = J.shape[1]
-    nf = phi.shape[0] + (1 if avoid else 0)
-    F, Fx = np.empty(nf), np.empty((nf, nq + (1 if avoid else 0)))
-    return _assemble(phi, J, H, x, np.array([1]), np.zeros(0, dtype=np.int64), np.zeros(0), avoid, 1.0, F, Fx)
+def _assemble_status(phi, J, H, x):
+    F, Fx = np.empty(2), np.empty((2, 3))
+    return _assemble(phi, J, H, x, EQS, F, Fx)
 
 
 def test_newton_codes():
@@ -26,7 +26,7 @@ def test_newton_codes():
     assert Newton(_assemble_status(np.array([0.0]), np.array([[0.5, 1e-12]]), H, x)) is Newton.SINGULAR_DET
     # a converged point, then one that takes a step
     F, Fx = np.empty(2), np.empty((2, 3))
-    args = (np.array([1]), np.zeros(0, dtype=np.int64), np.zeros(0), True, 1.0, 1e-10, 1.0, F, Fx)
+    args = (EQS, 1e-10, 1.0, F, Fx)
     basis = np.array([[1.0], [0.0], [0.0]])
     st = _newton_step(np.array([0.0]), J, H, x.copy(), x.copy(), basis, *args)
     assert Newton(st) is Newton.CONVERGED
