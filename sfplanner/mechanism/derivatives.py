@@ -257,6 +257,11 @@ class DetDerivatives:
         self.batched = cs is not None and cs.batched and not complex_jac
         if self.batched:
             self._columns()
+        #: ``(q) -> (phi, J, H)``: :meth:`__call__`, or its mode's branch alone where that saves the
+        #: per-call dispatch (the engine calls it at every Newton iterate).
+        self.evaluate: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]] = self.__call__
+        if jac is not None and complex_jac and self.y.size == 1:
+            self.evaluate = self._complex_jac_one
 
     def _columns(self) -> None:
         """The columns of the one batched call of phi: the complex step along every e_k at q (J), then
@@ -304,6 +309,14 @@ class DetDerivatives:
             ih[i, col] = 1j * COMPLEX_STEP
         self._sel, self._ih, self._ncol = sel, ih, n
         self._plus, self._minus, self._step = plus, minus, step
+
+    def _complex_jac_one(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """ne = 1, complex-safe jac: one call of it gives J (real part) and H[:, y_0, :] (imaginary)."""
+        Jc = np.asarray(self.jac(q + self._iy[0]))  # type: ignore[misc]
+        H = np.zeros((1, self.nq, self.nq))
+        H[0, self.y[0], :] = Jc.imag.reshape(-1)
+        H *= 1.0 / COMPLEX_STEP
+        return self.phi(q), np.ascontiguousarray(Jc.real, dtype=float), H
 
     def __call__(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         q = np.asarray(q, dtype=float)

@@ -380,7 +380,7 @@ class ImplicitMechanism:
         #: reads, H[:, y, :] = d Phi_y / dq (y = :attr:`unactuated`), and 0 elsewhere: cheaper than
         #: the full H when it is computed (ne directions instead of nq); None when H is given or
         #: fused. The engine prefers it for order 2.
-        self.evaluate_for_det = self._evaluate_for_det if self._det is not None else None
+        self.evaluate_for_det = self._det.evaluate if self._det is not None else None
 
     def _complex_step(self, probes: list[np.ndarray]) -> ComplexStep | None:
         """A complex-step Jacobian of phi, if phi takes complex input and agrees with differences."""
@@ -530,9 +530,6 @@ class ImplicitMechanism:
             raise
         except Exception as exc:  # a user function raised mid-plan: wrapped as at construction
             raise _failed("evaluate" if self._fused is not None else "phi/jacobian/hessian", q, exc) from exc
-
-    def _evaluate_for_det(self, q: np.ndarray) -> tuple[np.ndarray, ...]:
-        return self._det(q)
 
     def _evaluate_from_into(self, q: np.ndarray, order: int = 2) -> tuple[np.ndarray, ...]:
         """``evaluate`` through ``evaluate_into``, into fresh arrays."""

@@ -118,7 +118,15 @@ def test_the_sinusoid_query_given_every_way_is_found_with_the_same_path_length()
         assert abs(length - ref) <= 0.01 * ref, (name, runs)
 
 
-def test_the_3rrr_given_every_way_finds_fig11_and_phi_alone_fig12():
+def test_the_3rrr_given_every_way_finds_fig11_and_fig12_with_the_same_length():
+    """Figs. 11 and 12 with eq. 13 given as phi only, phi + J, phi + J + H, SymPy and the hand-fused
+    kernel: found, checked independently, lengths within 1% of the hand-fused one.
+
+    The derivatives agree to rounding (complex step) or ~1e-11 (differences of it), and the atlas
+    is sensitive at that level: on Fig. 12, J perturbed by 1 + 2.2e-16 N(0, 1) made one seed of three
+    take another chart path (6.86 instead of 6.63, both verified; docs/benchmarks.md), and so did
+    ``quasi_newton=True`` on this query (6.94). With the default derivative methods the five ways build the
+    same Fig. 12 atlas (2350 charts): this test fails if a change of them moves a way off it."""
     q_s, q_g = pose(0.4, -0.6, 0.0, "+++"), pose(1.4, 1.5, 0.0, "+++")
     variants = rrr_variants()
     lengths = {}
@@ -130,13 +138,15 @@ def test_the_3rrr_given_every_way_finds_fig11_and_phi_alone_fig12():
     ref = lengths["hand-fused"]
     for name, length in lengths.items():
         assert abs(length - ref) <= 0.01 * ref, (name, lengths)
-    # Fig. 12 (mode change, theta free): phi alone here; the other ways are in benchmarks/derivatives.py
+    # Fig. 12 (mode change, theta free)
     q_s, q_g = pose(-0.3, -0.9, 0.0, "+--"), pose(0.5, 1.9, -math.pi / 2, "-+-")
-    fig12 = {k: sf.plan(variants[k], q_s, q_g, b_max=3.333, r=0.3) for k in ("phi", "hand-fused")}
+    fig12 = {k: sf.plan(m, q_s, q_g, b_max=3.333, r=0.3) for k, m in variants.items()}
     for name, r in fig12.items():
         assert r.status == "found", (name, r.message)
         _check_rrr_path(r.path, 3.333)
-    assert abs(fig12["phi"].length - fig12["hand-fused"].length) <= 0.01 * fig12["hand-fused"].length
+    ref = fig12["hand-fused"].length
+    for name, r in fig12.items():
+        assert abs(r.length - ref) <= 0.01 * ref, (name, {k: v.length for k, v in fig12.items()})
 
 
 def test_a_symbolic_mechanism_atlas_saves_and_loads(tmp_path):
