@@ -576,4 +576,4 @@ def _load(path: str | Path) -> Mechanism:
     home_pin = q_ref if spec.kind == "mjcf" and home is None else None
     return Mechanism(model, loops, spec.actuated, source=src, bounds=dict(spec.bounds), visual_model=visual,
                      defaults=spec.defaults, home=home, home_pinocchio=home_pin, mjcf_loops=auto_drop,
-                     phi_scale=spec.phi_scale)
+                     phi_scale=spec.phi_scale, eliminate_idle=spec.eliminate_idle)

@@ -82,6 +82,7 @@ class Mechanism:
         mjcf_loops: Sequence[str] = (),
         phi_scale: float = 1.0,
         seed: int = 0,
+        eliminate_idle: bool = False,
     ) -> None:
         import pinocchio as pin
 
@@ -94,6 +95,12 @@ class Mechanism:
         self.phi_scale = float(phi_scale)
 
         self._joints = JointLayout.from_model(model, self.source, bounds)
+        #: Linear rows ``c . q - c0`` appended to Phi by the elimination of idle freedoms:
+        #: (row name, c (nq,), c0); see :meth:`_eliminate_idle`.
+        self._linear: list[tuple[str, np.ndarray, float]] = []
+        #: The idle freedoms eliminated (entries of :meth:`idle_freedoms` with their ``row``).
+        self.eliminated: list[dict[str, Any]] = []
+        self._eliminate = bool(eliminate_idle)
         self.nq = self._joints.nq
         self.names: tuple[str, ...] = self._joints.names
         #: Kind of each coordinate ("ball" for each of a ball joint's four quaternion coordinates).
@@ -194,6 +201,9 @@ class Mechanism:
                 raise error(src, "actuated", f"{a!r} is a quaternion coordinate of a ball joint",
                             "actuate 1-DoF joints (revolute, continuous, prismatic); a ball joint is passive")
             act.append(k)
+        if len(act) < d and getattr(self, "rank_at_closure", False) and self._eliminate:
+            self._eliminate_idle(act)
+            d = self.mobility
         if len(act) < d and getattr(self, "rank_at_closure", False):
             hint = self._idle_freedoms_hint(act)
             raise error(src, "actuated",
@@ -204,7 +214,8 @@ class Mechanism:
                         f"name exactly {d} actuated joint(s), one per degree of freedom; or, if the freedoms left "
                         "are idle (e.g. a rod spinning about its own axis, or a revolute closure written as a "
                         "revolute on each side plus a pose loop), lock the joints named above (values at the "
-                        "assembled home)")
+                        "assembled home), or write eliminate_idle: true to hold each one automatically (shown "
+                        "in mech.report())")
         if len(act) != d:
             raise error(src, "actuated",
                         f"{len(act)} actuated joint(s) {list(actuated)} but the mobility is {d} "
@@ -252,9 +263,21 @@ class Mechanism:
             lock = [one[i] for i in piv[:r1]]
         M = N[lock]
         cols = [N @ np.linalg.pinv(M)] if r1 else []
-        if r1 < k:  # motions of the balls alone
-            Z = N @ null_space(M) if r1 else N
-            cols.append(Z / np.abs(Z).max(axis=0))
+        V = self._joints.tangent_map(q)
+        spins: list[tuple[Any, np.ndarray]] = []
+        Z = N @ null_space(M) if r1 else N  # motions of the balls alone
+        while Z.shape[1]:
+            # the ball turned most, its spin axis w and the motion turning it most; then only the
+            # motions that do not turn that ball about w (one spin removed per step)
+            W = V[:, pas] @ Z
+            b = max(self._joints.balls, key=lambda b: float(np.linalg.norm(W[b.pin_v])))
+            U, _, Vt_b = np.linalg.svd(W[b.pin_v])
+            w = U[:, 0]
+            z = Z @ Vt_b[0]
+            cols.append((z / np.abs(z).max())[:, None])
+            spins.append((b, w))
+            row = w @ W[b.pin_v]
+            Z = Z @ null_space(row[None, :])
         Nr = np.hstack(cols)
         m, d = self.pin_model, self._data
         pin.computeJointJacobians(m, d, self.to_pinocchio(q))
@@ -262,7 +285,6 @@ class Mechanism:
         bodies = [i for i, f in enumerate(m.frames) if str(f.type).endswith("BODY")]
         LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
         Jb = {i: pin.getFrameJacobian(m, d, i, LWA) for i in bodies}
-        V = self._joints.tangent_map(q)
         out = []
         for c in range(k):
             dq = np.zeros(self.nq)
@@ -275,12 +297,45 @@ class Mechanism:
                 entry["lock"] = self.names[pas[lock[c]]]
                 entry["value"] = float(q[pas[lock[c]]])
             else:
-                b = max(self._joints.balls, key=lambda b: float(np.abs(dv[b.pin_v]).max()))
-                w = dv[b.pin_v] / np.linalg.norm(dv[b.pin_v])
-                entry.update(ball=b.name, axis=[round(float(x), 6) for x in w],
+                b, w = spins[c - r1]
+                w = w * np.sign(w[int(np.argmax(np.abs(w)))])
+                entry.update(ball=b.name, axis=[round(float(x), 6) + 0.0 for x in w],
                              universal_axes=universal_axes_about(w))
             out.append(entry)
         return out
+
+    def _eliminate_idle(self, act: Sequence[int]) -> None:
+        """YAML ``eliminate_idle: true``: remove the freedoms left with the actuators held at the
+        assembled home (:meth:`idle_freedoms`), each by one linear row of Phi: a 1-DoF joint held
+        at its assembled value (row ``<joint>.hold``, ``q_k - value``), or a ball's spin about the
+        idle axis w (child frame) held at its assembled orientation u0 (row ``<ball>.spin``,
+        ``w . Im(conj(u0) p)``: zero at u0, transversal to the spin while the ball stays within
+        180 degrees of u0, where det(Phi_y) keeps its sign)."""
+        from .joints import quaternion_g
+
+        q0 = self.assembled_samples[0]
+        free = self.idle_freedoms(q0, act)
+        for f in free:
+            c = np.zeros(self.nq)
+            if f["lock"] is not None:
+                k = self.names.index(f["lock"])
+                c[k] = 1.0
+                name, c0 = f"{f['lock']}.hold", float(q0[k])
+            else:
+                b = next(b for b in self._joints.balls if b.name == f["ball"])
+                u0 = q0[b.coords] / np.linalg.norm(q0[b.coords])
+                c[b.coords] = quaternion_g(u0).T @ np.asarray(f["axis"], dtype=float)
+                name, c0 = f"{b.name}.spin", 0.0
+            self._linear.append((name, c, c0))
+            self.eliminated.append(dict(f, row=name))
+        self.rows = self.rows + tuple(n for n, _, _ in self._linear)
+        self.ne = len(self.rows)
+        r = assembly.numerical_rank(self.jacobian(q0))
+        if r < self.ne or self.ne >= self.nq:
+            raise error(self.source, "eliminate_idle", f"holding the idle freedoms {[n for n, _, _ in self._linear]} "
+                        f"leaves Phi_q of rank {r} < {self.ne} rows at the assembled home",
+                        "lock joints by hand ('locked', 'joints') instead")
+        self.mobility = self.nq - self.ne
 
     def _idle_freedoms_hint(self, act: Sequence[int]) -> str:
         q = self.assembled_samples[0]
@@ -376,13 +431,26 @@ class Mechanism:
             from ..errors import NumericalError
 
             raise NumericalError(f"{self.source}: non-finite configuration q = {np.asarray(q)}")
-        return self._joints.lift(q, self._loopset.evaluate_at(pin, m, d, qp, order, self.phi_scale), order)
+        out = self._joints.lift(q, self._loopset.evaluate_at(pin, m, d, qp, order, self.phi_scale), order)
+        return self._with_linear(q, out, order) if self._linear else out
+
+    def _with_linear(self, q: np.ndarray, out: tuple[np.ndarray, ...], order: int) -> tuple[np.ndarray, ...]:
+        """``out`` with the linear rows of :attr:`_linear` appended (their Hessian is zero)."""
+        C = np.array([c for _, c, _ in self._linear])
+        c0 = np.array([v for _, _, v in self._linear])
+        res = [np.concatenate([out[0], C @ np.asarray(q, dtype=float) - c0])]
+        if order >= 1:
+            res.append(np.vstack([out[1], C]))
+        if order >= 2:
+            res.append(np.concatenate([out[2], np.zeros((C.shape[0], self.nq, self.nq))]))
+        return tuple(res)
 
     def closure_residual(self, q: np.ndarray) -> np.ndarray:
         """Every loop row as written, including the redundant rows dropped from Phi (an independent
         check that ``q`` closes the loops; identically zero rows are left out)."""
-        return self._joints.lift(q, self._full_loopset.evaluate_at(self._pin, self.pin_model, self._data,
-                                                                   self.to_pinocchio(q), 0, self.phi_scale), 0)[0]
+        out = self._joints.lift(q, self._full_loopset.evaluate_at(self._pin, self.pin_model, self._data,
+                                                                  self.to_pinocchio(q), 0, self.phi_scale), 0)
+        return self._with_linear(q, out, 0)[0] if self._linear else out[0]
 
     def phi(self, q: np.ndarray) -> np.ndarray:
         """Loop-closure residual Phi(q), shape (ne,)."""
@@ -566,6 +634,10 @@ class Mechanism:
         lines.append(f"  equations: ne = {self.ne} = rank of Phi_q at {n_assembled} configuration(s) {where}")
         lines.append("  redundant rows dropped: " + (", ".join(self.redundant_rows) if self.redundant_rows
                                                      else "none"))
+        for f in self.eliminated:
+            what = (f"{f['lock']} held at {f['value']:.6g}" if f["lock"] is not None
+                    else f"the spin of ball {f['ball']} about {f['axis']} (its frame) held")
+            lines.append(f"  idle freedom eliminated: {what} (row {f['row']}; it moved {f['moving']})")
         lines.append(f"  mobility: {self.mobility} = {self.nq} - {self.ne}; actuated: {act}")
         if self.home is not None:
             lines.append(f"  home: assembled (max |Phi| = {np.abs(self.phi(self.home)).max():.1e}), inside D, "

@@ -42,7 +42,7 @@ SHORTHANDS: dict[str, tuple[str, ...]] = {
 #: ``axes`` of a loop: world axes, or those of its first or second frame.
 WORLD = "world"
 TOP_LEVEL_KEYS = ("urdf", "mjcf", "actuated", "loops", "bounds", "defaults", "locked", "home", "phi_scale",
-                  "joints")
+                  "joints", "eliminate_idle")
 #: Joint types a ``joints:`` entry can give a model's joint.
 JOINT_TYPES = ("ball", "universal", "fixed")
 LOOP_KEYS = ("name", "frames", "constrain", "axes", "offsets", "distance", "disable")
@@ -124,6 +124,8 @@ class MechanismSpec:
     home: Mapping[str, float] = field(default_factory=dict)
     phi_scale: float = 1.0
     joints: Mapping[str, JointOverride] = field(default_factory=dict)
+    #: Remove the idle freedoms automatically (one held joint or ball spin each; shown in the report).
+    eliminate_idle: bool = False
 
 
 def parse_joints(value: Any, source: Path | str) -> dict[str, JointOverride]:
@@ -409,9 +411,13 @@ def parse_spec(data: Any, source: Path) -> MechanismSpec:
                         "actuate a 1-DoF joint")
         if k in locked:
             raise error(source, f"joints.{k}", f"joint {preview(k)} is also under 'locked'", "remove it from one")
+    elim = data.get("eliminate_idle", False)
+    if not isinstance(elim, bool):
+        raise error(source, "eliminate_idle", f"expected true or false, got {preview(elim)}",
+                    "write eliminate_idle: true to hold each idle freedom automatically")
     return MechanismSpec(source=source, kind=kind, model_path=model_path, actuated=tuple(act),
                          loops=tuple(loops), bounds=bounds, defaults=defaults, locked=locked, home=home,
-                         phi_scale=phi_scale, joints=joints)
+                         phi_scale=phi_scale, joints=joints, eliminate_idle=elim)
 
 
 def read_spec(path: str | Path) -> MechanismSpec:

@@ -178,3 +178,25 @@ def test_ball_coordinates_cannot_be_actuated_or_locked_to_a_number(tmp_path):
     expect_error(tmp_path, base + "actuated: [crank, s1.qx]\n", "actuated", "'s1.qx'", "passive")
     expect_error(tmp_path, f"mjcf: {RSSR_MJCF}\nactuated: [crank_j]\njoints: {{base: fixed}}\n"
                  "locked: {rocker_slide: 0.0, s1: 0.5}\n", "locked.s1", "null")
+
+
+def test_delta_rod_spins_are_eliminated_and_shown(tmp_path):
+    """urdf/delta_ball: six rods each between a ball joint and a position loop; each spins about
+    its own axis.  Without eliminate_idle the error lists the six spins and the universal joints
+    that remove them; with it, six spin rows, each about the rod's axis (z of its frame), and the
+    report names them."""
+    from .conftest import URDF, load_quiet
+
+    mech = load_quiet(URDF / "delta_ball.yaml")
+    spins = {f["ball"]: f for f in mech.eliminated}
+    assert set(spins) == {"r1a", "r1b", "r2a", "r2b", "r3a", "r3b"} and mech.mobility == 3
+    for b, f in spins.items():
+        np.testing.assert_allclose(np.abs(f["axis"]), [0.0, 0.0, 1.0], atol=1e-9)
+        assert f["row"] == f"{b}.spin" and f"{b}.spin" in mech.rows
+        assert set(f["moving"]) == {f"rod{b[1:]}", f"rod{b[1:]}_end"}  # the rod alone moves
+    text = mech.report()
+    assert text.count("idle freedom eliminated") == 6
+    yaml_text = (URDF / "delta_ball.yaml").read_text().replace("eliminate_idle: true\n", "").replace(
+        "urdf: delta_ball.urdf", f"urdf: {URDF / 'delta_ball.urdf'}")
+    expect_error(tmp_path, yaml_text, "actuated", "mobility is 9", "6 freedom(s) remain", "universal",
+                 "eliminate_idle: true")

@@ -21,6 +21,7 @@ SUITE = {
     "delta_rods": (9, 6, set(), {"motor1": 0.7, "motor2": 0.4, "motor3": 0.5}, "astar"),
     "stewart": (24, 18, set(), {"leg1": 0.70, "leg2": 0.68, "leg4": 0.64}, "rrt"),
     "stewart_ball": (42, 36, set(), {"leg1": 0.70, "leg2": 0.68, "leg4": 0.64}, "rrt"),
+    "delta_ball": (34, 31, set(), {"motor1": 0.7, "motor2": 0.4, "motor3": 0.5}, "astar"),
 }
 
 _cache: dict[str, sf.Mechanism] = {}
