@@ -1,10 +1,15 @@
-"""Small dense linear algebra for the compiled kernels: LU with partial pivoting.
+"""Small dense linear algebra for the compiled kernels: LU with partial pivoting, and the null
+space of a wide matrix by Householder QR (:func:`null_basis`).
 
 The engine's systems are tiny (n = nx, at most a few tens), where a loop compiled by numba
 beats a LAPACK call through Python by an order of magnitude.  Without numba these run as
 plain Python, only slower.
 """
 from __future__ import annotations
+
+import math
+
+import numpy as np
 
 from ._jit import njit
 
@@ -73,3 +78,67 @@ def lu_det(LU, sign):
     for i in range(LU.shape[0]):
         d *= LU[i, i]
     return d
+
+
+@njit
+def null_basis(Fx, out):
+    """Householder QR of Fx^T (nx, nf); writes the last d = nx - nf columns of Q into out (nx, d):
+    an orthonormal basis of ker(Fx), the tangent space of a chart (:meth:`Manifold.tangent_basis`).
+
+    Reflectors follow LAPACK's dlarfg (beta = -sign(alpha) |x|, v_0 = 1).  Returns False
+    when Fx is rank deficient (some |R_jj| <= 1e-10 max(1, max |Fx|)) or not finite.
+    """
+    nf, nx = Fx.shape
+    A = Fx.T.copy()  # (nx, nf)
+    scale = 1.0
+    for i in range(nf):
+        for j in range(nx):
+            v = abs(Fx[i, j])
+            if not v < np.inf:
+                return False
+            if v > scale:
+                scale = v
+    taus = np.zeros(nf)
+    for j in range(nf):
+        alpha = A[j, j]
+        xn = 0.0
+        for i in range(j + 1, nx):
+            xn += A[i, j] * A[i, j]
+        if xn == 0.0:
+            taus[j] = 0.0
+            beta = alpha
+        else:
+            beta = -math.copysign(math.sqrt(alpha * alpha + xn), alpha)
+            taus[j] = (beta - alpha) / beta
+            f = 1.0 / (alpha - beta)
+            for i in range(j + 1, nx):
+                A[i, j] *= f
+            # apply H_j = I - tau v v^T (v = [1, A[j+1:, j]]) to the remaining columns
+            for c in range(j + 1, nf):
+                w = A[j, c]
+                for i in range(j + 1, nx):
+                    w += A[i, j] * A[i, c]
+                w *= taus[j]
+                A[j, c] -= w
+                for i in range(j + 1, nx):
+                    A[i, c] -= w * A[i, j]
+        A[j, j] = beta
+        if abs(beta) <= 1e-10 * scale:
+            return False
+    d = nx - nf
+    for i in range(nx):
+        for c in range(d):
+            out[i, c] = 1.0 if i == nf + c else 0.0
+    for j in range(nf - 1, -1, -1):
+        t = taus[j]
+        if t == 0.0:
+            continue
+        for c in range(d):
+            w = out[j, c]
+            for i in range(j + 1, nx):
+                w += A[i, j] * out[i, c]
+            w *= t
+            out[j, c] -= w
+            for i in range(j + 1, nx):
+                out[i, c] -= w * A[i, j]
+    return True

@@ -2,8 +2,9 @@
 
 * :func:`index_of` / :func:`indices_of`: a coordinate's index from its name or index, with the
   error that names what was being read and the known names (never a bare ``ValueError``);
-* :func:`wrap`: angle differences into [-pi, pi) (periodic coordinates), in numpy.  The compiled
-  kernels wrap with the same formula (``manifold._wrap_angles``).
+* angle differences into [-pi, pi] (the nearest turn, ``d - p round(d / p)``): :func:`wrap` in
+  numpy; in the compiled kernels :func:`wrap_diff` (one difference, any period) and
+  :func:`wrap_columns` (columns of an array in place).  The same formula, bit for bit.
 """
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ from typing import Iterable, Sequence
 
 import numpy as np
 
+from ._jit import njit
 from .errors import QueryError
 
 TWO_PI = 2.0 * math.pi
@@ -41,6 +43,25 @@ def indices_of(names: Sequence[str], keys: Iterable[int | str], what: str,
 
 
 def wrap(d: np.ndarray | float) -> np.ndarray:
-    """Angle differences ``d`` wrapped into [-pi, pi) (round to the nearest turn)."""
+    """Angle differences ``d`` wrapped into [-pi, pi] (round to the nearest turn)."""
     d = np.asarray(d, dtype=float)
     return d - TWO_PI * np.round(d / TWO_PI)
+
+
+@njit
+def wrap_diff(v, period):
+    """A coordinate difference v wrapped to the nearest image, ``v - period round(v / period)``
+    (into [-period/2, period/2]), when ``period > 0`` (a periodic coordinate); else v.  For the
+    compiled kernels (numba inlines it)."""
+    if period > 0.0:
+        return v - period * np.round(v / period)
+    return v
+
+
+@njit
+def wrap_columns(D, idx):
+    """Columns idx (int64) of D (m, n), angle differences, wrapped into [-pi, pi] in place."""
+    for i in range(D.shape[0]):
+        for t in range(idx.shape[0]):
+            k = idx[t]
+            D[i, k] = wrap_diff(D[i, k], TWO_PI)

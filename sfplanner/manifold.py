@@ -24,10 +24,10 @@ from typing import TYPE_CHECKING, Mapping, NamedTuple, cast
 import numpy as np
 from scipy.linalg import lapack
 
-from ._dense import lu_det, lu_factor, lu_solve
+from ._dense import lu_det, lu_factor, lu_solve, null_basis
 from ._jit import njit
 from .codes import Newton
-from .coords import index_of
+from .coords import TWO_PI, index_of, wrap_columns
 from .errors import MechanismError, NumericalError, QueryError, SfPlannerError, preview
 
 
@@ -39,7 +39,6 @@ if TYPE_CHECKING:  # the contract a mechanism satisfies (sfplanner/contract.py)
     from .contract import MechanismLike
 
 
-TWO_PI = 2.0 * np.pi
 _NO_H = np.zeros((0, 0, 0))
 #: Quasi-Newton projections take a fresh Hessian after a step that shrank the residual by less than this factor.
 QN_SLOW = 0.25  # the kernels' Hessian argument when F_x needs none
@@ -186,7 +185,7 @@ class Manifold:
             raise ValueError(f"Manifold.diff: points have {d.shape[-1] if d.ndim else 0} coordinates, "
                              f"expected nx = {self.nx} or nq = {self.nq}")
         if self._any_periodic:
-            _wrap_angles(d.reshape(-1, d.shape[-1]), self._periodic_idx)
+            wrap_columns(d.reshape(-1, d.shape[-1]), self._periodic_idx)
         return d
 
     def distance(self, a: np.ndarray, b: np.ndarray) -> float:
@@ -587,7 +586,7 @@ class Manifold:
         sign convention), rank deficient when some |R_jj| <= 1e-10 max(1, max |F_x|).
         """
         Q = np.empty((self.nx, self.d))
-        if not _null_basis(np.asarray(Fx, dtype=float), Q):
+        if not null_basis(np.asarray(Fx, dtype=float), Q):
             return None
         return Q
 
@@ -606,69 +605,6 @@ class Manifold:
 
 
 @njit
-def _null_basis(Fx, out):
-    """Householder QR of Fx^T (nx, nf); writes the last d = nx - nf columns of Q into out.
-
-    Reflectors follow LAPACK's dlarfg (beta = -sign(alpha) |x|, v_0 = 1).  Returns False
-    when Fx is rank deficient (some |R_jj| <= 1e-10 max(1, max |Fx|)) or not finite.
-    """
-    nf, nx = Fx.shape
-    A = Fx.T.copy()  # (nx, nf)
-    scale = 1.0
-    for i in range(nf):
-        for j in range(nx):
-            v = abs(Fx[i, j])
-            if not v < np.inf:
-                return False
-            if v > scale:
-                scale = v
-    taus = np.zeros(nf)
-    for j in range(nf):
-        alpha = A[j, j]
-        xn = 0.0
-        for i in range(j + 1, nx):
-            xn += A[i, j] * A[i, j]
-        if xn == 0.0:
-            taus[j] = 0.0
-            beta = alpha
-        else:
-            beta = -math.copysign(math.sqrt(alpha * alpha + xn), alpha)
-            taus[j] = (beta - alpha) / beta
-            f = 1.0 / (alpha - beta)
-            for i in range(j + 1, nx):
-                A[i, j] *= f
-            # apply H_j = I - tau v v^T (v = [1, A[j+1:, j]]) to the remaining columns
-            for c in range(j + 1, nf):
-                w = A[j, c]
-                for i in range(j + 1, nx):
-                    w += A[i, j] * A[i, c]
-                w *= taus[j]
-                A[j, c] -= w
-                for i in range(j + 1, nx):
-                    A[i, c] -= w * A[i, j]
-        A[j, j] = beta
-        if abs(beta) <= 1e-10 * scale:
-            return False
-    d = nx - nf
-    for i in range(nx):
-        for c in range(d):
-            out[i, c] = 1.0 if i == nf + c else 0.0
-    for j in range(nf - 1, -1, -1):
-        t = taus[j]
-        if t == 0.0:
-            continue
-        for c in range(d):
-            w = out[j, c]
-            for i in range(j + 1, nx):
-                w += A[i, j] * out[i, c]
-            w *= t
-            out[j, c] -= w
-            for i in range(j + 1, nx):
-                out[i, c] -= w * A[i, j]
-    return True
-
-
-@njit
 def _in_domain(x, lower, upper, periodic):
     """lower <= x <= upper, periodic coordinates modulo 2 pi (an infinite bound never binds)."""
     for k in range(x.shape[0]):
@@ -682,15 +618,6 @@ def _in_domain(x, lower, upper, periodic):
         elif v < lo or v > hi:
             return False
     return True
-
-
-@njit
-def _wrap_angles(D, idx):
-    """Columns idx of D (m, n) mapped into [-pi, pi] in place (the nearest 2 pi image)."""
-    for i in range(D.shape[0]):
-        for t in range(idx.shape[0]):
-            k = idx[t]
-            D[i, k] -= TWO_PI * np.round(D[i, k] / TWO_PI)
 
 
 class _BadShape(NumericalError):

@@ -13,6 +13,7 @@ import math
 import numpy as np
 
 from ._jit import njit
+from .coords import wrap_diff
 from .atlas.atlas import Atlas
 
 
@@ -78,12 +79,8 @@ def _costs(C, nbrs, x_i, x_goal, period, g_i, weight):
         a = 0.0
         b = 0.0
         for k in range(n):
-            da = C[j, k] - x_i[k]
-            db = C[j, k] - x_goal[k]
-            p = period[k]
-            if p > 0.0:
-                da -= p * np.round(da / p)
-                db -= p * np.round(db / p)
+            da = wrap_diff(C[j, k] - x_i[k], period[k])
+            db = wrap_diff(C[j, k] - x_goal[k], period[k])
             a += da * da
             b += db * db
         cost[t] = g_i + np.sqrt(a)

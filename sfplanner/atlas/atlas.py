@@ -17,11 +17,12 @@ import numpy as np
 
 from ..codes import Accept
 from ..errors import QueryError
-from ..manifold import BudgetExhausted, Manifold, _null_basis, point_failure
+from ..manifold import BudgetExhausted, Manifold, point_failure
 from ..options import AtlasOptions
 from .chart import Chart, newton_project
 from .polytope import CHANGED, REL_TOL, UNCHANGED, Polytope, PolytopeStore, add_box, equal_ball_cut
-from .._dense import lu_det, lu_factor
+from .._dense import lu_det, lu_factor, null_basis
+from ..coords import wrap_diff
 from .._jit import njit
 from .spatial_index import PointIndex
 
@@ -424,7 +425,7 @@ def _accept(x, x0, Fx, Bi, eps, Q, center, period, nq):
         dd += v * v
     if dd > eps * eps:
         return _EQ11
-    if not _null_basis(Fx, Q):
+    if not null_basis(Fx, Q):
         return _RANK_DEFICIENT
     if abs(_det_cross(Bi, Q)) < 1.0 - eps:
         return _EQ12
@@ -434,10 +435,7 @@ def _accept(x, x0, Fx, Bi, eps, Q, center, period, nq):
         d2 = 0.0
         for c in range(nq):
             g2 += Fx[last, c] * Fx[last, c]
-            v = x[c] - center[c]
-            p = period[c]
-            if p > 0.0:
-                v -= p * np.round(v / p)
+            v = wrap_diff(x[c] - center[c], period[c])
             d2 += v * v
         a = Fx[last, nq] * x[nq]
         if d2 * g2 > a * a:
@@ -529,10 +527,7 @@ def _relative_coords(C, B, idx, x, basis, period, near2):
         k = idx[t]
         dd = 0.0
         for c in range(nx):
-            v = x[c] - C[k, c]
-            p = period[c]
-            if p > 0.0:
-                v -= p * np.round(v / p)
+            v = wrap_diff(x[c] - C[k, c], period[c])
             dx[c] = v
             dd += v * v
         a2 = 0.0

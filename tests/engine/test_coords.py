@@ -6,7 +6,7 @@ import pytest
 
 import sfplanner as sf
 from sfplanner import paper
-from sfplanner.coords import index_of, indices_of, wrap
+from sfplanner.coords import TWO_PI, index_of, indices_of, wrap, wrap_columns, wrap_diff
 
 NAMES = ("q1", "q2", "q3")
 
@@ -28,6 +28,13 @@ def test_wrap_is_the_nearest_turn():
     w = wrap(d)
     assert np.all(np.abs(w) <= math.pi) and np.allclose(np.cos(w), np.cos(d)) and np.allclose(np.sin(w), np.sin(d))
     assert wrap(2 * math.pi) == 0.0
+    # the kernels' wrap is the same formula, bit for bit, and leaves non-periodic differences alone
+    assert [wrap_diff(float(v), TWO_PI) for v in d] == wrap(d).tolist()
+    assert [wrap_diff(float(v), 0.0) for v in d] == d.tolist()
+    D = np.stack([d, d])
+    wrap_columns(D, np.array([1, 3], dtype=np.int64))
+    assert D[:, [1, 3]].tolist() == [wrap(d[[1, 3]]).tolist()] * 2
+    assert D[:, [0, 2, 4, 5]].tolist() == [d[[0, 2, 4, 5]].tolist()] * 2
 
 
 def test_verify_path_names_an_unknown_fixed_coordinate():

@@ -104,7 +104,7 @@ def test_null_basis_kernel_against_lapack(nf, d, seed, deficient):
     complete-QR columns, and None when a row depends on the others."""
     from scipy.linalg import lapack
 
-    from sfplanner.manifold import _null_basis
+    from sfplanner._dense import null_basis
 
     rng = np.random.default_rng(seed)
     nx = nf + d
@@ -112,7 +112,7 @@ def test_null_basis_kernel_against_lapack(nf, d, seed, deficient):
     if deficient and nf > 1:
         Fx[-1] = rng.normal() * Fx[0]
     Q = np.empty((nx, d))
-    ok = _null_basis(Fx, Q)
+    ok = null_basis(Fx, Q)
     if deficient and nf > 1:
         assert not ok
         return
