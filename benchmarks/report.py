@@ -555,6 +555,11 @@ def write(doc: Path, out: Path, tag: str = "") -> None:
     dd = _load(out, "derivatives", tag)
     if dd:
         L += derivatives_section(dd)
+    md = _load(out, "mechanisms", tag)
+    if md:
+        from .mechanism_cost import section as mechanisms_section
+
+        L += mechanisms_section(md)
     L.append(FACTS)
     doc.parent.mkdir(parents=True, exist_ok=True)
     doc.write_text("\n".join(L))

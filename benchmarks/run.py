@@ -177,6 +177,8 @@ def main(argv=None) -> int:
     ap.add_argument("--no-ompl", action="store_true")
     ap.add_argument("--no-profile", action="store_true")
     ap.add_argument("--no-scaling", action="store_true")
+    ap.add_argument("--no-mechanisms", action="store_true", help="skip the mechanism cost table "
+                    "(benchmarks.mechanism_cost: load, Phi, J, H per row for the URDF model suite, ~10 s)")
     ap.add_argument("--smoke", action="store_true", help="smallest scaling atlas only, no warm-up (used by the test)")
     ap.add_argument("--out", type=Path, default=RESULTS, help="directory for the JSON results")
     ap.add_argument("--doc", type=Path, default=None, help="Markdown report (default docs/benchmarks.md "
@@ -240,6 +242,17 @@ def main(argv=None) -> int:
             path = args.out / f"scaling{tag}.json"
             path.write_text(json.dumps(sc, indent=1))
             written.append(path)
+
+    if not (args.no_mechanisms or args.smoke):
+        from . import mechanism_cost
+
+        print("[mechanisms]", flush=True)
+        mc = {"meta": meta, "repeats": 50 if args.quick else 200,
+              "command": "python -m benchmarks.mechanism_cost --repeats " + ("50" if args.quick else "200")}
+        mc["rows"] = mechanism_cost.run(mc["repeats"])
+        path = args.out / f"mechanisms{tag}.json"
+        path.write_text(json.dumps(mc, indent=1))
+        written.append(path)
 
     meta["total_seconds"] = time.perf_counter() - t_all
     # OMPL runs are subprocesses that import the working tree when they start: say so if it moved

@@ -282,7 +282,8 @@ class JointLayout:
         for b in self.balls:
             p = q[b.coords]
             n = math.sqrt(float(p @ p))
-            V[np.ix_(b.pin_v, b.coords)] = 2.0 * quaternion_g(p / n) / n
+            c0, v0 = int(b.coords[0]), int(b.pin_v[0])
+            V[v0:v0 + 3, c0:c0 + 4] = 2.0 * quaternion_g(p / n) / n
         return V
 
     def lift(self, q: np.ndarray, out: tuple[np.ndarray, ...], order: int) -> tuple[np.ndarray, ...]:
@@ -300,31 +301,46 @@ class JointLayout:
             return out
         phi = out[0]
         nb = len(self.balls)
-        norms = np.array([0.5 * (float(q[b.coords] @ q[b.coords]) - 1.0) for b in self.balls])
+        quats = [q[b.coords] for b in self.balls]
+        norms = np.array([0.5 * (float(p @ p) - 1.0) for p in quats])
         phi_full = np.concatenate([phi, norms])
         if order == 0:
             return (phi_full,)
         Jv = out[1]
-        nl = phi.size
-        V = self.tangent_map(q)
-        J = np.zeros((nl + nb, self.nq))
-        J[:nl] = Jv @ V
-        for i, b in enumerate(self.balls):
-            J[nl + i, b.coords] = q[b.coords]
+        nl, nq = phi.size, self.nq
+        one = np.nonzero(self._tangent >= 0)[0]
+        tan = self._tangent[one]
+        blocks = []  # (first coordinate, first tangent index, 3x4 block of V) per ball
+        for b, p in zip(self.balls, quats):
+            n = math.sqrt(float(p @ p))
+            blocks.append((int(b.coords[0]), int(b.pin_v[0]), 2.0 * quaternion_g(p / n) / n))
+
+        def times_v(X: np.ndarray) -> np.ndarray:
+            """X @ V for X (..., nv), V = tangent_map(q): a gather on the 1-DoF columns, 3x4 blocks."""
+            Y = np.empty(X.shape[:-1] + (nq,))
+            Y[..., one] = X[..., tan]
+            lead = X.shape[:-1]
+            for c0, v0, B in blocks:
+                Y[..., c0:c0 + 4] = (X[..., v0:v0 + 3].reshape(-1, 3) @ B).reshape(lead + (4,))
+            return Y
+
+        J = np.zeros((nl + nb, nq))
+        J[:nl] = times_v(Jv)
+        for i, (b, p) in enumerate(zip(self.balls, quats)):
+            J[nl + i, b.coords[0]:b.coords[0] + 4] = p
         if order == 1:
             return phi_full, J
         Hv = out[2]
         Hs = 0.5 * (Hv + Hv.transpose(0, 2, 1))
-        H = np.zeros((nl + nb, self.nq, self.nq))
-        H[:nl] = V.T @ Hs @ V
-        for i, b in enumerate(self.balls):
-            p = q[b.coords]
+        # V^T Hs_i V for every row i (Hs_i symmetric: (Hs_i V)^T V = V^T Hs_i V)
+        H = np.zeros((nl + nb, nq, nq))
+        H[:nl] = times_v(times_v(Hs).transpose(0, 2, 1))
+        for i, ((c0, v0, _), p) in enumerate(zip(blocks, quats)):
             n = math.sqrt(float(p @ p))
             G = quaternion_g(p / n)
             W = -2.0 * (G[:, None, :] * p[None, :, None] + G[:, :, None] * p[None, None, :]) / n ** 3  # (3, 4, 4)
-            blk = np.ix_(np.arange(nl), b.coords, b.coords)
-            H[blk] += np.einsum("im,mab->iab", Jv[:, b.pin_v], W)
-            H[nl + i][np.ix_(b.coords, b.coords)] = np.eye(4)
+            H[:nl, c0:c0 + 4, c0:c0 + 4] += (Jv[:, v0:v0 + 3] @ W.reshape(3, 16)).reshape(nl, 4, 4)
+            H[nl + i, c0:c0 + 4, c0:c0 + 4] = np.eye(4)
         return phi_full, J, H
 
 
