@@ -57,10 +57,14 @@ def _checked(q: problems.Query, res) -> dict:
 def _polytope_stats(atlas) -> dict:
     if atlas is None or not len(atlas):
         return {}
-    nv = [atlas.charts[i].polytope.n_vertices() for i in range(len(atlas))]
-    nf = [atlas.charts[i].polytope.n_faces for i in range(len(atlas))]
-    return {"d": int(atlas.manifold.d), "vertices_median": float(np.median(nv)), "vertices_max": int(max(nv)),
-            "faces_median": float(np.median(nf)), "faces_max": int(max(nf))}
+    # the charts whose polytope has its vertices (lazy ones, d >= 4, are not materialized for this)
+    polys = [c.polytope for c in atlas.charts if c.polytope.has_vertices()]
+    if not polys:
+        return {"d": int(atlas.manifold.d), "with_vertices": 0}
+    nv = [p.n_vertices() for p in polys]
+    nf = [p.n_faces for p in polys]
+    return {"d": int(atlas.manifold.d), "with_vertices": len(polys), "vertices_median": float(np.median(nv)),
+            "vertices_max": int(max(nv)), "faces_median": float(np.median(nf)), "faces_max": int(max(nf))}
 
 
 def run_planner(q: problems.Query, planner: str, seed: int = 0, time_limit: float | None = None) -> dict:

@@ -20,7 +20,8 @@ from ..errors import QueryError
 from ..manifold import BudgetExhausted, Manifold, point_failure
 from ..options import AtlasOptions
 from .chart import Chart, newton_project
-from .polytope import CHANGED, REL_TOL, UNCHANGED, Polytope, PolytopeStore, add_box, equal_ball_cut
+from .polytope import (CHANGED, REL_TOL, UNCHANGED, Polytope, PolytopeStore, add_box, add_lazy, equal_ball_cut,
+                       push_cut)
 from .._dense import lu_det, lu_factor, null_basis
 from ..coords import wrap_diff
 from .._jit import njit
@@ -28,6 +29,15 @@ from .spatial_index import PointIndex
 
 #: How many numerical failures an atlas keeps the details of (all are counted).
 MAX_FAILURES_KEPT = 100
+#: Atlases of this manifold dimension d and above keep lazy polytopes: a new chart's polytope records
+#: its cuts as half-spaces and gets its vertices only when it is first asked for them (its chart is
+#: extracted by A*, expanded, located in, saved...), so the charts a search only touches cost no
+#: vertex enumeration (which grows steeply with d: about 6, 24, 105, 610, 1800 vertices per chart at
+#: d = 2..6).  A lazy polytope's vertices are those eager cuts would have made (the same cuts in the
+#: same order), but its chart is linked to every candidate whose ball reaches it (a superset of the
+#: eager links, see :func:`_coordinate`), so the A* graph, hence the path, differs from the eager
+#: atlas's; below this dimension atlases are eager and unchanged.
+LAZY_FROM_D = 4
 
 
 class Atlas:
@@ -44,6 +54,8 @@ class Atlas:
         self.index = PointIndex(manifold.nx, manifold.period)
         #: Every chart's polytope, chart i's is block i (see :class:`PolytopeStore`).
         self.polytopes = PolytopeStore(manifold.d, options.r)
+        #: Whether new charts get lazy polytopes (d >= :data:`LAZY_FROM_D`).
+        self.lazy = manifold.d >= LAZY_FROM_D
         self.complete = False  # set when an exhaustive build closed every chart
         #: "partial" (grown by a query, or not built yet), "complete" (every chart closed: the
         #: start's component is covered) or "budget_exhausted" (an exhaustive build stopped by
@@ -177,7 +189,7 @@ class Atlas:
         # order): one call, resumed when the store had to grow
         while True:
             code = _coordinate(store.arrays, store.box, self._C, self._B, idx, chart.center, basis, man.period,
-                               4.0 * r * r, j, parent, REL_TOL * r, man.d - 1, state, linked)
+                               4.0 * r * r, j, parent, REL_TOL * r, man.d - 1, state, linked, self.lazy)
             if code == UNCHANGED:
                 break
             store.grow(code)
@@ -459,7 +471,7 @@ def _det_cross(Bi, Bj):
 
 
 @njit
-def _coordinate(S, box, C, B, idx, x, basis, period, near2, j, parent, rel_tol, need, state, linked):
+def _coordinate(S, box, C, B, idx, x, basis, period, near2, j, parent, rel_tol, need, state, linked, lazy):
     """The neighbour coordination of a new chart j at x (basis (nx, d)) with the candidates
     idx (K,), on the polytope store (its :class:`~sfplanner.atlas.polytope.StoreArrays` S and
     its :class:`~sfplanner.atlas.polytope.Box`); C (n, nx) and B (n, nx, d) are the charts'
@@ -471,9 +483,18 @@ def _coordinate(S, box, C, B, idx, x, basis, period, near2, j, parent, rel_tol, 
     polytope, the centers coincide, or idx[t] is the parent.  ``state`` = (phase, t) says
     where to start (0: the box, 1: j's cuts, 2: the candidates'); a step that needs more room
     stops there and returns the store's status (grow it and call again); UNCHANGED when done.
+
+    With ``lazy`` (atlases of d >= :data:`LAZY_FROM_D`), j's polytope is a lazy box
+    (:func:`~sfplanner.atlas.polytope.add_lazy`) and its cuts are recorded, not made
+    (:func:`~sfplanner.atlas.polytope.push_cut`), as are those of every lazy candidate; the
+    candidates with vertices are cut as above.  Whether a cut changes a lazy polytope is then
+    unknown, so ``linked[t]`` is set for every candidate whose ball reaches j's polytope, or whose
+    lazy polytope j's ball reaches, or whose polytope j's ball changed: a superset of the eager
+    links (a cut that changes a polytope is one whose ball reaches it), so the chart graph keeps
+    every edge of the eager one.
     """
     if state[0] == 0:
-        code = add_box(S, j, box)
+        code = add_lazy(S, j, box) if lazy else add_box(S, j, box)
         if code > CHANGED:
             return code
         state[0] = 1
@@ -482,7 +503,10 @@ def _coordinate(S, box, C, B, idx, x, basis, period, near2, j, parent, rel_tol, 
     if state[0] == 1:
         for t in range(state[1], K):
             if cut_j[t]:
-                code = equal_ball_cut(S, j, u_j[t], n_j[t], idx[t], rel_tol, need)
+                if lazy:
+                    code = push_cut(S, j, u_j[t], n_j[t], idx[t])
+                else:
+                    code = equal_ball_cut(S, j, u_j[t], n_j[t], idx[t], rel_tol, need)
                 if code > CHANGED:
                     state[1] = t
                     return code
@@ -492,7 +516,11 @@ def _coordinate(S, box, C, B, idx, x, basis, period, near2, j, parent, rel_tol, 
         state[1] = 0
     for t in range(state[1], K):
         if cut_k[t]:
-            code = equal_ball_cut(S, idx[t], u_k[t], n_k[t], j, rel_tol, need)
+            k = idx[t]
+            if S.lazy[k]:
+                code = push_cut(S, k, u_k[t], n_k[t], j)
+            else:
+                code = equal_ball_cut(S, k, u_k[t], n_k[t], j, rel_tol, need)
             if code > CHANGED:
                 state[1] = t
                 return code

@@ -70,6 +70,7 @@ class StoreArrays(NamedTuple):
     fn: np.ndarray  #: (capP,) int64 number of faces
     fc: np.ndarray  #: (capP,) int64 face rows reserved
     tops: np.ndarray  #: (2,) int64 first free row of V and of FN
+    lazy: np.ndarray  #: (capP,) bool: the polytope has no vertices yet, its faces are pending half-spaces
 
 
 class Box(NamedTuple):
@@ -122,7 +123,8 @@ class PolytopeStore:
             V=np.zeros((nv, self.d)), M=np.zeros((nv, words), dtype=np.uint64), N2=np.zeros(nv),
             vs=ints[0], vn=ints[1], vc=ints[2], maxn2=np.zeros(cap),
             FN=np.zeros((nf, self.d)), Fo=np.zeros(nf), Fown=np.full(nf, -1, dtype=np.int64),
-            fs=ints[3], fn=ints[4], fc=ints[5], tops=np.zeros(2, dtype=np.int64))
+            fs=ints[3], fn=ints[4], fc=ints[5], tops=np.zeros(2, dtype=np.int64),
+            lazy=np.zeros(cap, dtype=np.bool_))
         self.count = 0
 
     # -- growth ------------------------------------------------------------------
@@ -160,7 +162,7 @@ class PolytopeStore:
         if p == a.vs.shape[0]:
             cap = 2 * p
             self.arrays = a._replace(**{name: _grown(getattr(a, name), cap)
-                                        for name in ("vs", "vn", "vc", "fs", "fn", "fc", "maxn2")})
+                                        for name in ("vs", "vn", "vc", "fs", "fn", "fc", "maxn2", "lazy")})
         self.count += 1
         return p
 
@@ -198,6 +200,7 @@ class PolytopeStore:
         S.Fown[b:b + nf] = np.asarray(owners, dtype=np.int64).reshape(-1)
         S.vs[p], S.vn[p], S.vc[p] = a, n, vcap
         S.fs[p], S.fn[p], S.fc[p] = b, nf, fcap
+        S.lazy[p] = False
         S.maxn2[p] = float(n2.max()) if n else 0.0
         S.tops[0] += vcap
         S.tops[1] += fcap
@@ -206,27 +209,52 @@ class PolytopeStore:
     # -- cuts ----------------------------------------------------------------------
     def cut(self, p: int, normal: np.ndarray, offset: float, owner: int, tol: float) -> bool:
         """Cut polytope p by ``normal . u <= offset`` (vertices within tol of the plane are on it)."""
+        self.materialize(p)
         while True:
             code = cut_store(self.arrays, p, normal, offset, owner, tol, self.d - 1)
             if code <= CHANGED:
                 return code == CHANGED
             self.grow(code)
 
+    # -- lazy polytopes --------------------------------------------------------------
+    def is_lazy(self, p: int) -> bool:
+        """Whether polytope p has no vertices yet (its faces are the box's and pending half-spaces)."""
+        return bool(self.arrays.lazy[p])
+
+    def materialize(self, p: int) -> None:
+        """Give a lazy polytope p its vertices: the box cut by its pending half-spaces in the order
+        they came (:func:`replay_cuts`), which is the polytope eager cuts would have made; a no-op
+        for a polytope that has them."""
+        S = self.arrays
+        if not S.lazy[p]:
+            return
+        b, n = int(S.fs[p]) + 2 * self.d, int(S.fn[p]) - 2 * self.d
+        PN, Po, Pown = S.FN[b:b + n].copy(), S.Fo[b:b + n].copy(), S.Fown[b:b + n].copy()
+        state = np.array([-1], dtype=np.int64)
+        while True:
+            code = replay_cuts(self.arrays, p, self.box, PN, Po, Pown, REL_TOL * self.r, self.d - 1, state)
+            if code <= CHANGED:
+                return
+            self.grow(code)
+
     # -- reading ---------------------------------------------------------------------
     def vertices(self, p: int) -> np.ndarray:
         """(n, d) polytope p's vertices (a view)."""
+        self.materialize(p)
         S = self.arrays
         a = S.vs[p]
         return S.V[a:a + S.vn[p]]
 
     def masks(self, p: int) -> np.ndarray:
         """(n, W) uint64 polytope p's face bit sets (a view)."""
+        self.materialize(p)
         S = self.arrays
         a = S.vs[p]
         return S.M[a:a + S.vn[p]]
 
     def faces(self, p: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Polytope p's faces: normals (F, d), offsets (F,), owners (F,) (views)."""
+        self.materialize(p)
         S = self.arrays
         b, n = S.fs[p], S.fn[p]
         return S.FN[b:b + n], S.Fo[b:b + n], S.Fown[b:b + n]
@@ -295,14 +323,22 @@ class Polytope:
 
     @property
     def n_faces(self) -> int:
+        self.store.materialize(self.index)
         return int(self.store.arrays.fn[self.index])
 
     # -- queries -----------------------------------------------------------------
+    def has_vertices(self) -> bool:
+        """False for a lazy polytope of an atlas (its vertices are computed on first use:
+        every query and cut of this view does it first, so it is never seen half-made)."""
+        return not self.store.is_lazy(self.index)
+
     def n_vertices(self) -> int:
+        self.store.materialize(self.index)
         return int(self.store.arrays.vn[self.index])
 
     def max_norm2(self) -> float:
         """Largest squared vertex norm (0 when empty)."""
+        self.store.materialize(self.index)
         return float(self.store.arrays.maxn2[self.index])
 
     def _outside2(self) -> float:
@@ -311,11 +347,13 @@ class Polytope:
 
     def is_open(self) -> bool:
         """Whether some vertex lies outside the ball of radius r."""
+        self.store.materialize(self.index)
         return bool(self.store.arrays.maxn2[self.index] > self._outside2())
 
     def outside_direction(self) -> np.ndarray | None:
         """The unit vector toward the farthest vertex when it lies outside the ball (the
         direction Algorithm 1 expands in), else None; (d,)."""
+        self.store.materialize(self.index)
         u = outside_direction(self.store.arrays, self.index, self._outside2())
         return u if u.size else None
 
@@ -540,8 +578,8 @@ def cut_store(S, p, normal, offset, owner, tol, need):
     yields its intersection with the plane.  Returns UNCHANGED, CHANGED, or NEED_V / NEED_F /
     NEED_W (more vertex rows, face rows or mask words are needed: nothing was changed).
     """
-    V, M, N2, FN, Fo, Fown = S.V, S.M, S.N2, S.FN, S.Fo, S.Fown
-    vs, vn, vc, maxn2, fs, fn, fc, tops = S.vs, S.vn, S.vc, S.maxn2, S.fs, S.fn, S.fc, S.tops
+    V, M, N2 = S.V, S.M, S.N2
+    vs, vn, vc, maxn2, fn, tops = S.vs, S.vn, S.vc, S.maxn2, S.fn, S.tops
     a = vs[p]
     n = vn[p]
     d = V.shape[1]
@@ -571,7 +609,7 @@ def cut_store(S, p, normal, offset, owner, tol, need):
     E = _crossing_edges(M, a, n, s, tol, need, face)
     ne = E.shape[0]
     m = kept + ne
-    if face == fc[p] and tops[1] + 2 * fc[p] + 4 > FN.shape[0]:
+    if not _face_room(S, p):
         return NEED_F
     if m > vc[p] and tops[0] + 2 * m > V.shape[0]:
         return NEED_V
@@ -597,24 +635,7 @@ def cut_store(S, p, normal, offset, owner, tol, need):
             SM[t, w] = M[a + i, w] & M[a + o, w]
         SM[t, word] |= bit
         t += 1
-    # the face, its block moved (twice the room) when full
-    if face == fc[p]:
-        b0 = fs[p]
-        nb = tops[1]
-        for r in range(face):
-            for k in range(d):
-                FN[nb + r, k] = FN[b0 + r, k]
-            Fo[nb + r] = Fo[b0 + r]
-            Fown[nb + r] = Fown[b0 + r]
-        fs[p] = nb
-        fc[p] = 2 * fc[p] + 4  # (+4: room even for a block that had none)
-        tops[1] += fc[p]
-    b = fs[p] + face
-    for k in range(d):
-        FN[b, k] = normal[k]
-    Fo[b] = offset
-    Fown[b] = owner
-    fn[p] = face + 1
+    _append_face(S, p, normal, offset, owner)
     # the vertices, their block moved (twice the room) when they do not fit
     if m > vc[p]:
         vs[p] = tops[0]
@@ -644,6 +665,94 @@ def _write_rows(V, M, N2, a, SV, SM):
 
 
 @njit
+def _append_face(S, p, normal, offset, owner):
+    """Face ``normal . u <= offset`` (its owner) appended to polytope p's faces, the block moved to
+    the tops with twice the room when full (the caller checked there is room: :func:`_face_room`)."""
+    FN, Fo, Fown, fs, fn, fc, tops = S.FN, S.Fo, S.Fown, S.fs, S.fn, S.fc, S.tops
+    d = FN.shape[1]
+    face = fn[p]
+    if face == fc[p]:
+        b0 = fs[p]
+        nb = tops[1]
+        for r in range(face):
+            for k in range(d):
+                FN[nb + r, k] = FN[b0 + r, k]
+            Fo[nb + r] = Fo[b0 + r]
+            Fown[nb + r] = Fown[b0 + r]
+        fs[p] = nb
+        fc[p] = 2 * fc[p] + 4  # (+4: room even for a block that had none)
+        tops[1] += fc[p]
+    b = fs[p] + face
+    for k in range(d):
+        FN[b, k] = normal[k]
+    Fo[b] = offset
+    Fown[b] = owner
+    fn[p] = face + 1
+
+
+@njit
+def _face_room(S, p):
+    """Whether polytope p can take one more face (:func:`_append_face`) without the arrays growing."""
+    return not (S.fn[p] == S.fc[p] and S.tops[1] + 2 * S.fc[p] + 4 > S.FN.shape[0])
+
+
+@njit
+def add_lazy(S, p, box):
+    """Polytope p of the store S as a lazy box: the box's faces (and ``box.spare`` more face rows)
+    at the tops of the face arrays, no vertex rows; :func:`push_cut` then records its cuts and
+    :func:`replay_cuts` computes its vertices.  CHANGED, or NEED_F."""
+    FN, Fo, Fown = S.FN, S.Fo, S.Fown
+    BN, half, spare = box.N, box.half, box.spare
+    nf, d = BN.shape
+    if S.tops[1] + nf + spare > FN.shape[0]:
+        return NEED_F
+    b = S.tops[1]
+    for f in range(nf):
+        for k in range(d):
+            FN[b + f, k] = BN[f, k]
+        Fo[b + f] = half
+        Fown[b + f] = -1
+    S.vs[p], S.vn[p], S.vc[p] = S.tops[0], 0, 0
+    S.fs[p], S.fn[p], S.fc[p] = b, nf, nf + spare
+    S.maxn2[p] = np.inf  # unknown: every quick rejection declines, and the chart counts as open
+    S.lazy[p] = True
+    S.tops[1] += nf + spare
+    return CHANGED
+
+
+@njit
+def push_cut(S, p, c, cc, owner):
+    """Record the equal-ball cut ``c . u <= cc / 2`` (as :func:`equal_ball_cut` would make it) as a
+    pending half-space of the lazy polytope p: CHANGED, or NEED_F."""
+    if not _face_room(S, p):
+        return NEED_F
+    _append_face(S, p, c, 0.5 * cc, owner)
+    return CHANGED
+
+
+@njit
+def replay_cuts(S, p, box, PN, Po, Pown, rel_tol, need, state):
+    """The vertices of the lazy polytope p: the box (:func:`add_box`, new rows at the tops) cut by its
+    pending half-spaces ``PN[t] . u <= Po[t]`` (owners Pown) in order, each by :func:`equal_ball_cut`
+    with ``cc = 2 Po[t]``: exactly the cuts, with the same skips and tolerances, that the eager
+    coordination would have made, hence the same polytope.  ``state[0]``: the next pending cut (-1:
+    the box first); a step that needs room returns its status (grow the store and call again);
+    UNCHANGED when done (p is no longer lazy)."""
+    if state[0] < 0:
+        code = add_box(S, p, box)
+        if code > CHANGED:
+            return code
+        state[0] = 0
+    for t in range(state[0], PN.shape[0]):
+        code = equal_ball_cut(S, p, PN[t], 2.0 * Po[t], Pown[t], rel_tol, need)
+        if code > CHANGED:
+            state[0] = t
+            return code
+    state[0] = PN.shape[0]
+    return UNCHANGED
+
+
+@njit
 def add_box(S, p, box):
     """Polytope p of the store S (:class:`StoreArrays`) as the initial box (a :class:`Box`) at the
     tops of the arrays, with room for twice its vertices and ``box.spare`` more faces: CHANGED, or
@@ -668,6 +777,7 @@ def add_box(S, p, box):
     vs[p], vn[p], vc[p] = a, nv, 2 * nv
     fs[p], fn[p], fc[p] = b, nf, nf + spare
     maxn2[p] = mx
+    S.lazy[p] = False
     tops[0] += 2 * nv
     tops[1] += nf + spare
     return CHANGED
