@@ -1,9 +1,12 @@
 """Newton onto Phi(q) = 0 with some coordinates held: one home for both layers.
 
 The planner snaps a start/goal onto the C-space with it (:func:`sfplanner.planner.project_query`,
-holding the actuated and fixed coordinates) and the mechanism layer assembles and completes
-configurations with it (:func:`sfplanner.mechanism.assembly.newton`).  Each caller keeps its own
-tolerance, norm and step cap (they are part of its results).
+holding the actuated and fixed coordinates), the mechanism layer assembles and completes
+configurations with it (:func:`sfplanner.mechanism.assembly.newton`) and the plots project their
+samples of the singularity locus with it (:func:`sfplanner.viz.plots.sample_singular_points`).
+The tolerance defaults to the options' Newton tolerance (:data:`NEWTON_TOL`, from
+:class:`sfplanner.options.AtlasOptions`); the planner's snap asks for 1e-14 in the 2-norm (a start
+on C to rounding: part of its results), the assembly caps its steps.
 """
 from __future__ import annotations
 
@@ -11,6 +14,11 @@ import math
 from typing import Callable
 
 import numpy as np
+
+from .options import AtlasOptions
+
+#: The default tolerance, max |Phi|: the atlas's Newton tolerance (one source: AtlasOptions).
+NEWTON_TOL: float = AtlasOptions.newton_tol
 
 #: (q, order) -> (phi (ne,), J (ne, nq), ...): a mechanism's ``evaluate`` (order 1 at least).
 Evaluate = Callable[[np.ndarray, int], tuple]
@@ -24,7 +32,8 @@ def two_norm(phi: np.ndarray) -> float:
     return float(np.linalg.norm(phi))
 
 
-def newton_held(evaluate: Evaluate, q: np.ndarray, free: np.ndarray | list[int], *, tol: float, max_iter: int,
+def newton_held(evaluate: Evaluate, q: np.ndarray, free: np.ndarray | list[int], *, tol: float = NEWTON_TOL,
+                max_iter: int,
                 max_step: float = math.inf, norm: Callable[[np.ndarray], float] = max_abs,
                 strict: bool = False) -> tuple[np.ndarray, float, bool]:
     """Minimum-norm (least-squares) Newton steps on Phi(q) = 0 moving only the ``free`` coordinates.

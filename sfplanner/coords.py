@@ -19,27 +19,29 @@ from .errors import QueryError
 TWO_PI = 2.0 * math.pi
 
 
-def index_of(names: Sequence[str], key: int | str, what: str, error: type[Exception] = QueryError) -> int:
-    """The index of coordinate ``key`` (a name of ``names``, or an index 0..len-1); ``error``
-    (default QueryError) naming ``what`` otherwise."""
+def index_of(names: Sequence[str], key: int | str, what: str, error: type[Exception] = QueryError,
+             noun: str = "coordinate") -> int:
+    """The index of ``key`` (a name of ``names``, or an index 0..len-1); otherwise ``error``
+    (default QueryError) naming ``what``, the key and the known names (``noun``: what a name
+    names, "coordinate" or "joint")."""
     names = tuple(names)
     if isinstance(key, (str, np.str_)):
         if key not in names:
-            raise error(f"{what}: unknown coordinate {str(key)!r}; known: {list(names)}")
+            raise error(f"{what}: unknown {noun} {str(key)!r}; known: {list(names)}")
         return names.index(str(key))
     try:
         k = int(key)  # type: ignore[arg-type]
     except (TypeError, ValueError):
-        raise error(f"{what}: expected a coordinate index or name, got {key!r}") from None
+        raise error(f"{what}: expected a {noun} index or name, got {key!r}") from None
     if isinstance(key, bool) or k != key or not 0 <= k < len(names):
-        raise error(f"{what}: coordinate index {key!r} out of range 0..{len(names) - 1}")
+        raise error(f"{what}: {noun} index {key!r} out of range 0..{len(names) - 1}")
     return k
 
 
 def indices_of(names: Sequence[str], keys: Iterable[int | str], what: str,
-               error: type[Exception] = QueryError) -> list[int]:
+               error: type[Exception] = QueryError, noun: str = "coordinate") -> list[int]:
     """:func:`index_of` of each key."""
-    return [index_of(names, k, what, error) for k in keys]
+    return [index_of(names, k, what, error, noun) for k in keys]
 
 
 def wrap(d: np.ndarray | float) -> np.ndarray:

@@ -13,7 +13,7 @@ from typing import Callable, NamedTuple, Sequence
 
 import numpy as np
 
-from .._newton import newton_held
+from .._newton import NEWTON_TOL, newton_held
 from .spec import error
 
 TWO_PI = 2.0 * math.pi
@@ -94,7 +94,7 @@ ASSEMBLY_STARTS = 8
 HOME_PERTURBATION = 0.05
 HOME_PERTURBATIONS = 3
 #: Newton tolerance (max |Phi|) and iteration cap of the assembly at load time.
-ASSEMBLY_TOL = 1e-10
+ASSEMBLY_TOL = NEWTON_TOL  # the options' Newton tolerance (one source)
 ASSEMBLY_MAX_ITER = 60
 
 

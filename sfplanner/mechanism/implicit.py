@@ -12,6 +12,7 @@ from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
+from ..coords import indices_of
 from ..errors import MechanismError, NumericalError, SfPlannerError, preview
 from .derivatives import (ComplexStep, DetDerivatives, batched_output, complex_output, first_mismatch, hessian_from_jacobian,
                           richardson, second_differences, tolerance)
@@ -461,21 +462,7 @@ class ImplicitMechanism:
             items = [items]
         elif items is None or not isinstance(items, Iterable):
             raise MechanismError(f"{what}: expected a list of coordinate indices or names, got {preview(items)}")
-        out = []
-        for it in items:
-            if isinstance(it, (str, np.str_)):
-                if it not in self.names:
-                    raise MechanismError(f"{what}: unknown coordinate name {it!r}; known: {list(self.names)}")
-                out.append(self.names.index(str(it)))
-            else:
-                try:
-                    k = int(it)
-                except (TypeError, ValueError):
-                    raise MechanismError(f"{what}: expected an index or a name, got {it!r}") from None
-                if k != it or not 0 <= k < self.nq:
-                    raise MechanismError(f"{what}: index {it!r} out of range 0..{self.nq - 1}")
-                out.append(k)
-        return np.asarray(out, dtype=int)
+        return np.asarray(indices_of(self.names, items, what, MechanismError), dtype=int)
 
     # -- equations ---------------------------------------------------------------
     def _call(self, name: str, fn, q, shape: tuple[int, ...]) -> np.ndarray:

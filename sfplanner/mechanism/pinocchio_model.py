@@ -29,6 +29,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from ..coords import index_of
 from ..errors import MechanismError
 from . import assembly
 from .joints import INFINITE_LIMIT, PERIODIC_SPAN, TWO_PI, JointLayout  # noqa: F401  (re-exported)
@@ -466,18 +467,8 @@ class Mechanism:
 
     # -- configurations ----------------------------------------------------------------------------
     def _index(self, key: Any, what: str) -> int:
-        if isinstance(key, (str, np.str_)):
-            if key not in self.names:
-                raise MechanismError(f"{self.source}: {what}: unknown joint {key!r}; {closest(str(key), self.names)}."
-                                     " Fix: use names from Mechanism.names")
-            return self.names.index(str(key))
-        try:
-            k = int(key)
-        except (TypeError, ValueError):
-            raise MechanismError(f"{self.source}: {what}: expected a joint name or index, got {key!r}") from None
-        if k != key or not 0 <= k < self.nq:
-            raise MechanismError(f"{self.source}: {what}: index {key!r} out of range 0..{self.nq - 1}")
-        return k
+        """A joint's index from its name or index (:func:`sfplanner.coords.index_of`)."""
+        return index_of(self.names, key, f"{self.source}: {what}", MechanismError, noun="joint")
 
     def working_mode(self, q: np.ndarray) -> int:
         """The working mode at ``q``: the sign of det(Phi_y) (+1 or -1; 0 on a forward singularity,

@@ -19,6 +19,8 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from .._newton import newton_held
+from ..coords import index_of
 from ..errors import QueryError
 from ._common import (atlas_b, chart_vertices_ambient, coord_indices, in_b_units, result_columns, robust_range,
                       split_result_atlas)
@@ -107,22 +109,30 @@ def _atlas_of(obj: Any):
 # --------------------------------------------------------------------------------------
 # singular points
 # --------------------------------------------------------------------------------------
-def _newton(mech, q, held, tol=1e-9, max_iter=30):
-    """Minimum-norm Newton onto Phi(q) = 0 with the ``held`` coordinates fixed; None if it fails."""
-    free = ~held
-    for _ in range(max_iter):
-        phi = np.asarray(mech.phi(q), dtype=float)
+class _NotFinite(Exception):
+    """Phi is not finite at a Newton iterate (the sample is dropped)."""
+
+
+def _newton(mech, q, held, max_iter=30):
+    """Minimum-norm Newton onto Phi(q) = 0 with the ``held`` coordinates fixed
+    (:func:`sfplanner._newton.newton_held`, its default tolerance); None if it fails (not
+    converged within ``max_iter`` steps and max |Phi| >= 1e-7 there, or Phi not finite)."""
+
+    def evaluate(z, order):
+        phi = np.asarray(mech.phi(z), dtype=float)
         if not np.all(np.isfinite(phi)):
-            return None
-        if np.max(np.abs(phi)) < tol:
-            return q
-        J = np.asarray(mech.jacobian(q), dtype=float)[:, free]
-        dq = np.linalg.lstsq(J, -phi, rcond=None)[0]
-        q = q.copy()
-        q[free] += dq
-        if not np.all(np.isfinite(q)):
-            return None
-    return q if np.max(np.abs(mech.phi(q))) < 1e-7 else None
+            raise _NotFinite
+        return phi, np.asarray(mech.jacobian(z), dtype=float)
+
+    try:
+        q, _, ok = newton_held(evaluate, np.array(q, dtype=float), np.nonzero(~held)[0], max_iter=max_iter,
+                               strict=True)
+    except (_NotFinite, np.linalg.LinAlgError):
+        return None
+    if ok:
+        return q
+    phi = np.asarray(mech.phi(q), dtype=float)
+    return q if np.all(np.isfinite(phi)) and np.max(np.abs(phi)) < 1e-7 else None
 
 
 def _det_y(mech, q) -> float:
@@ -172,7 +182,7 @@ def sample_singular_points(
     held = np.zeros(nq, dtype=bool)
     vals = np.zeros(nq)
     for k, v in (fixed or {}).items():
-        i = list(mech.names).index(k) if isinstance(k, str) else int(k)
+        i = index_of(mech.names, k, "sample_singular_points: fixed")
         held[i], vals[i] = True, float(v)
     bad = ~(np.isfinite(lo) & np.isfinite(hi)) & ~held
     if np.any(bad):

@@ -60,3 +60,15 @@ def test_newton_held_moves_only_the_free_coordinates():
     # strict: a residual equal to tol is not converged
     assert newton_held(circle, np.array([0.0, 1.0]), [1], tol=0.0, max_iter=1, strict=True)[1:] == (0.0, False)
     assert newton_held(circle, np.array([0.0, 1.0]), [1], tol=0.0, max_iter=1)[1:] == (0.0, True)
+
+
+def test_every_name_lookup_names_the_known_names():
+    """The lookups that had their own copy (one raised a bare ValueError from list.index) now
+    raise sfplanner's error naming the key and the valid names."""
+    from sfplanner.viz.plots import sample_singular_points
+
+    mech = paper.sinusoid()
+    with pytest.raises(sf.QueryError, match=r"fixed: unknown coordinate 'q7'; known: \['q1', 'q2', 'q3'\]"):
+        sample_singular_points(mech, n=10, fixed={"q7": 0.0})
+    with pytest.raises(sf.MechanismError, match=r"periodic: coordinate index 5 out of range 0..2"):
+        sf.ImplicitMechanism(mech.phi, [0, 1], mech.lower, mech.upper, jacobian=mech.jacobian, periodic=[5])

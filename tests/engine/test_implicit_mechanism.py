@@ -27,7 +27,7 @@ def test_redundant_actuation_is_a_mechanism_error():
 
 
 def test_unknown_names_and_bad_bounds():
-    with pytest.raises(sf.MechanismError, match="unknown coordinate name"):
+    with pytest.raises(sf.MechanismError, match=r"actuated: unknown coordinate .z.; known: \[.a., .b., .c.\]"):
         sf.ImplicitMechanism(_sinusoid_phi, ["a", "z"], [-1, -20, -20], [1, 20, 20], names=["a", "b", "c"])
     with pytest.raises(sf.MechanismError, match="lower <= upper"):
         sf.ImplicitMechanism(_sinusoid_phi, [0, 1], [1, -20, -20], [-1, 20, 20])
