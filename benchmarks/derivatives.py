@@ -1,4 +1,4 @@
-"""The same mechanism given five ways, side by side in one run (issue 11, item 3):
+"""The same mechanism given five ways (and phi + J with quasi-Newton), side by side in one run (issue 11, item 3):
 
     python -m benchmarks.derivatives [--quick] [--repeats N] [--only NAME ...] [--no-ompl]
 
@@ -10,9 +10,12 @@ those of ``tests/implicit_models.py``). For each: construction time (derivative 
 time to path (median process time of the runs after one untimed warm-up, every variant
 run once per round; wall time too), charts,
 time per chart and its ratio to hand-fused, the path's length and the independent check of
-:mod:`benchmarks.check`. With ``ompl`` importable, OMPL's AtlasStateSpace + RRTConnect runs in
-the same invocation on the same Manifold (F and F_x from the same Python callbacks, ``phi+J``, and
-from the hand-fused kernel), seeds 1..N, one subprocess each. Writes
+:mod:`benchmarks.check`; then, in one more (counting) plan per variant, the evaluations of the
+mechanism per chart and the cost of one call of each form (:func:`evaluations`), which bound
+what the callbacks' per-chart cost can be.  ``phi+J qn`` is ``phi+J`` with ``quasi_newton=True``.
+With ``ompl`` importable, OMPL's AtlasStateSpace + RRTConnect runs in the same invocation on the
+same Manifold (F and F_x from the same Python callbacks, ``phi+J``, and from the hand-fused kernel),
+seeds 1..N, one subprocess each. Writes
 ``benchmarks/results/derivatives.json`` and regenerates docs/benchmarks.md when the other results
 are there (``python -m benchmarks.report``).
 """
@@ -29,7 +32,7 @@ import time
 
 from .run import DOC, RESULTS, ROOT, machine
 
-VARIANTS = ("phi", "phi+J", "phi+J+H", "sympy", "hand-fused")
+VARIANTS = ("phi", "phi+J", "phi+J qn", "phi+J+H", "sympy", "hand-fused")
 QUERIES = ("sinusoid", "rrr_fixed", "rrr_mode_change")
 #: The issue's targets: time per chart at most this many times hand-fused's.
 TARGETS = {"phi": 3.0, "phi+J": 1.5, "sympy": 1.2}
@@ -44,10 +47,67 @@ def _models():
 
 
 def build(query: str, variant: str):
-    """The mechanism of ``query`` given as ``variant`` (built fresh)."""
+    """The mechanism of ``query`` given as ``variant`` (built fresh; "phi+J qn": phi+J with quasi_newton)."""
     m = _models()
     table = m.sinusoid_builders() if query == "sinusoid" else m.rrr_builders()
-    return table[variant]()
+    mech = table[variant.removesuffix(" qn")]()
+    if variant.endswith(" qn"):
+        mech.quasi_newton = True
+    return mech
+
+
+def evaluations(query: str, variant: str) -> dict:
+    """How often one plan evaluates the mechanism and what one evaluation costs: counts per chart of
+    the order-2 evaluations (phi, J, dPhi_y/dq: evaluate_for_det, evaluate(q, 2) or evaluate_into),
+    the order-1 ones (phi, J) and the rows of the batched whole-path checks (evaluate_rows), and the
+    least us of one call of each form at the query's start (timeit, best of 5, this process; rows: per
+    row of a 64-row order-2 call)."""
+    import timeit
+
+    import numpy as np
+
+    import sfplanner as sf
+
+    mech = build(query, variant)
+    counts = {"order2": 0, "order1": 0, "rows": 0}
+
+    def counted(fn, key, order_arg=False):
+        def wrapper(*a):
+            if order_arg:
+                counts["order2" if a[1] == 2 else "order1"] += 1
+            elif key == "rows":
+                counts["rows"] += len(a[0])
+            else:
+                counts[key] += 1
+            return fn(*a)
+        return wrapper
+
+    calls = {}
+    q = np.asarray(problem(query, mech).q_start, dtype=float)
+    if getattr(mech, "evaluate_into", None) is not None:
+        into, params = mech.evaluate_into, mech.evaluate_params
+        out = (np.empty(mech.ne), np.empty((mech.ne, mech.nq)), np.empty((mech.ne, mech.nq, mech.nq)))
+        calls["order2"] = lambda: into(q, params, *out)
+        mech.evaluate_into = counted(into, "order2")
+    else:
+        ev, det = mech.evaluate, mech.evaluate_for_det
+        calls["order1"] = lambda: ev(q, 1)
+        calls["order2"] = (lambda: det(q)) if det is not None else (lambda: ev(q, 2))
+        if det is not None:
+            mech.evaluate_for_det = counted(det, "order2")
+        mech.evaluate = counted(ev, None, order_arg=True)
+        rows_fn = getattr(mech, "evaluate_rows", None)
+        if rows_fn is not None:
+            Q = np.tile(q, (64, 1))
+            calls["rows"] = lambda: rows_fn(Q, 2)
+            mech.evaluate_rows = counted(rows_fn, "rows")
+    pq = problem(query, mech)
+    charts = max(1, sf.plan(mech, pq.q_start, pq.q_goal, **pq.plan_kwargs()).n_charts)
+    us = {}
+    for key, fn in calls.items():
+        n = {"order1": 2000, "order2": 400, "rows": 10}[key]
+        us[key] = 1e6 * min(timeit.repeat(fn, number=n, repeat=5)) / n / (64 if key == "rows" else 1)
+    return {"per_chart": {k: v / charts for k, v in counts.items()}, "us_per_call": us}
 
 
 def problem(query: str, mech):
@@ -75,13 +135,14 @@ def measure(query: str, repeats: int) -> list[dict]:
     rows = []
     for variant in VARIANTS:
         rs, first = runs[variant], runs[variant][0]
+        ev = evaluations(query, variant)
         cpu = statistics.median(r["cpu_seconds"] for r in rs)
         rows.append({"variant": variant, "derivatives": getattr(built[variant][1], "derivatives", None),
                      "build_seconds": built[variant][0], "status": first["status"], "charts": first["charts"],
                      "seconds_median": statistics.median(r["seconds"] for r in rs), "cpu_seconds_median": cpu,
                      "us_per_chart": 1e6 * cpu / max(1, first["charts"]), "length": first.get("length"),
                      "check_ok": first.get("check", {}).get("ok"), "runs": len(rs),
-                     "goal_turns": first.get("goal_turns")})
+                     "goal_turns": first.get("goal_turns"), "evaluations": ev})
     return rows
 
 

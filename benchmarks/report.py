@@ -450,6 +450,31 @@ def derivatives_section(dd: dict) -> list[str]:
                      f"{ratio:.2f} | {tcell} | {_f(r.get('length'))} | "
                      f"{'ok' if r.get('check_ok') else 'FAILED'} | {_f(r['build_seconds'], 2)} |")
     L += [""]
+    if any("evaluations" in r for e in dd["queries"].values() for r in e["rows"]):
+        L += ["Evaluations of the mechanism per chart in one more plan per variant (order 2: phi, J and "
+              "dPhi_y/dq; order 1: phi and J; rows: points of the batched whole-path checks) and the cost of one "
+              "call of each form at the query's start (timeit, best of 5, same process; a row: per row of a 64-row call). 'calls only' is the "
+              "ratio to hand-fused if the variants differed in nothing but these calls: (hand-fused us / chart "
+              "+ the variant's evaluation us / chart - hand-fused's) / hand-fused us / chart.", "",
+              "| query | given | order 2 / chart | order 1 / chart | rows / chart | us / order-2 call | "
+              "us / order-1 call | us / row | calls only |", "|---|---|---|---|---|---|---|---|---|"]
+        for name, entry in dd["queries"].items():
+            rows = entry["rows"]
+            base = next(r for r in rows if r["variant"] == "hand-fused")
+
+            def cost(r):
+                e = r["evaluations"]
+                return sum(e["per_chart"].get(k, 0.0) * e["us_per_call"].get(k, 0.0) for k in ("order2", "order1", "rows"))
+
+            for r in rows:
+                e = r.get("evaluations")
+                if not e:
+                    continue
+                pc, us = e["per_chart"], e["us_per_call"]
+                est = (base["us_per_chart"] + cost(r) - cost(base)) / base["us_per_chart"]
+                L.append(f"| {name} | {r['variant']} | {pc['order2']:.1f} | {pc['order1']:.1f} | {pc['rows']:.1f} | "
+                         f"{us.get('order2', 0.0):.1f} | {_f(us.get('order1'))} | {_f(us.get('rows'))} | {est:.2f} |")
+        L += [""]
     if dd.get("ompl_note"):
         L += [f"OMPL: {dd['ompl_note']}", ""]
     else:
@@ -465,20 +490,26 @@ def derivatives_section(dd: dict) -> list[str]:
                          f"{_f(o['length_median'])} |")
         L += [""]
     L += ["What the columns show: the generated SymPy kernel costs what the hand-written one does. Python "
-          "callbacks cost their calls: the engine evaluates Phi, J and dPhi_y/dq about 5-8 times per chart (Newton "
-          "iterations of eq. 9 over the chart's projections), and each NumPy call costs microseconds (the 3-RRR's "
-          "eq. 13 as NumPy ~30 us a call here, ~100 us on a (9, m) complex array), against ~1 us for a compiled "
-          "kernel: that, not the derivative method, is why phi + J and phi only miss their targets on the 3-RRR "
-          "(phi + J + H, nothing computed, is already ~2x). Without H, the engine asks only for H[:, y, :] "
-          "(ne directions); with a complex-safe phi that evaluates a (nq, m) array, J, phi and H[:, y, :] come "
-          "from one call. The atlas on Fig. 12 is sensitive to rounding: phi + J reaches the goal by another "
-          "chart path (both verified), and so does the exact phi + J + H with its J multiplied by 1 + 2.2e-16 "
-          "N(0, 1) (one seed of three: 2509 charts, length 6.86 instead of 2350 and 6.63), so that "
-          "difference is the engine's, not the derivatives' (which agree with the exact ones to 1e-10 here). `ImplicitMechanism(..., quasi_newton=True)` (off by default: it changes "
-          "iterates at the Newton tolerance) evaluates the Hessian at a projection's first iterate and where it "
-          "converges only: 35-50 % fewer Hessian evaluations, more iterations; measured once (process time, "
-          "load ~7): 3-RRR Fig. 11 phi + J 788 -> 584 us/chart, Fig. 12 phi + J 775 -> 720, sinusoid 286 -> 307, "
-          "Fig. 12 phi only 635 -> 705: no clear gain, so it stays an option.", ""]
+          "callbacks cost their calls. Whatever the way of giving the equations, the engine makes about 5-6 "
+          "order-2 evaluations per chart (the Newton iterations of eq. 9, ~3.6 per projection, over the chart's "
+          "projections); a compiled kernel costs ~1 us a call, NumPy functions from a few us (the sinusoid) to "
+          "tens (eq. 13 of the 3-RRR: ~10 us a call of phi or of the jacobian unloaded) and, for dPhi_y/dq by the "
+          "complex step, phi on a (9, 88) complex array (~60-100 us; 88 columns: J, each symmetric pair of "
+          "H[:, y, :] once, phi). 'calls only' is therefore about the least ratio these callbacks can reach with "
+          "the engine's Newton: on the 3-RRR it is above issue 11's targets for phi + J and phi alone (even "
+          "phi + J + H, nothing computed, is ~2-3x), so no derivative method can meet them there; on the "
+          "sinusoid phi + J is about at 1.5x, phi alone within 3x. Only the derivative of det(Phi_y) is asked "
+          "for (H[:, y, :], ne directions, evaluate_for_det), whole paths are checked in few batched calls "
+          "(evaluate_rows), and a complex-safe jacobian gives J and H[:, y, :] from one complex call. "
+          "`phi+J qn` is `quasi_newton=True`: a kept Hessian between iterates, a fresh one where convergence "
+          "is slow or about to happen and where it converges (exact F_x, exact tangent bases): fewer order-2 "
+          "and more order-1 evaluations, a gain where dPhi_y/dq costs much more than phi and J (the 3-RRR), a "
+          "loss on the sinusoid; its iterates differ at the Newton tolerance, and the Fig. 12 atlas with it "
+          "(length 6.94 instead of 6.63, verified), so it stays an option. The atlas on Fig. 12 is sensitive to "
+          "rounding: the exact phi + J + H with its J multiplied by 1 + 2.2e-16 N(0, 1) reaches the goal by "
+          "another chart path in one seed of three (2509 charts, length 6.86 instead of 2350 and 6.63; both "
+          "verified); with the default derivative methods the five ways build the same Fig. 12 atlas "
+          "(tests/mechanism/test_symbolic.py checks the lengths within 1%).", ""]
     return L
 
 
