@@ -60,7 +60,7 @@ def evaluations(query: str, variant: str) -> dict:
     """How often one plan evaluates the mechanism and what one evaluation costs: counts per chart of
     the order-2 evaluations (phi, J, dPhi_y/dq: evaluate_for_det, evaluate(q, 2) or evaluate_into),
     the order-1 ones (phi, J) and the rows of the batched whole-path checks (evaluate_rows), and the
-    least us of one call of each form at the query's start (timeit, best of 5, this process; rows: per
+    least us of one call of each form at the query's start (timeit, process time, best of 5; rows: per
     row of a 64-row order-2 call)."""
     import timeit
 
@@ -106,7 +106,8 @@ def evaluations(query: str, variant: str) -> dict:
     us = {}
     for key, fn in calls.items():
         n = {"order1": 2000, "order2": 400, "rows": 10}[key]
-        us[key] = 1e6 * min(timeit.repeat(fn, number=n, repeat=5)) / n / (64 if key == "rows" else 1)
+        best = min(timeit.repeat(fn, timer=time.process_time, number=n, repeat=5))  # process time, as the plans
+        us[key] = 1e6 * best / n / (64 if key == "rows" else 1)
     return {"per_chart": {k: v / charts for k, v in counts.items()}, "us_per_call": us}
 
 

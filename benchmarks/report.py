@@ -453,7 +453,7 @@ def derivatives_section(dd: dict) -> list[str]:
     if any("evaluations" in r for e in dd["queries"].values() for r in e["rows"]):
         L += ["Evaluations of the mechanism per chart in one more plan per variant (order 2: phi, J and "
               "dPhi_y/dq; order 1: phi and J; rows: points of the batched whole-path checks) and the cost of one "
-              "call of each form at the query's start (timeit, best of 5, same process; a row: per row of a 64-row call). 'calls only' is the "
+              "call of each form at the query's start (timeit, process time, best of 5; a row: per row of a 64-row call). 'calls only' is the "
               "ratio to hand-fused if the variants differed in nothing but these calls: (hand-fused us / chart "
               "+ the variant's evaluation us / chart - hand-fused's) / hand-fused us / chart.", "",
               "| query | given | order 2 / chart | order 1 / chart | rows / chart | us / order-2 call | "
