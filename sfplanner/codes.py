@@ -5,7 +5,8 @@
 * :class:`Cut`: the polytope-store kernels of :mod:`sfplanner.atlas.polytope` and the atlas's
   coordination kernel (a cut, or the room it needs);
 * :class:`Accept`: the test of a projected point as a new chart (:mod:`sfplanner.atlas.atlas`,
-  eqs. 11 and 12).
+  eqs. 11 and 12);
+* :class:`TangentStep`: one tangent step of the randomized planner (:mod:`sfplanner.planners.rrt`).
 
 The kernels return plain ints: each module takes the ones it uses as module-level ints
 (``OK = int(Newton.OK)``), which numba compiles as constants (an ``IntEnum`` member returned by a
@@ -48,3 +49,11 @@ class Accept(IntEnum):
     RANK_DEFICIENT = 2  #: F_x is rank deficient there (no tangent basis)
     EQ12 = 3  #: its tangent space turns too much (eq. 12)
     FAR = 4  #: all passed, but farther than the first-order distance to the singularity locus (check the midpoint)
+
+
+class TangentStep(IntEnum):
+    """Status of :func:`sfplanner.planners.rrt._tangent_step`."""
+
+    OK = 0  #: a tangent point inside the chart's ball
+    STOP = 1  #: no tangent direction toward the target
+    OUTSIDE = 2  #: the step leaves the chart's ball (|u| > r)

@@ -45,6 +45,8 @@ from typing import TYPE_CHECKING, Callable
 import numpy as np
 
 from .._jit import njit
+from ..codes import TangentStep
+from ..coords import wrap_diff
 from ..errors import QueryError
 from ..manifold import Manifold
 
@@ -433,15 +435,13 @@ def _dist(a, b, period):
     """|a - b| with periodic coordinates (period > 0) wrapped to the nearest image."""
     s = 0.0
     for k in range(a.shape[0]):
-        v = a[k] - b[k]
-        p = period[k]
-        if p > 0.0:
-            v -= p * np.round(v / p)
+        v = wrap_diff(a[k] - b[k], period[k])
         s += v * v
     return math.sqrt(s)
 
 
-_OK, _STOP, _OUTSIDE = 0, 1, 2
+# _tangent_step's status ints (sfplanner.codes.TangentStep; module-level ints: numba constants)
+_OK, _STOP, _OUTSIDE = int(TangentStep.OK), int(TangentStep.STOP), int(TangentStep.OUTSIDE)
 
 
 @njit
@@ -454,13 +454,10 @@ def _tangent_step(C, B, cur, target, h, period, r, raw, u_new, x0, guess):
     rel = np.empty(nx)
     dif = np.empty(nx)
     for k in range(nx):
-        v = cur[k] - C[k]
+        v = wrap_diff(cur[k] - C[k], period[k])
         w = target[k] - cur[k]
-        p = period[k]
-        if p > 0.0:
-            v -= p * np.round(v / p)
-            if not raw:
-                w -= p * np.round(w / p)
+        if not raw:
+            w = wrap_diff(w, period[k])
         rel[k] = v
         dif[k] = w
     n2 = 0.0
@@ -555,10 +552,7 @@ def _link_chart(C, B, N, O, K, M, j, period, four_r2, e2, U):  # noqa: E741
     for k in range(j):
         d2 = 0.0
         for i in range(nx):
-            v = C[k, i] - C[j, i]
-            p = period[i]
-            if p > 0.0:
-                v -= p * np.round(v / p)
+            v = wrap_diff(C[k, i] - C[j, i], period[i])
             dk[i] = v
             d2 += v * v
         if not d2 < four_r2:
@@ -614,10 +608,7 @@ def _nearest(X, n, x, period):
     for i in range(n):
         s = 0.0
         for k in range(x.shape[0]):
-            v = X[i, k] - x[k]
-            p = period[k]
-            if p > 0.0:
-                v -= p * np.round(v / p)
+            v = wrap_diff(X[i, k] - x[k], period[k])
             s += v * v
         if s < best:
             best = s
