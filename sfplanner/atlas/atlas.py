@@ -231,6 +231,8 @@ class Atlas:
             direction = poly.outside_direction()  # toward the farthest vertex outside the ball
             if direction is None:
                 self.n_expanded += 1
+                if self.lazy:  # closed for good: its vertices go, later cuts are only recorded
+                    self.polytopes.release(poly.index)
                 return added
             self._check_budget()
             new = self._step_toward(i, direction)

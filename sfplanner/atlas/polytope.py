@@ -70,7 +70,7 @@ class StoreArrays(NamedTuple):
     fn: np.ndarray  #: (capP,) int64 number of faces
     fc: np.ndarray  #: (capP,) int64 face rows reserved
     tops: np.ndarray  #: (2,) int64 first free row of V and of FN
-    lazy: np.ndarray  #: (capP,) bool: the polytope has no vertices yet, its faces are pending half-spaces
+    lazy: np.ndarray  #: (capP,) int8: 0 has its vertices; no vertices (pending half-spaces): 1 open or not known, 2 known closed
 
 
 class Box(NamedTuple):
@@ -124,7 +124,7 @@ class PolytopeStore:
             vs=ints[0], vn=ints[1], vc=ints[2], maxn2=np.zeros(cap),
             FN=np.zeros((nf, self.d)), Fo=np.zeros(nf), Fown=np.full(nf, -1, dtype=np.int64),
             fs=ints[3], fn=ints[4], fc=ints[5], tops=np.zeros(2, dtype=np.int64),
-            lazy=np.zeros(cap, dtype=np.bool_))
+            lazy=np.zeros(cap, dtype=np.int8))
         self.count = 0
 
     # -- growth ------------------------------------------------------------------
@@ -200,7 +200,7 @@ class PolytopeStore:
         S.Fown[b:b + nf] = np.asarray(owners, dtype=np.int64).reshape(-1)
         S.vs[p], S.vn[p], S.vc[p] = a, n, vcap
         S.fs[p], S.fn[p], S.fc[p] = b, nf, fcap
-        S.lazy[p] = False
+        S.lazy[p] = 0
         S.maxn2[p] = float(n2.max()) if n else 0.0
         S.tops[0] += vcap
         S.tops[1] += fcap
@@ -221,15 +221,36 @@ class PolytopeStore:
         """Whether polytope p has no vertices yet (its faces are the box's and pending half-spaces)."""
         return bool(self.arrays.lazy[p])
 
+    def is_known_closed(self, p: int) -> bool:
+        """Whether p is a lazy polytope released closed (:meth:`release`): it has no vertex outside
+        the ball, and no later cut can give it one."""
+        return int(self.arrays.lazy[p]) == 2
+
+    def release(self, p: int) -> None:
+        """Drop the vertices of a closed polytope p (no vertex outside the ball): it becomes lazy again,
+        known closed; its faces stay, later cuts are recorded (:func:`push_cut`: one that lies beyond
+        its last largest vertex norm is skipped), and its vertices are recomputed if ever asked for."""
+        S = self.arrays
+        if S.lazy[p]:
+            return
+        if S.maxn2[p] > (self.r * (1.0 + REL_TOL)) ** 2:
+            raise ValueError(f"polytope {p} is open: only a closed polytope can be released")
+        S.lazy[p] = 2
+        S.vn[p] = 0
+        S.vc[p] = 0
+
     def materialize(self, p: int) -> None:
-        """Give a lazy polytope p its vertices: the box cut by its pending half-spaces in the order
-        they came (:func:`replay_cuts`), which is the polytope eager cuts would have made; a no-op
-        for a polytope that has them."""
+        """Give a lazy polytope p its vertices: the box cut by its pending half-spaces
+        (:func:`replay_cuts`), nearest planes first (fewer vertices on the way, and the farther
+        planes are then often skipped at once); a no-op for a polytope that has them.  The polytope
+        is the intersection of the same half-spaces as eager cuts in arrival order would give (the
+        same vertices, up to the cut tolerance, in another order; possibly other redundant faces)."""
         S = self.arrays
         if not S.lazy[p]:
             return
         b, n = int(S.fs[p]) + 2 * self.d, int(S.fn[p]) - 2 * self.d
-        PN, Po, Pown = S.FN[b:b + n].copy(), S.Fo[b:b + n].copy(), S.Fown[b:b + n].copy()
+        order = np.argsort(S.Fo[b:b + n], kind="stable")
+        PN, Po, Pown = S.FN[b:b + n][order], S.Fo[b:b + n][order], S.Fown[b:b + n][order]
         state = np.array([-1], dtype=np.int64)
         while True:
             code = replay_cuts(self.arrays, p, self.box, PN, Po, Pown, REL_TOL * self.r, self.d - 1, state)
@@ -346,13 +367,23 @@ class Polytope:
         return (self.r * (1.0 + REL_TOL)) ** 2
 
     def is_open(self) -> bool:
-        """Whether some vertex lies outside the ball of radius r."""
-        self.store.materialize(self.index)
-        return bool(self.store.arrays.maxn2[self.index] > self._outside2())
+        """Whether some vertex lies outside the ball of radius r (False at once for a polytope released
+        closed: cuts never reopen one)."""
+        store = self.store
+        if store.is_known_closed(self.index):
+            return False
+        was_lazy = store.is_lazy(self.index)
+        store.materialize(self.index)
+        is_open = bool(store.arrays.maxn2[self.index] > self._outside2())
+        if was_lazy and not is_open:  # a lazy polytope found closed: released again at once
+            store.release(self.index)
+        return is_open
 
     def outside_direction(self) -> np.ndarray | None:
         """The unit vector toward the farthest vertex when it lies outside the ball (the
         direction Algorithm 1 expands in), else None; (d,)."""
+        if self.store.is_known_closed(self.index):
+            return None
         self.store.materialize(self.index)
         u = outside_direction(self.store.arrays, self.index, self._outside2())
         return u if u.size else None
@@ -715,7 +746,7 @@ def add_lazy(S, p, box):
     S.vs[p], S.vn[p], S.vc[p] = S.tops[0], 0, 0
     S.fs[p], S.fn[p], S.fc[p] = b, nf, nf + spare
     S.maxn2[p] = np.inf  # unknown: every quick rejection declines, and the chart counts as open
-    S.lazy[p] = True
+    S.lazy[p] = 1
     S.tops[1] += nf + spare
     return CHANGED
 
@@ -723,7 +754,11 @@ def add_lazy(S, p, box):
 @njit
 def push_cut(S, p, c, cc, owner):
     """Record the equal-ball cut ``c . u <= cc / 2`` (as :func:`equal_ball_cut` would make it) as a
-    pending half-space of the lazy polytope p: CHANGED, or NEED_F."""
+    pending half-space of the lazy polytope p: CHANGED, or NEED_F; UNCHANGED when the plane lies
+    beyond ``sqrt(maxn2[p])`` (a bound on p's vertex norms: infinite for a new lazy polytope, the
+    last one for a released closed one), where the eager cut would have been skipped as well."""
+    if cc > 4.0 * S.maxn2[p] * (1 + 1e-6):
+        return UNCHANGED
     if not _face_room(S, p):
         return NEED_F
     _append_face(S, p, c, 0.5 * cc, owner)
@@ -777,7 +812,7 @@ def add_box(S, p, box):
     vs[p], vn[p], vc[p] = a, nv, 2 * nv
     fs[p], fn[p], fc[p] = b, nf, nf + spare
     maxn2[p] = mx
-    S.lazy[p] = False
+    S.lazy[p] = 0
     tops[0] += 2 * nv
     tops[1] += nf + spare
     return CHANGED
