@@ -2,6 +2,7 @@
 Gough-Stewart queries (issue 15), in one run.
 
     python -m benchmarks.planners [--seeds 10] [--ompl-budget 5] [--astar-limit 60] [--no-ompl] [--only NAME ...]
+                                  [--out FILE]
 
 * **astar**: ``sf.plan`` (deterministic; the median of 3 runs on the paper's queries, one run on
   the Stewart ones, each in a subprocess of its own with ``time_limit = --astar-limit``, so that
@@ -12,7 +13,8 @@ Gough-Stewart queries (issue 15), in one run.
   checks), charts, length after the shortcut.
 * **anytime**: ``planner="anytime"`` (``time_limit = --astar-limit``): time to its first path, its
   bound then, the final bound, length, charts.
-* **OMPL** (``benchmarks.ompl_side``, one process per run, seeds 1..N): AtlasStateSpace and
+* **OMPL** (``benchmarks.ompl_side``, one process per run, seeds 1..N, each run right after the
+  rrt run with the seed one lower, so that both see the same load): AtlasStateSpace and
   TangentBundleStateSpace + RRTConnect, goal angles as given (raw) and the nearest 2 pi copy; wall
   and CPU seconds of ``solve``.  On a shared machine the CPU seconds are the steadier comparison.
 
@@ -31,6 +33,7 @@ import statistics
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -153,6 +156,7 @@ def main(argv=None) -> int:
     ap.add_argument("--astar-limit", type=float, default=60.0)
     ap.add_argument("--no-ompl", action="store_true")
     ap.add_argument("--only", nargs="+")
+    ap.add_argument("--out", help="the results file (default benchmarks/results/planners.json)")
     ap.add_argument("--astar-one", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.astar_one:
@@ -184,28 +188,33 @@ def main(argv=None) -> int:
             a = astar_subprocess(q.name, args.astar_limit)
         entry["astar"] = a
         print(f"[{q.name}] astar: {a['status']} {a.get('seconds', math.nan):.3f} s {a.get('charts')} charts", flush=True)
-        rr = [run_planner(q, "rrt", s) for s in range(args.seeds)]
+        # the RRT's seed k and OMPL's runs with seed k + 1 one after the other, so that both see the
+        # same stretch of the (shared) machine's load
+        combos = [(c, g) for c in OMPL_CONFIGS for g in q.ompl_goals] if (not args.no_ompl and q.expect == "found") else []
+        rr: list[dict] = []
+        oruns: dict = {cg: [] for cg in combos}
+        for seed in range(args.seeds):
+            rr.append(run_planner(q, "rrt", seed))
+            for config, goal in combos:
+                oruns[(config, goal)].append(ompl_run(q.name, config, goal, seed + 1, args.ompl_budget, args.simplify))
         entry["rrt"] = {"runs": rr, "summary": summarize_rrt(rr)}
         s = entry["rrt"]["summary"]
         print(f"[{q.name}] rrt: {s['found_verified']}/{s['runs']} found, first path {s['first_path_seconds_median']} s, "
               f"plan {s['seconds_median']} s, charts {s['charts_median']}, length {s['length_median']}", flush=True)
+        entry["ompl"] = []
+        for (config, goal), runs in oruns.items():
+            summ = summarize_ompl(runs)
+            entry["ompl"].append({"config": config, "goal": goal, "runs": runs, "summary": summ})
+            print(f"[{q.name}] ompl {config} {goal}: {summ['found_verified']}/{summ['runs']}, "
+                  f"median {summ['seconds_median']:.3f} s", flush=True)
         at = run_planner(q, "anytime", time_limit=args.astar_limit if q.name not in PAPER else None)
         entry["anytime"] = at
         print(f"[{q.name}] anytime: {at['status']} first {at.get('first_seconds')} s bound {at.get('bound')}", flush=True)
-        entry["ompl"] = []
-        if not args.no_ompl and q.expect == "found":
-            for config in OMPL_CONFIGS:
-                for goal in q.ompl_goals:
-                    runs = [ompl_run(q.name, config, goal, seed, args.ompl_budget, args.simplify)
-                            for seed in range(1, args.seeds + 1)]
-                    summ = summarize_ompl(runs)
-                    entry["ompl"].append({"config": config, "goal": goal, "runs": runs, "summary": summ})
-                    print(f"[{q.name}] ompl {config} {goal}: {summ['found_verified']}/{summ['runs']}, "
-                          f"median {summ['seconds_median']:.3f} s", flush=True)
         out["queries"][q.name] = entry
     out["meta"]["total_seconds"] = time.perf_counter() - t_all
-    RESULTS.mkdir(parents=True, exist_ok=True)
-    (RESULTS / "planners.json").write_text(json.dumps(out, indent=1, default=float))
+    dest = Path(args.out) if args.out else RESULTS / "planners.json"
+    dest.parent.mkdir(parents=True, exist_ok=True)
+    dest.write_text(json.dumps(out, indent=1, default=float))
     return 0
 
 
