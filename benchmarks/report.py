@@ -334,7 +334,8 @@ def planners_section(pd: dict) -> list[str]:
     m = meta["machine"]
     n = meta["seeds"]
     L = ["## The three planners and OMPL, paper and Gough-Stewart queries (`python -m benchmarks.planners`)", "",
-         f"{m['date_utc']}, commit `{m.get('git_commit')}`, kernels {meta.get('kernels', 'compile')}, load average at start "
+         f"{m['date_utc']}, commit `{m.get('git_commit')}`{', kernels ' + meta['kernels'] if 'kernels' in meta else ''}, "
+         "load average at start "
          f"{', '.join(f'{v:.1f}' for v in m.get('load_average_at_start', []))} on {m['cores']} cores (shared with other "
          f"jobs: compare ratios within this run); total {meta.get('total_seconds', float('nan')):.0f} s. `astar`: the "
          "paper's A* (median of 3 runs on the paper's queries; one run with `time_limit` = "
