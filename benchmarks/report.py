@@ -324,7 +324,8 @@ def _ompl_best(entry: dict):
         s = o["summary"]
         key = (s["found_verified"] < s["runs"], -s["found_verified"], s["seconds_median"] or math.inf)
         if best is None or key < best[0]:
-            best = (key, f"{o['config']} ({o['goal']} goal)", s)
+            tag = "" if s["found_verified"] == s["runs"] else f", {s['found_verified']}/{s['runs']} verified"
+            best = (key, f"{o['config']} ({o['goal']} goal{tag})", s)
     return (best[1], best[2]) if best else (None, None)
 
 
