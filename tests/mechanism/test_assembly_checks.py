@@ -148,3 +148,25 @@ def test_idle_freedom_is_reported_with_the_locked_entry_that_removes_it(tmp_path
     (tmp_path / "ok.yaml").write_text(base + f"locked: {lock}\n")
     mech = load_mechanism(tmp_path / "ok.yaml")
     assert mech.mobility == 2 and mech.ne == 3 and len(mech.names) == 5
+
+
+def test_eliminate_idle_holds_the_idle_joint_and_shows_it(tmp_path):
+    """The same model with eliminate_idle: true: one joint of the idle spin held at its assembled
+    value by a row '<joint>.hold', listed in the report; mobility 2, and the held joint does not
+    move when the actuators do."""
+    text = (URDF / "fivebar_pose.urdf").read_text()
+    line = next(ln for ln in text.splitlines() if 'name="leg1_tip_joint"' in ln)
+    new = line.replace('type="fixed"', 'type="continuous"').replace("</joint>", '<axis xyz="0 0 1"/></joint>')
+    (tmp_path / "m.urdf").write_text(text.replace(line, new))
+    (tmp_path / "e.yaml").write_text(
+        "urdf: m.urdf\nactuated: [A1, A2]\neliminate_idle: true\nloops:\n  - {name: tip, frames: [leg1_tip, "
+        "leg2_tip_link], constrain: pose, offsets: [[0, 0, 0.05], [0, 0, 0]]}\n"
+        "home: {A1: 1.2, C1: -0.9, A2: 1.9, C2: 0.9, T2: -2.0}\n")
+    mech = load_mechanism(tmp_path / "e.yaml")
+    assert mech.mobility == 2 and len(mech.eliminated) == 1
+    held = mech.eliminated[0]["lock"]
+    assert held in ("leg1_tip_joint", "T2") and mech.rows[-1] == f"{held}.hold"
+    assert f"idle freedom eliminated: {held} held at" in mech.report()
+    k = mech.names.index(held)
+    q = mech.complete(fixed={"A1": 1.25, "A2": 1.85}, guess=mech.home)
+    assert q[k] == pytest.approx(mech.home[k], abs=1e-9) and np.abs(mech.phi(q)).max() < 1e-9
