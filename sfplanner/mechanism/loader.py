@@ -412,6 +412,27 @@ def _split_model(pin: Any, src: Path, model: Any, visual: Any, q_ref: np.ndarray
     return model, visual, q_ref, fixed
 
 
+def _expand_split_locks(spec: MechanismSpec, model: Any) -> MechanismSpec:
+    """``locked: {name: null}`` on a joint that :func:`split_joints` split (a free or planar joint:
+    ``name.x``, ``name.y``, ... and possibly the ball ``name``) locks all its pieces, assembled."""
+    import dataclasses
+
+    names = [model.names[j] for j in range(1, model.njoints)]
+    out: dict[str, float | None] = {}
+    for k, v in spec.locked.items():
+        pieces = [n for n in names if n.startswith(k + ".")]
+        if not pieces:
+            out[k] = v
+            continue
+        if v is not None:
+            whole = pieces + ([k] if k in names else [])
+            raise error(spec.source, f"locked.{k}", f"{k!r} is a joint of several coordinates ({whole})",
+                        f"write {k}: null (assembled with the rest), or fix it at its placement "
+                        f"(joints: {{{k}: fixed}})")
+        out.update({n: None for n in pieces + ([k] if k in names else [])})
+    return dataclasses.replace(spec, locked=out) if out != dict(spec.locked) else spec
+
+
 def load_mechanism(path: str | Path) -> Mechanism:
     """Load a mechanism from its YAML description (see docs/yaml.md); ``mech.load_seconds`` is the time taken."""
     t0 = time.perf_counter()
@@ -547,6 +568,7 @@ def _load(path: str | Path) -> Mechanism:
 
     # Locked joints: Pinocchio's reduced model.
     home: Mapping[str, float] | np.ndarray | None = dict(spec.home) if spec.home else None
+    spec = _expand_split_locks(spec, model)
     if spec.locked or fixed:
         for jn in spec.locked:
             if not model.existJointName(jn):

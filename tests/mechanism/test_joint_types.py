@@ -156,6 +156,17 @@ def test_mjcf_ball_free_and_composite_load(tmp_path):
 def test_free_joint_needs_bounds_or_fixed(tmp_path):
     text = f"mjcf: {RSSR_MJCF}\nactuated: [crank_j]\nlocked: {{rocker_slide: 0.0}}\n"
     expect_error(tmp_path, text, "bounds", "'base.x'", "joints: {base: fixed}")
+    expect_error(tmp_path, text.replace("rocker_slide: 0.0", "rocker_slide: 0.0, base: 0.0"), "locked.base",
+                 "several coordinates", "null")
+
+
+def test_a_locked_free_joint_locks_all_its_pieces(tmp_path):
+    """locked: {base: null} on the free joint: its translation and its ball are locked (assembled),
+    like joints: {base: fixed}."""
+    text = (f"mjcf: {RSSR_MJCF}\nactuated: [crank_j]\nlocked: {{rocker_slide: 0.0, base: null}}\n"
+            "loops: [{name: s1spin, frames: [coupler, crank], constrain: [rx]}]\nhome: {crank_j: 0.3}\n")
+    mech = load_mechanism(_write(tmp_path, text))
+    assert not any(n.startswith("base") for n in mech.names) and mech.mobility == 1
 
 
 @pytest.mark.parametrize("entry, fieldname, words", [
