@@ -28,7 +28,8 @@ from ._dense import lu_det, lu_factor, lu_solve, null_basis
 from ._jit import njit
 from .codes import Newton
 from .coords import TWO_PI, index_of, wrap_columns
-from .errors import MechanismError, NumericalError, QueryError, SfPlannerError, preview
+from .errors import (BadValueError, NumericalError, QueryError, SfPlannerError, bad_value, function_failed,
+                     not_finite)
 
 
 class BudgetExhausted(SfPlannerError):
@@ -214,27 +215,44 @@ class Manifold:
 
     # -- equations -----------------------------------------------------------------
     def _mech_eval(self, q: np.ndarray, order: int):
+        name = "phi or jacobian (in evaluate_for_det)"
         try:
             if order == 2 and self._eval_det is not None:
                 return self._eval_det(q)
+            name = "evaluate"
             if self._eval is not None:
                 return self._eval(q, order)
             m = self.mech
+            name = "phi"
+            phi = m.phi(q)
             if order == 0:
-                return (m.phi(q),)
+                return (phi,)
+            name = "jacobian"
+            J = m.jacobian(q)
             if order == 1:
-                return m.phi(q), m.jacobian(q)
-            return m.phi(q), m.jacobian(q), m.hessian(q)
+                return phi, J
+            name = "hessian"
+            return phi, J, m.hessian(q)
         except SfPlannerError:
             raise
         except Exception as exc:  # a user function raised mid-plan: a MechanismError, as at construction
-            raise MechanismError(f"the mechanism's equations failed when evaluated at q = "
-                                 f"{np.array2string(np.asarray(q), precision=6)}: {preview(exc, 200)}") from exc
+            raise function_failed(name, q, exc) from exc
+
+    def _into_failed(self, q: np.ndarray, exc: Exception) -> Exception:
+        """The error for an ``evaluate_into`` that raised (SfPlannerErrors pass unchanged)."""
+        return exc if isinstance(exc, SfPlannerError) else function_failed("evaluate_into", q, exc)
 
     def det_y(self, q: np.ndarray) -> float:
         """det(Phi_y(q))."""
-        _, J = self._mech_eval(q, 1)
-        det = float(np.linalg.det(np.asarray(J, dtype=float)[:, self.y]))
+        ev = self._mech_eval(q, 1)
+        try:
+            J = np.asarray(ev[1], dtype=float)
+        except (TypeError, IndexError, ValueError):  # None, too few arrays, not numbers
+            J = _NO_H
+        if J.shape != (self.ne, self.nq):
+            raise self._eval_error(BAD_SHAPE, np.asarray(q, dtype=float))
+        A = J[:, self.y]
+        det = float(np.linalg.det(A)) if np.isfinite(A).all() else math.nan
         if not math.isfinite(det):
             raise self._eval_error(NONFINITE, np.asarray(q, dtype=float))
         return det
@@ -244,13 +262,23 @@ class Manifold:
         allocation for ne = 1); NaN where it is not finite."""
         if self._into is not None:
             phi, J, H = self._det_scratch
-            self._into(np.ascontiguousarray(q, dtype=float), self._into_params, phi, J, H)
+            q = np.ascontiguousarray(q, dtype=float)
+            try:
+                self._into(q, self._into_params, phi, J, H)
+            except Exception as exc:  # (a try costs nothing until it catches)
+                raise self._into_failed(q, exc) from exc
             d = float(J[0, self.y[0]]) if self.ne == 1 else float(np.linalg.det(J[:, self.y]))
             return d if math.isfinite(d) else math.nan
         try:  # one point: the mechanism's order-1 evaluation, without the batch's arrays
-            J = np.asarray(self._mech_eval(q, 1)[1], dtype=float)
-        except NumericalError:  # a NaN/inf the mechanism reported itself
+            ev = self._mech_eval(q, 1)
+        except NumericalError as exc:  # a NaN/inf the mechanism reported itself
+            if not point_failure(exc):
+                raise
             return math.nan
+        try:
+            J = np.asarray(ev[1], dtype=float)
+        except (TypeError, IndexError, ValueError):  # None, too few arrays, not numbers
+            J = np.zeros((0, 0))
         if J.shape != (self.ne, self.nq):
             raise self._eval_error(BAD_SHAPE, np.asarray(q, dtype=float))
         d = float(J[0, self.y[0]]) if self.ne == 1 else float(np.linalg.det(J[:, self.y]))
@@ -274,7 +302,10 @@ class Manifold:
             for i in range(m):
                 if not i & 63:
                     self.check_deadline()  # the final check of a long path stays in the budget
-                into(Q[i], params, phi, J, H)
+                try:
+                    into(Q[i], params, phi, J, H)
+                except Exception as exc:
+                    raise self._into_failed(Q[i], exc) from exc
                 P[i] = phi
                 Js[i] = J
                 if order == 2:
@@ -293,22 +324,25 @@ class Manifold:
                 self.check_deadline()  # the final check of a long path stays in the budget
             try:
                 ev = self._mech_eval(Q[i], order)
-            except NumericalError:  # a NaN/inf the mechanism reported itself: not finite here
+            except NumericalError as exc:  # a NaN/inf the mechanism reported itself: not finite here
+                if not point_failure(exc):
+                    raise
                 P[i] = np.nan
                 Js[i] = np.nan
                 if order == 2:
                     Hs[i] = np.nan
                 continue
-            phi = np.asarray(ev[0], dtype=float).reshape(-1)
-            J = np.asarray(ev[1], dtype=float)
-            if phi.shape != (ne,) or J.shape != (ne, nq):
+            try:
+                phi = np.asarray(ev[0], dtype=float).reshape(-1)
+                J = np.asarray(ev[1], dtype=float)
+                H = np.asarray(ev[2], dtype=float) if order == 2 else _NO_H
+            except (TypeError, IndexError, ValueError):  # None, too few arrays, not numbers
+                raise self._eval_error(BAD_SHAPE, Q[i]) from None
+            if phi.shape != (ne,) or J.shape != (ne, nq) or (order == 2 and H.shape != (ne, nq, nq)):
                 raise self._eval_error(BAD_SHAPE, Q[i])
             P[i] = phi
             Js[i] = J
             if order == 2:
-                H = np.asarray(ev[2], dtype=float)
-                if H.shape != (ne, nq, nq):
-                    raise self._eval_error(BAD_SHAPE, Q[i])
                 Hs[i] = H
         return P, Js, Hs
 
@@ -398,12 +432,15 @@ class Manifold:
         ne = self.ne
         out = np.empty(self.nf)
         ev = self._mech_eval(q, 1 if self.avoid else 0)
-        phi = np.asarray(ev[0], dtype=float).reshape(-1)
+        try:
+            phi = np.asarray(ev[0], dtype=float).reshape(-1)
+            J = np.asarray(ev[1], dtype=float) if self.avoid else _NO_H
+        except (TypeError, IndexError, ValueError):  # None, too few arrays, not numbers
+            raise self._eval_error(BAD_SHAPE, x) from None
         if phi.shape != (ne,):
             raise self._eval_error(BAD_SHAPE, x)
         out[:ne] = phi
         if self.avoid:
-            J = np.asarray(ev[1], dtype=float)
             if J.shape != (ne, self.nq):
                 raise self._eval_error(BAD_SHAPE, x)
             out[-1] = self.b_scale * np.linalg.det(J[:, self.y]) * x[-1] - 1.0
@@ -428,14 +465,17 @@ class Manifold:
     # -- the compiled kernels' plumbing -------------------------------------------------
     def _arrays(self, ev, x: np.ndarray):
         """(phi, J, H) as float arrays for the kernels (H empty without avoidance)."""
-        phi, J = ev[0], ev[1]
-        H = ev[2] if self.avoid else _NO_H
-        if (type(phi) is np.ndarray and type(J) is np.ndarray and type(H) is np.ndarray and phi.ndim == 1
-                and J.ndim == 2 and H.ndim == 3 and phi.dtype is _F64 and J.dtype is _F64 and H.dtype is _F64):
-            return phi, J, H  # the usual case, as they come
-        phi = np.asarray(ev[0], dtype=float).reshape(-1)
-        J = np.asarray(ev[1], dtype=float)
-        H = np.asarray(ev[2], dtype=float) if self.avoid else _NO_H
+        try:
+            phi, J = ev[0], ev[1]
+            H = ev[2] if self.avoid else _NO_H
+            if (type(phi) is np.ndarray and type(J) is np.ndarray and type(H) is np.ndarray and phi.ndim == 1
+                    and J.ndim == 2 and H.ndim == 3 and phi.dtype is _F64 and J.dtype is _F64 and H.dtype is _F64):
+                return phi, J, H  # the usual case, as they come
+            phi = np.asarray(ev[0], dtype=float).reshape(-1)
+            J = np.asarray(ev[1], dtype=float)
+            H = np.asarray(ev[2], dtype=float) if self.avoid else _NO_H
+        except (TypeError, IndexError, ValueError):  # None, too few arrays, not numbers
+            raise self._eval_error(BAD_SHAPE, x) from None
         if J.ndim != 2 or H.ndim != 3:
             raise self._eval_error(BAD_SHAPE, x)
         return phi, J, H
@@ -448,27 +488,72 @@ class Manifold:
         Fx[-1, : self.nq] = (self.b_scale * x[-1]) * (adjugate(A).T.reshape(-1) @ H[:, self.y, :].reshape(-1, self.nq))
 
     def _eval_error(self, status: int, x: np.ndarray) -> Exception:
-        """The error for a kernel status: which of the mechanism's functions misbehaved, and where."""
-        q = x[: self.nq]
-        where = f"q = {np.array2string(np.asarray(q), precision=6)}"
-        m = self.mech
-        if status == BAD_SHAPE:
-            ev = self._mech_eval(q, self._order)
-            shapes = ", ".join(f"{n} {np.shape(a)}" for n, a in zip(("phi", "jacobian", "hessian"), ev))
-            return _BadShape(
-                f"the mechanism returned arrays of the wrong shape at {where}: {shapes}; expected phi "
-                f"({self.ne},), jacobian ({self.ne}, {self.nq}), hessian ({self.ne}, {self.nq}, {self.nq})")
+        """The error for a kernel status (BAD_SHAPE, NONFINITE) at x: which of the mechanism's
+        functions misbehaved, how, where and in which stage (:func:`~sfplanner.errors.stage`): a
+        BadValueError (None, a wrong shape: raised), a NumericalError (NaN/inf: a failure at this
+        point, :func:`point_failure`) or the MechanismError of a function that raised now."""
+        q = np.array(x[: self.nq], dtype=float)
+        err = self._into_culprit(q) if self._into is not None else self._culprit(q)
+        if err is not None:
+            return err
+        if status == BAD_SHAPE:  # the separate functions are fine: the fused one is not
+            name = "evaluate_for_det" if (self._order == 2 and self._eval_det is not None) else "evaluate"
+            try:
+                ev = self._mech_eval(q, self._order)
+                got = "arrays of shapes " + ", ".join(f"{n} {np.shape(a)}" for n, a in zip(("phi", "J", "H"), ev))
+            except (TypeError, ValueError):
+                got = "something other than a tuple of arrays"
+            except SfPlannerError as exc:
+                return exc
+            return bad_value(name, q, got, f"phi ({self.ne},), J ({self.ne}, {self.nq}), H ({self.ne}, {self.nq}, {self.nq})")
+        return not_finite("equations (F or its Jacobian)", q)
+
+    def nonfinite_error(self, q: np.ndarray) -> Exception:
+        """The error for a non-finite value of the mechanism's equations at q (nq,): the
+        NumericalError naming the function (or whatever else its functions do wrong there now)."""
+        return self._eval_error(NONFINITE, np.asarray(q, dtype=float))
+
+    def _culprit(self, q: np.ndarray) -> Exception | None:
+        """The error of the first of the mechanism's phi, jacobian, hessian (as far as F_x needs)
+        that raises at q, returns None, an array of the wrong shape or a non-finite value; None
+        when they are all fine."""
+        ne, nq = self.ne, self.nq
+        shapes = {"phi": (ne,), "jacobian": (ne, nq), "hessian": (ne, nq, nq)}
         for name in ("phi", "jacobian", "hessian")[: self._order + 1]:
-            fn = getattr(m, name, None)
+            fn = getattr(self.mech, name, None)
             if fn is None:
                 continue
+            shape = shapes[name]
             try:
-                val = np.asarray(fn(q), dtype=float)
-            except NumericalError as exc:
+                raw = fn(q.copy())
+            except SfPlannerError as exc:
                 return exc
+            except Exception as exc:  # noqa: BLE001 - the user's function raised: name it
+                return _chained(function_failed(name, q, exc), exc)
+            try:
+                val = None if raw is None else np.asarray(raw, dtype=float)
+            except (TypeError, ValueError):
+                return bad_value(name, q, f"a {type(raw).__name__} that is no array of numbers", str(shape))
+            if val is None or val.size != math.prod(shape):
+                return bad_value(name, q, "None" if val is None else f"an array of the wrong shape {val.shape}", str(shape))
             if not np.isfinite(val).all():
-                return NumericalError(f"the mechanism's {name} returned a non-finite value (NaN or inf) at {where}")
-        return NumericalError(f"F or its Jacobian is not finite at x = {np.array2string(x, precision=6)}")
+                return not_finite(name, q)
+        return None
+
+    def _into_culprit(self, q: np.ndarray) -> Exception | None:
+        """As :meth:`_culprit`, for ``evaluate_into`` (into fresh arrays)."""
+        ne, nq = self.ne, self.nq
+        out = (np.zeros(ne), np.zeros((ne, nq)), np.zeros((ne, nq, nq)))
+        into = self._into
+        assert into is not None  # (for mypy: called only for a mechanism with one)
+        try:
+            into(q.copy(), self._into_params, *out)
+        except Exception as exc:  # noqa: BLE001
+            return _chained(self._into_failed(q, exc), exc)
+        for name, a in zip(("phi", "jacobian", "hessian")[: self._order + 1], out):
+            if not np.isfinite(a).all():
+                return not_finite(f"evaluate_into (its {name})", q)
+        return None
 
     def project(self, x0: np.ndarray, basis: np.ndarray, *, tol: float, max_iter: int,
                 max_dist: float = np.inf,
@@ -503,7 +588,10 @@ class Manifold:
             q = x[:nq]  # a view: follows the in-place updates of x
         for _ in range(max_iter + 1):
             if into is not None:
-                into(q, params, phi, J, H)
+                try:
+                    into(q, params, phi, J, H)
+                except Exception as exc:  # the user's function: named, with the stage and q
+                    raise m._into_failed(q.copy(), exc) from exc
             else:
                 phi, J, H = m._arrays(m._mech_eval(x[:nq], order), x)
             st = _newton_step(phi, J, H, x, x0, basis, eqs, tol, max_dist2, F, Fx)
@@ -620,8 +708,14 @@ def _in_domain(x, lower, upper, periodic):
     return True
 
 
-class _BadShape(NumericalError):
-    """The mechanism returned arrays of the wrong shape: a broken mechanism, never recovered from."""
+#: The mechanism returned None or arrays of the wrong shape: a broken mechanism, never recovered from.
+_BadShape = BadValueError
+
+
+def _chained(err: Exception, cause: BaseException) -> Exception:
+    """``err`` with ``cause`` as its ``__cause__`` (as ``raise err from cause`` would set)."""
+    err.__cause__ = cause
+    return err
 
 
 def point_failure(exc: BaseException) -> bool:

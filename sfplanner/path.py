@@ -16,6 +16,7 @@ import numpy as np
 from .atlas.atlas import Atlas
 from .atlas.chart import newton_project
 from .coords import index_of, wrap
+from .errors import checked_call, stage
 from .manifold import Manifold, point_failure
 
 #: The statuses of a :class:`PlanResult`, and what each proves (docs/method.md, "Statuses").
@@ -122,17 +123,13 @@ class EdgeFailure(Exception):
 
 def _project(man: Manifold, atlas: Atlas, chart_id: int, u: np.ndarray, offset: np.ndarray) -> np.ndarray | None:
     """The point of M with tangent coordinates u in a chart (eq. 9), Newton started at
-    ``center + Psi u + offset`` (``offset`` normal to the tangent space: a predictor only)."""
+    ``center + Psi u + offset`` (``offset`` normal to the tangent space: a predictor only); a
+    NaN/inf from the mechanism raises its NumericalError."""
     c = atlas.charts[chart_id]
     opt = atlas.options
     x0 = c.center + c.basis @ u
-    try:
-        x, _ = newton_project(man, x0 + offset, c.basis, tol=min(opt.newton_tol, 1e-12),
-                              max_iter=max(opt.newton_max_iter, 30), max_dist=opt.epsilon, origin=x0)
-    except Exception as exc:
-        if not point_failure(exc):
-            raise
-        return None  # a NaN/inf from the mechanism on the way
+    x, _ = newton_project(man, x0 + offset, c.basis, tol=min(opt.newton_tol, 1e-12),
+                          max_iter=max(opt.newton_max_iter, 30), max_dist=opt.epsilon, origin=x0)
     if x is not None and not man.same_side(x, c.center):
         return None  # the other sheet of M: another component
     return x
@@ -164,7 +161,12 @@ def densify_leg(atlas: Atlas, chart_id: int, u0: np.ndarray, u1: np.ndarray, x0:
     n1 = man.diff(x1, c.center) - c.basis @ u1
 
     def point(t: float) -> np.ndarray:
-        x = _project(man, atlas, chart_id, u0 + t * (u1 - u0), _bend(t, u0, u1, n0, n1))
+        try:
+            x = _project(man, atlas, chart_id, u0 + t * (u1 - u0), _bend(t, u0, u1, n0, n1))
+        except Exception as exc:
+            if not point_failure(exc):
+                raise
+            raise EdgeFailure(edge, f"along the transition: {exc}") from exc  # a NaN/inf from the mechanism
         if x is None:
             raise EdgeFailure(edge, "the Newton projection failed (or left the chart's side of the "
                                     "singularity locus) along the transition")
@@ -215,7 +217,12 @@ def _coarse_walk(man: Manifold, xa: np.ndarray, xb: np.ndarray, h: float, *, tol
     fails.  Returns ``[(xa, B_a), ..., (last point, B), (xb, None)]``.
     """
     p = xa
-    _, Fx = man.F_and_jacobian(p)
+    try:
+        _, Fx = man.F_and_jacobian(p)
+    except Exception as exc:
+        if not point_failure(exc):
+            raise
+        return None  # a NaN/inf from the mechanism at xa
     dn = man.distance(xb, p)
     out: list[tuple[np.ndarray, np.ndarray]] = []
     for _ in range(int(3 * dn / h) + 10):
@@ -418,6 +425,8 @@ def check_dense_path(man: Manifold, X: np.ndarray, step: float, *, tol: float = 
     """The planner's own check of a dense path X (N, nx) in x before it may say "found"; a
     sentence naming the first failure, or None.
 
+    A NaN/inf from the mechanism at a point (or a chord's midpoint) raises its NumericalError
+    (:func:`~sfplanner.manifold.point_failure`: nothing can be said of the path there).
     Re-evaluates the mechanism at every point (``||Phi|| <= tol``, fixed coordinates, inside D,
     b consistent with det(Phi_y): ``|b det - 1| <= 1e-6``), checks that det(Phi_y) keeps the
     start's sign at every point and along every chord (:meth:`Manifold.unsafe_chords`: the sign at its midpoint in q, its length
@@ -435,6 +444,9 @@ def check_dense_path(man: Manifold, X: np.ndarray, step: float, *, tol: float = 
     mids = q[:-1] + 0.5 * man.diff(q[1:], q[:-1]) if n > 1 else q[:0]
     res_all, det_all, grad_all = man.evaluate_many(np.concatenate([q, mids])) if man.avoid else (
         man.residual_and_det_many(q)[0], None, None)
+    bad = ~np.isfinite(res_all) if det_all is None else ~(np.isfinite(res_all) & np.isfinite(det_all))
+    if bad.any():  # a NaN/inf from the mechanism: a numerical failure at that point (NumericalError)
+        raise man.nonfinite_error(np.concatenate([q, mids])[int(np.argmax(bad))])
     res = res_all[:n]
     k = int(np.argmax(np.where(np.isnan(res), np.inf, res)))
     if not res[k] <= tol:
@@ -485,12 +497,17 @@ def verify_path(mech, path: np.ndarray, *, b_max: float | None = None, fixed: di
 
     Uses only ``mech.phi`` and ``mech.jacobian`` (not the planner's manifold code).
     Returns ``{"max_residual", "det_min", "det_max", "sign_constant", "max_abs_b",
-    "b_ok", "ok"}``.
+    "b_ok", "ok"}``.  A user function that raises, returns None or a wrong shape is the
+    MechanismError of :mod:`sfplanner.errors` (stage "verify_path"), a NaN/inf a NumericalError.
     """
     path = np.asarray(path, dtype=float)
-    res = np.array([np.linalg.norm(mech.phi(q)) for q in path]) if len(path) else np.zeros(0)
-    y = np.asarray(mech.unactuated)
-    dets = np.array([np.linalg.det(np.asarray(mech.jacobian(q))[:, y]) for q in path]) if len(path) else np.zeros(0)
+    ne, nq = int(mech.ne), int(mech.nq)
+    with stage("verify_path"):
+        res = np.array([np.linalg.norm(checked_call("phi", mech.phi, q, (ne,))) for q in path]) if len(path) \
+            else np.zeros(0)
+        y = np.asarray(mech.unactuated)
+        dets = np.array([np.linalg.det(checked_call("jacobian", mech.jacobian, q, (ne, nq))[:, y]) for q in path]) \
+            if len(path) else np.zeros(0)
     fixed_err = 0.0
     for k, v in (fixed or {}).items():
         idx = index_of(mech.names, k, "verify_path: fixed")

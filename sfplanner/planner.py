@@ -15,8 +15,8 @@ from .atlas.atlas import Atlas, BudgetExhausted
 from ._jit import excluding_compile_time
 from ._newton import newton_held, two_norm
 from .coords import wrap
-from .errors import InternalError, QueryError
-from .manifold import Manifold
+from .errors import InternalError, QueryError, checked_call, stage
+from .manifold import Manifold, point_failure
 from .options import AtlasOptions, QueryOptions, atlas_options, query_options
 from .path import EdgeFailure, PlanResult, assemble, check_dense_path, densify_leg, shortcut_pieces, walk
 from .search import astar
@@ -57,7 +57,7 @@ def project_query(man: Manifold, q, which: str, snap_tol: float) -> np.ndarray:
         if abs(err) > snap_tol:
             raise QueryError(f"{which}: {names[k]} = {q[k]:.6g} but it is fixed at {v:.6g}")
         q[k] = q[k] - err
-    res = float(np.linalg.norm(mech.phi(q)))
+    res = float(np.linalg.norm(_phi(mech, q)))
     if res > snap_tol:
         raise QueryError(
             f"{which} is off the C-space: ||Phi({which})|| = {res:.3g} > snap_tol = {snap_tol:g}; "
@@ -100,9 +100,18 @@ def _moved(man: Manifold, q_given, x: np.ndarray, which: str) -> list[str]:
 def _newton_onto_c(mech, q: np.ndarray, free: list[int]) -> np.ndarray | None:
     """Gauss-Newton (minimum-norm steps) on Phi = 0 moving only the ``free`` coordinates
     (:func:`sfplanner._newton.newton_held`): ||Phi|| <= 1e-14 within 50 steps, else <= 1e-12 after them."""
-    qq, _, ok = newton_held(lambda z, order: (mech.phi(z), mech.jacobian(z)), q.copy(), free, tol=1e-14,
+    qq, _, ok = newton_held(lambda z, order: (_phi(mech, z), _jacobian(mech, z)), q.copy(), free, tol=1e-14,
                             max_iter=50, norm=two_norm)
-    return qq if ok or np.linalg.norm(mech.phi(qq)) <= 1e-12 else None
+    return qq if ok or np.linalg.norm(_phi(mech, qq)) <= 1e-12 else None
+
+
+def _phi(mech, q: np.ndarray) -> np.ndarray:
+    """mech.phi(q), checked (:func:`~sfplanner.errors.checked_call`: any mechanism, the same errors)."""
+    return checked_call("phi", mech.phi, q, (int(mech.ne),))
+
+
+def _jacobian(mech, q: np.ndarray) -> np.ndarray:
+    return checked_call("jacobian", mech.jacobian, q, (int(mech.ne), int(mech.nq)))
 
 
 def _lift_checked(man: Manifold, q: np.ndarray, which: str) -> np.ndarray:
@@ -110,7 +119,7 @@ def _lift_checked(man: Manifold, q: np.ndarray, which: str) -> np.ndarray:
     mech = man.mech
     x = man.lift(q)
     if man.avoid:
-        J = mech.jacobian(q)
+        J = _jacobian(mech, q)
         det = 1.0 / float(man.b_of(x)) if np.isfinite(x[-1]) else 0.0
         scale = max(1.0, float(np.max(np.abs(J)))) ** len(man.y)
         if not np.isfinite(x[-1]) or abs(det) <= SINGULAR_DET_TOL * scale:
@@ -229,17 +238,19 @@ def _follow(atlas: Atlas, legs, step: float, smooth: bool) -> list[np.ndarray]:
     pieces: list = list(legs)
     if smooth:
         opt = atlas.options
-        nodes, pieces = shortcut_pieces(man, nodes, pieces, step, tol=min(opt.newton_tol, 1e-12),
-                                        max_iter=max(opt.newton_max_iter, 30), eps=opt.epsilon,
-                                        coarse_step=max(step, min(4 * step, opt.r)), min_span=2)
+        with stage("the shortcut"):
+            nodes, pieces = shortcut_pieces(man, nodes, pieces, step, tol=min(opt.newton_tol, 1e-12),
+                                            max_iter=max(opt.newton_max_iter, 30), eps=opt.epsilon,
+                                            coarse_step=max(step, min(4 * step, opt.r)), min_span=2)
     pts = [nodes[0]]
-    for piece, b in zip(pieces, nodes[1:]):
-        if isinstance(piece, tuple):
-            chart_id, u0, u1, x0, x1, edge = piece
-            pts.extend(_densify_either_way(atlas, chart_id, u0, u1, x0, x1, step, edge)[1:])
-        else:
-            pts.extend(piece)
-        pts.append(b)
+    with stage("densification"):
+        for piece, b in zip(pieces, nodes[1:]):
+            if isinstance(piece, tuple):
+                chart_id, u0, u1, x0, x1, edge = piece
+                pts.extend(_densify_either_way(atlas, chart_id, u0, u1, x0, x1, step, edge)[1:])
+            else:
+                pts.extend(piece)
+            pts.append(b)
     return pts
 
 
@@ -250,10 +261,20 @@ def _opposite_sides(man: Manifold, x_s: np.ndarray, x_g: np.ndarray) -> str:
             "continuous, so every path between them crosses the singularity locus det(Phi_y) = 0")
 
 
-def _verified(man: Manifold, pts: list[np.ndarray], step: float, opts: AtlasOptions) -> None:
+def _verified(man: Manifold, pts: list[np.ndarray], step: float, opts: AtlasOptions) -> dict | None:
     """The final check of a dense path before it is returned as found
-    (:func:`~sfplanner.path.check_dense_path`); a failure is a bug of the planner: InternalError."""
-    why = check_dense_path(man, np.asarray(pts), step, tol=max(1e-8, 100.0 * opts.newton_tol))
+    (:func:`~sfplanner.path.check_dense_path`); a failure is a bug of the planner: InternalError.
+    A NaN/inf from the mechanism on the path is no bug: the failure (a dict as in
+    :attr:`Atlas.numerical_failures`) for an "inconclusive" answer; None when the path passed."""
+    try:
+        with stage("the final check"):
+            why = check_dense_path(man, np.asarray(pts), step, tol=max(1e-8, 100.0 * opts.newton_tol))
+    except Exception as exc:
+        if not point_failure(exc):
+            raise
+        return {"kind": "final check", "chart": -1, "x": None, "u": None, "why": str(exc)}
+    if why is None:
+        return None
     if why is not None:
         raise InternalError(f"internal error: the path the planner was about to return as found fails its "
                             f"final check ({why}); this is a bug of sfplanner, please report it with the query")
@@ -313,7 +334,8 @@ def _search_and_follow(atlas, s, g, step, *, expand, legs_for, weight=1.0, smoot
     n_domain = 0
     failures: list[dict] = []
     for _ in range(MAX_REPLANS):
-        chain = astar(atlas, s, g, expand=expand, blocked=blocked, weight=weight)
+        with stage("the A* search"):
+            chain = astar(atlas, s, g, expand=expand, blocked=blocked, weight=weight)
         if chain is None:
             return None, None, n_domain, failures, False
         try:
@@ -378,8 +400,10 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], options: Atlas
     step = qopts.path_step if qopts.path_step is not None else opts.r / 4
     params = _params(opts, man, step)
     params.update(heuristic_weight=qopts.heuristic_weight, smooth=bool(smooth))
-    x_s = project_query(man, q_start, "start", qopts.snap_tol)
-    x_g = project_query(man, q_goal, "goal", qopts.snap_tol)
+    with stage("the start"):
+        x_s = project_query(man, q_start, "start", qopts.snap_tol)
+    with stage("the goal"):
+        x_g = project_query(man, q_goal, "goal", qopts.snap_tol)
     q_s = x_s[: man.nq].copy()
     if planner != "astar":
         params.update(planner=planner, seed=seed)
@@ -388,20 +412,23 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], options: Atlas
         if not man.same_side(x_s, x_g):
             return _empty(man, "no_path", _opposite_sides(man, x_s, x_g), Atlas(man, opts), t0, params)
         run = rrt.plan_rrt if planner == "rrt" else anytime.plan_anytime
-        return run(man, opts, x_s, x_g, q_start=q_start, q_goal=q_goal, step=step, smooth=bool(smooth),
-                   seed=seed, t0=t0, params=params, progress=progress)
+        with stage("the randomized planner (RRT)" if planner == "rrt" else "the anytime planner"):
+            return run(man, opts, x_s, x_g, q_start=q_start, q_goal=q_goal, step=step, smooth=bool(smooth),
+                       seed=seed, t0=t0, params=params, progress=progress)
     atlas = Atlas(man, opts)
     atlas.progress = progress
     if opts.time_limit is not None:
         atlas.deadline = t0 + opts.time_limit
-    s = atlas.chart_at(x_s, which="start")
+    with stage("the start"):
+        s = atlas.chart_at(x_s, which="start")
     if not man.same_side(x_s, x_g):
         atlas.deadline = atlas.progress = None
         return _empty(man, "no_path", _opposite_sides(man, x_s, x_g), atlas, t0, params)
     try:
         if man.distance(x_s, x_g) > 0:
             atlas._check_budget()  # max_charts is exact: the goal's chart counts (max_charts=1: the start's only)
-            g = atlas.chart_at(x_g, which="goal")
+            with stage("the goal"):
+                g = atlas.chart_at(x_g, which="goal")
         else:
             g = s
         chain, pts, n_blocked, failures, gave_up = _search_and_follow(
@@ -410,7 +437,10 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], options: Atlas
         if chain is not None:
             if len(pts) < 2:  # start and goal in the same chart
                 pts = [x_s, x_g]
-            _verified(man, pts, step, opts)  # within the time budget too
+            unchecked = _verified(man, pts, step, opts)  # within the time budget too
+            if unchecked is not None:
+                return _inconclusive(man, atlas, t0, params, failures + [unchecked], gave_up,
+                                     f"a path was followed but could not be checked: {unchecked['why']}")
     except BudgetExhausted as exc:
         return _empty(man, "budget_exhausted", f"budget exhausted after {len(atlas)} charts ({exc}); "
                       "no conclusion: raise max_charts/time_limit", atlas, t0, params)
@@ -460,13 +490,16 @@ def build_atlas(mech, q_start: Sequence[float], options: AtlasOptions | None = N
                          max_charts=max_charts, time_limit=time_limit, b_scale=b_scale, alpha_shrink=alpha_shrink,
                          min_alpha=min_alpha, newton_tol=newton_tol, newton_max_iter=newton_max_iter)
     man = _manifold(mech, opts, fixed)
-    x_s = project_query(man, q_start, "start", query_options(query, snap_tol=snap_tol).snap_tol)
+    with stage("the start"):
+        x_s = project_query(man, q_start, "start", query_options(query, snap_tol=snap_tol).snap_tol)
     atlas = Atlas(man, opts)
     atlas.progress = progress
     if opts.time_limit is not None:
         atlas.deadline = t0 + opts.time_limit
-    atlas.chart_at(x_s, which="start")
-    atlas.build()  # sets status, message
+    with stage("the start"):
+        atlas.chart_at(x_s, which="start")
+    with stage("the atlas building"):
+        atlas.build()  # sets status, message
     atlas.deadline = None
     atlas.progress = None
     atlas.seconds = time.perf_counter() - t0  # with the start's projection
@@ -486,8 +519,10 @@ def plan_on_atlas(atlas: Atlas, q_start, q_goal, query: QueryOptions | None = No
     step = qopts.path_step if qopts.path_step is not None else opts.r / 4
     params = _params(opts, man, step)
     params.update(heuristic_weight=qopts.heuristic_weight, smooth=bool(smooth))
-    x_s = project_query(man, q_start, "start", qopts.snap_tol)
-    x_g = project_query(man, q_goal, "goal", qopts.snap_tol)
+    with stage("the start"):
+        x_s = project_query(man, q_start, "start", qopts.snap_tol)
+    with stage("the goal"):
+        x_g = project_query(man, q_goal, "goal", qopts.snap_tol)
     if not man.same_side(x_s, x_g):
         return _empty(man, "no_path", _opposite_sides(man, x_s, x_g), atlas, t0, params)
     loc_s = atlas.locate(x_s)
@@ -523,7 +558,10 @@ def plan_on_atlas(atlas: Atlas, q_start, q_goal, query: QueryOptions | None = No
         return _empty(man, "budget_exhausted", "no path in this partial atlas; no conclusion", atlas, t0, params)
     if len(pts) < 2:  # start and goal at the same chart center
         pts = [x_s, x_g]
-    _verified(man, pts, step, opts)
+    unchecked = _verified(man, pts, step, opts)
+    if unchecked is not None:
+        return _inconclusive(man, atlas, t0, params, failures + [unchecked], gave_up,
+                             f"a path was followed on this atlas but could not be checked: {unchecked['why']}")
     q, bvals, length = assemble(man, pts, x_s[: man.nq])
     return PlanResult(status="found", path=q, b=bvals, length=length, n_charts=len(atlas),
                       seconds=time.perf_counter() - t0, message=f"found on the atlas: {len(chain)} charts on the path",

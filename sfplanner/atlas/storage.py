@@ -47,7 +47,7 @@ import numpy as np
 
 from .._atomic import atomic_output
 from ..errors import preview
-from ..errors import QueryError
+from ..errors import BadValueError, NumericalError, QueryError, checked_call, stage
 from ..manifold import Manifold
 from ..options import AtlasOptions
 from .chart import Chart
@@ -413,7 +413,13 @@ def load_atlas(cls, path: str | os.PathLike, mechanism=None):
     if (int(mechanism.nq), int(mechanism.ne)) != (meta["nq"], meta["ne"]):
         raise QueryError(f"{path}: the atlas is for nq = {meta['nq']}, ne = {meta['ne']}; the mechanism has "
                          f"{mechanism.nq}, {mechanism.ne}")
-    probe_phi = np.asarray(mechanism.phi(data["probe_q"]), dtype=float)
+    with stage("the atlas loading"):
+        try:
+            probe_phi = checked_call("phi", mechanism.phi, data["probe_q"], data["probe_phi"].shape)
+        except NumericalError as exc:  # NaN/inf there: not the equations it was built on
+            if isinstance(exc, BadValueError):  # None or a wrong shape: a broken mechanism
+                raise
+            probe_phi = np.full(data["probe_phi"].shape, np.nan)
     if probe_phi.shape != data["probe_phi"].shape or not np.allclose(probe_phi, data["probe_phi"], atol=1e-9, rtol=1e-9):
         raise QueryError(f"{path}: the mechanism's equations differ from the ones the atlas was built on")
     fixed: dict[int | str, float] = {int(k): v for k, v in meta["fixed"].items()}
@@ -424,7 +430,8 @@ def load_atlas(cls, path: str | os.PathLike, mechanism=None):
     centers = data["centers"]
     if centers.shape[0]:  # |F| at every center, batched: Phi, the fixed coordinates, det(Phi_y) b - 1
         q = centers[:, : man.nq]
-        res, det = man.residual_and_det_many(q)
+        with stage("the atlas loading"):
+            res, det = man.residual_and_det_many(q)
         res = np.where(np.isfinite(res), res, np.inf)
         if man.nfix:
             res = np.maximum(res, np.abs(q[:, man.fixed_idx] - man.fixed_val).max(axis=1))

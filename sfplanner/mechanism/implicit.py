@@ -13,7 +13,7 @@ from typing import Callable, Iterable, Sequence
 import numpy as np
 
 from ..coords import indices_of
-from ..errors import MechanismError, NumericalError, SfPlannerError, preview
+from ..errors import MechanismError, SfPlannerError, bad_value, function_failed, not_finite, preview
 from .derivatives import (ComplexStep, DetDerivatives, batched_output, complex_output, first_mismatch, hessian_from_jacobian,
                           richardson, second_differences, tolerance)
 
@@ -26,16 +26,7 @@ def _finite(name: str, value: np.ndarray, q: np.ndarray) -> np.ndarray:
     # the float limit, overflows: then look entry by entry)
     if math.isfinite(float(value.sum())) or np.all(np.isfinite(value)):
         return value
-    raise NumericalError(
-        f"the mechanism's {name} returned a non-finite value (NaN or inf) at q = "
-        f"{np.array2string(np.asarray(q), precision=6)}"
-    )
-
-
-def _failed(name: str, q, exc: Exception) -> MechanismError:
-    """The error for a user function that raised: the same at construction and mid-plan."""
-    return MechanismError(f"{name} failed when called with q = {np.array2string(np.asarray(q), precision=6)}: "
-                          f"{preview(exc, 200)}")
+    raise not_finite(name, q)
 
 
 class _Undefined(Exception):
@@ -467,19 +458,37 @@ class ImplicitMechanism:
     # -- equations ---------------------------------------------------------------
     def _call(self, name: str, fn, q, shape: tuple[int, ...]) -> np.ndarray:
         """fn(q) as a float array of ``shape``: a raising user function is a MechanismError (as at
-        construction), a wrong shape or a non-finite value a NumericalError, naming q."""
+        construction), None or a wrong shape a BadValueError (a MechanismError), a non-finite value a
+        NumericalError, each naming the function, the stage and q."""
         try:
             raw = fn(q)
-            value = None if raw is None else np.asarray(raw, dtype=float)
         except SfPlannerError:
             raise
-        except Exception as exc:  # the user's function (or its value) failed: say which and where
-            raise _failed(name, q, exc) from exc
+        except Exception as exc:  # the user's function failed: say which, where, in which stage
+            raise function_failed(self._source_name(name), q, exc) from exc
+        try:
+            value = None if raw is None else np.asarray(raw, dtype=float)
+        except (TypeError, ValueError):
+            raise bad_value(self._source_name(name), q, f"a {type(raw).__name__} that is no array of numbers",
+                            str(shape)) from None
         if value is None or value.size != math.prod(shape):
-            got = "None" if value is None else str(value.shape)
-            raise NumericalError(f"the mechanism returned an array of the wrong shape at q = "
-                                 f"{np.array2string(np.asarray(q), precision=6)}: {name} {got}, expected {shape}")
-        return _finite(name, value.reshape(shape), q)
+            got = "None" if value is None else f"an array of the wrong shape {value.shape}"
+            raise bad_value(self._source_name(name), q, got, str(shape))
+        return _finite(self._source_name(name), value.reshape(shape), q)
+
+    def _fused_name(self) -> str:
+        return "evaluate_into" if self._fused == self._evaluate_from_into else "evaluate"
+
+    def _source_name(self, name: str) -> str:
+        """The user's function behind ``phi``/``jacobian``/``hessian`` (for errors): itself when
+        given, else the fused one or the function it is differentiated from."""
+        given = {"phi": self._phi, "jacobian": self._jac, "hessian": self._hess}
+        if given[name] is not None:
+            return name
+        if self._fused is not None:
+            return f"{self._fused_name()} (its {name})"
+        below = "jacobian" if name == "hessian" and self._jac is not None else "phi"
+        return f"{below} (differentiated for the {name})"
 
     def phi(self, q: np.ndarray) -> np.ndarray:
         """Loop-closure residual Phi(q), shape (ne,)."""
@@ -502,21 +511,27 @@ class ImplicitMechanism:
         """
         if order not in (0, 1, 2):
             raise ValueError(f"evaluate: order must be 0, 1 or 2, got {order!r}")
+        name = "phi"
         try:
             if self._fused is not None:
+                name = self._fused_name()
                 out = self._fused(q, order)
+                if out is None:
+                    raise bad_value(name, q, "None", "a tuple (phi, J, H)")
                 return out if len(out) == order + 1 else tuple(out[: order + 1])
             phi = self._phi(q)
             if order == 0:
                 return (phi,)
+            name = "jacobian"
             J = self._jac_src(q)
             if order == 1:
                 return phi, J
+            name = "hessian"
             return phi, J, self._hess_src(q)
         except SfPlannerError:
             raise
-        except Exception as exc:  # a user function raised mid-plan: wrapped as at construction
-            raise _failed("evaluate" if self._fused is not None else "phi/jacobian/hessian", q, exc) from exc
+        except Exception as exc:  # a user function raised mid-plan: named, with the stage and q
+            raise function_failed(name if self._fused is not None else self._source_name(name), q, exc) from exc
 
     def _evaluate_from_into(self, q: np.ndarray, order: int = 2) -> tuple[np.ndarray, ...]:
         """``evaluate`` through ``evaluate_into``, into fresh arrays."""

@@ -7,7 +7,8 @@ import time
 import numpy as np
 
 from ..atlas.chart import newton_project
-from ..manifold import Manifold
+from ..errors import stage
+from ..manifold import Manifold, point_failure
 from ..path import PlanResult, assemble, check_dense_path, shortcut, verify_path
 
 
@@ -24,13 +25,19 @@ def path_problems(man: Manifold, pts: list[np.ndarray], x_s: np.ndarray, x_g: np
         return ["fewer than two points"]
     X = np.asarray(pts, dtype=float)
     out: list[str] = []
-    why = check_dense_path(man, X, step, tol=tol)
-    if why is not None:
-        out.append(why)
     fixed = {int(k): float(v) for k, v in zip(man.fixed_idx, man.fixed_val)}
-    rep = verify_path(man.mech, X[:, : man.nq], b_max=man.b_max if man.avoid else None, fixed=fixed)
-    if not rep["ok"]:
-        out.append(f"verify_path: {rep}")
+    try:
+        with stage("the final check"):
+            why = check_dense_path(man, X, step, tol=tol)
+            if why is not None:
+                out.append(why)
+            rep = verify_path(man.mech, X[:, : man.nq], b_max=man.b_max if man.avoid else None, fixed=fixed)
+        if not rep["ok"]:
+            out.append(f"verify_path: {rep}")
+    except Exception as exc:
+        if not point_failure(exc):
+            raise
+        out.append(str(exc))  # a NaN/inf from the mechanism on the path: it cannot be checked
     if man.distance(X[0], x_s) > 1e-9 or man.distance(X[-1], x_g) > 1e-9:
         out.append("the path does not end at the start and the goal")
     return out
@@ -71,7 +78,14 @@ def finish(man: Manifold, pts: list[np.ndarray], *, x_s: np.ndarray, x_g: np.nda
     :func:`path_problems`; the shortcut one when it passes, else the given one when it passes,
     else None.  Returns (points, info) with info ``{"shortcut", "length_before", "problems"}``."""
     info: dict = {"shortcut": False, "length_before": _length(man, pts), "problems": []}
-    certified = certify_chords(man, pts, tol=1e-12, max_iter=30, eps=epsilon)
+    try:
+        with stage("the chord certification"):
+            certified = certify_chords(man, pts, tol=1e-12, max_iter=30, eps=epsilon)
+    except Exception as exc:
+        if not point_failure(exc):
+            raise
+        info["problems"].append(str(exc))
+        return None, info
     if certified is None:
         info["problems"].append("a chord could not be certified to keep the sign of det(Phi_y)")
         return None, info
@@ -79,8 +93,9 @@ def finish(man: Manifold, pts: list[np.ndarray], *, x_s: np.ndarray, x_g: np.nda
     pts = certified
     candidates = []
     if smooth and len(pts) > 2:
-        short = shortcut(man, list(pts), step, tol=1e-12, max_iter=30, eps=epsilon,
-                         coarse_step=max(step, min(4 * step, r)), min_span=4, sweeps=2)
+        with stage("the shortcut"):
+            short = shortcut(man, list(pts), step, tol=1e-12, max_iter=30, eps=epsilon,
+                             coarse_step=max(step, min(4 * step, r)), min_span=4, sweeps=2)
         candidates.append((short, True))
     candidates.append((list(pts), False))
     for cand, is_short in candidates:

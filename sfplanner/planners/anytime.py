@@ -28,6 +28,7 @@ import time
 import numpy as np
 
 from ..atlas.atlas import Atlas, BudgetExhausted
+from ..errors import stage
 from ..manifold import Manifold
 from . import _common
 
@@ -78,7 +79,8 @@ def plan_anytime(man: Manifold, opts, x_s: np.ndarray, x_g: np.ndarray, *, q_sta
     atlas.progress = progress
     if opts.time_limit is not None:
         atlas.deadline = t0 + opts.time_limit
-    s = atlas.chart_at(x_s, which="start")
+    with stage("the start"):
+        s = atlas.chart_at(x_s, which="start")
     stopped = None
     exhausted = False
     unproven = False  # the search ended with numerical failures, or gave up: "no path" is not proven
@@ -86,7 +88,8 @@ def plan_anytime(man: Manifold, opts, x_s: np.ndarray, x_g: np.ndarray, *, q_sta
         g = s
         if man.distance(x_s, x_g) > 0:
             atlas._check_budget()  # max_charts is exact: the goal's chart counts
-            g = atlas.chart_at(x_g, which="goal")
+            with stage("the goal"):
+                g = atlas.chart_at(x_g, which="goal")
         for w in weights:
             chain, pts, n_blocked, failures, gave_up = _search_and_follow(
                 atlas, s, g, step, expand=True, legs_for=lambda ch: _center_legs(atlas, ch), weight=w, smooth=smooth)

@@ -47,8 +47,8 @@ import numpy as np
 from .._jit import njit
 from ..codes import TangentStep
 from ..coords import wrap_diff
-from ..errors import QueryError
-from ..manifold import Manifold
+from ..errors import QueryError, stage
+from ..manifold import Manifold, point_failure
 
 if TYPE_CHECKING:
     from ..path import PlanResult
@@ -214,7 +214,8 @@ class BiRRT:
         self.charts = ChartSet(man, self.r, self.eps)
         self.x_s, self.x_g = np.array(x_s, dtype=float), np.array(x_g, dtype=float)
         self.stats = {"samples": 0, "steps": 0, "sign_rejections": 0, "domain_rejections": 0,
-                      "newton_failures": 0, "chart_switches": 0, "connections_tried": 0}
+                      "newton_failures": 0, "chart_switches": 0, "connections_tried": 0,
+                      "numerical_failures": 0}
         self._t0 = time.perf_counter()
         self._c0 = time.process_time()
         self._t_progress = self._t0
@@ -254,7 +255,13 @@ class BiRRT:
             if k >= 0:
                 return "switch", k
         # guess = x0 plus the normal offset of cur from the tangent space: a predictor only (eq. 9 fixes u)
-        x, _ = man.project(guess, B, tol=self.tol, max_iter=self.max_iter, max_dist=self.eps, origin=x0)
+        try:
+            x, _ = man.project(guess, B, tol=self.tol, max_iter=self.max_iter, max_dist=self.eps, origin=x0)
+        except Exception as exc:
+            if not point_failure(exc):
+                raise
+            self.stats["numerical_failures"] += 1  # a NaN/inf from the mechanism: this way is unknown
+            return "stop", None
         if x is None:
             self.stats["newton_failures"] += 1
             return "chart", None
@@ -297,7 +304,13 @@ class BiRRT:
                 elif kind == "chart":
                     if new_chart or man.distance(self.charts.C[c], cur) <= 1e-12:
                         break  # a chart centered here does not help either
-                    c2 = self.chart_at(cur)
+                    try:
+                        c2 = self.chart_at(cur)
+                    except Exception as exc:
+                        if not point_failure(exc):
+                            raise
+                        self.stats["numerical_failures"] += 1
+                        break
                     if c2 < 0:
                         break
                     c = c2
@@ -353,8 +366,10 @@ class BiRRT:
         self.accept = accept
         cs = self.charts
         try:
-            c_s = self.chart_at(self.x_s)
-            c_g = self.chart_at(self.x_g)
+            with stage("the start"):
+                c_s = self.chart_at(self.x_s)
+            with stage("the goal"):
+                c_g = self.chart_at(self.x_g)
         except _Budget as exc:
             return RRTOutcome(None, str(exc), self._stats())
         if c_s < 0 or c_g < 0:
@@ -658,6 +673,9 @@ def plan_rrt(man: Manifold, opts, x_s: np.ndarray, x_g: np.ndarray, *, q_start, 
     if res.points is None:
         msg = (f"budget exhausted: {res.reason}; no conclusion (the randomized planner never proves "
                "that no path exists: use planner='astar' for that, or raise the budget)")
+        if stats.get("numerical_failures"):
+            msg += (f"; {stats['numerical_failures']} steps failed for numerical reasons (NaN/inf from the "
+                    "mechanism)")
         return _common.empty(man, "budget_exhausted", msg, n_charts=stats["charts"], t0=t0, params=params,
                              stats=stats)
     pts = res.accepted

@@ -55,7 +55,7 @@ def test_nan_in_the_hessian_is_named():
 
 def test_a_jacobian_of_the_wrong_shape_mid_run_is_named():
     m = _line(jac=lambda q: np.array([[1.0, -1.0]]) if q[1] <= 0.3 else np.array([[1.0, -1.0, 0.0]]))
-    with pytest.raises(sf.NumericalError, match=r"wrong shape.*jacobian \(1, 3\)"):
+    with pytest.raises(sf.MechanismError, match=r"jacobian returned an array of the wrong shape \(1, 3\).*expected \(1, 2\)"):
         sf.plan(m, [0.0, 0.0], [0.9, 0.9], b_max=2, r=0.1)
 
 

@@ -102,7 +102,7 @@ def test_a_phi_of_the_wrong_shape_at_the_goal_is_named():
         return np.concatenate([v, v]) if q[1] < -4 else v
 
     mech = sf.ImplicitMechanism(phi, [0, 1], *BOUNDS, names=["q1", "q2", "q3"])
-    with pytest.raises(sf.NumericalError, match=r"wrong shape.*phi \(2,\), expected \(1,\)"):
+    with pytest.raises(sf.MechanismError, match=r"phi returned an array of the wrong shape \(2,\).*expected \(1,\)"):
         sf.plan(mech, Q_S, Q_G, b_max=12)
 
 

@@ -1,0 +1,339 @@
+"""User functions that fail mid-plan: the same answer at every stage of every planner.
+
+The matrix: the user's function (``phi``, ``jacobian``, ``hessian`` of an ImplicitMechanism; a
+Python ``evaluate_into``; a mechanism class written from scratch) x the failure (raises, returns
+None, returns an array of the wrong shape, returns NaN) x the stage (the start, the goal, the A*
+search, the shortcut, densification, the final check; the randomized and the anytime planners;
+build_atlas, verify_path, Atlas.load) x the planner.  Each fault starts at a given call: a first,
+clean run records the stage of every call (:func:`sfplanner.errors.current_stage`), and the
+faulty run fails from the first call of the stage under test on (the runs are deterministic, so
+the calls before it are the same).  The mechanism never looks at the stage: the stage the error
+names is the planner's own account.  What each failure must give (docs/api.md, "Errors"):
+
+* raises: ``MechanismError`` naming the function, the stage and q, the original as ``__cause__``;
+* None or a wrong shape: the same class (``BadValueError``, a MechanismError), "returned None" /
+  "wrong shape";
+* NaN at the start or the goal: ``NumericalError`` naming the function and the stage (the query
+  cannot be evaluated); anywhere else: a numerical failure at that point, recorded, the answer
+  "inconclusive" (A*, anytime) or "budget_exhausted" (the randomized planner, which never ends
+  otherwise), never "found" nor "no_path".
+"""
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+import pytest
+
+import sfplanner as sf
+from sfplanner.cli import EXIT_DATA, main
+from sfplanner.errors import BadValueError, current_stage
+
+from tests.implicit_models import Q_G, Q_S
+
+SIGMA, OMEGA = 0.5, 0.25
+LOWER, UPPER = [-1.0, -20.0, -20.0], [1.0, 20.0, 20.0]
+NAMES = ["q1", "q2", "q3"]
+QUERY = dict(b_max=12.0, r=0.8)
+KINDS = ("raise", "none", "shape", "nan")
+ASTAR_STAGES = ("the start", "the goal", "the A* search", "the shortcut", "densification", "the final check")
+
+
+def phi(q):
+    return np.array([q[0] - SIGMA * np.cos(OMEGA * (q[1] ** 2 + q[2] ** 2))])
+
+
+def jacobian(q):
+    c = 2.0 * SIGMA * OMEGA * np.sin(OMEGA * (q[1] ** 2 + q[2] ** 2))
+    return np.array([[1.0, c * q[1], c * q[2]]])
+
+
+def hessian(q):
+    a = OMEGA * (q[1] ** 2 + q[2] ** 2)
+    s, c, k = np.sin(a), np.cos(a), 2.0 * SIGMA * OMEGA
+    h12 = k * 2.0 * OMEGA * q[1] * q[2] * c
+    return np.array([[[0.0, 0.0, 0.0], [0.0, k * (s + 2 * OMEGA * q[1] ** 2 * c), h12],
+                      [0.0, h12, k * (s + 2 * OMEGA * q[2] ** 2 * c)]]])
+
+
+def evaluate_into(q, params, out_phi, out_J, out_H):
+    out_phi[:] = phi(q)
+    out_J[:] = jacobian(q)
+    out_H[:] = hessian(q)
+
+
+class Fault:
+    """Counts the calls of one user function and records the stage of each; armed, it fails from
+    call ``after + 1`` on (or where ``region(q)``)."""
+
+    def __init__(self) -> None:
+        self.kind: str | None = None
+        self.after: int | None = None
+        self.region = None
+        self.calls = 0
+        self.stages: list[str | None] = []
+
+    def arm(self, kind: str | None, after: int | None = None, region=None) -> None:
+        self.kind, self.after, self.region = kind, after, region
+        self.calls = 0
+        self.stages = []
+
+    def fires(self, q) -> bool:
+        self.calls += 1
+        self.stages.append(current_stage())
+        if self.kind is None:
+            return False
+        if self.region is not None:
+            return bool(self.region(q))
+        return self.after is not None and self.calls > self.after
+
+    def wrap(self, fn):
+        def faulty(q):
+            value = fn(q)
+            if not self.fires(q):
+                return value
+            if self.kind == "raise":
+                raise RuntimeError("sensor unplugged")
+            if self.kind == "none":
+                return None
+            if self.kind == "shape":
+                return np.append(np.ravel(value), 0.0)  # one entry too many
+            return np.full_like(value, np.nan)
+        return faulty
+
+    def wrap_into(self, fn):
+        def faulty(q, params, out_phi, out_J, out_H):
+            fn(q, params, out_phi, out_J, out_H)
+            if self.fires(q):
+                if self.kind == "raise":
+                    raise RuntimeError("sensor unplugged")
+                out_J[:] = np.nan  # what an evaluate_into can get wrong: a value
+        return faulty
+
+
+class UserMechanism:
+    """A mechanism written from scratch to the contract of :mod:`sfplanner.contract`."""
+
+    nq, ne = 3, 1
+    names = tuple(NAMES)
+    actuated, unactuated, periodic = np.array([0, 1]), np.array([2]), np.zeros(0, dtype=int)
+    lower, upper = np.array(LOWER), np.array(UPPER)
+
+    def __init__(self, fault: Fault, which: str) -> None:
+        fns = {"phi": phi, "jacobian": jacobian, "hessian": hessian}
+        fns[which] = fault.wrap(fns[which])
+        self.phi, self.jacobian, self.hessian = fns["phi"], fns["jacobian"], fns["hessian"]
+
+    def evaluate(self, q, order=1):
+        out = (self.phi(q),)
+        if order >= 1:
+            out += (self.jacobian(q),)
+        if order == 2:
+            out += (self.hessian(q),)
+        return out
+
+
+def make(variant: str, which: str) -> tuple[object, Fault, set[str]]:
+    """(mechanism, its fault, the names an error may give the failing function)."""
+    fault = Fault()
+    if variant == "implicit":
+        fns = {"phi": phi, "jacobian": jacobian, "hessian": hessian}
+        fns[which] = fault.wrap(fns[which])
+        mech = sf.ImplicitMechanism(fns["phi"], ["q1", "q2"], LOWER, UPPER, jacobian=fns["jacobian"],
+                                    hessian=fns["hessian"], names=NAMES)
+        names = {which}
+    elif variant == "into":
+        mech = sf.ImplicitMechanism(phi, ["q1", "q2"], LOWER, UPPER, jacobian=jacobian, hessian=hessian,
+                                    names=NAMES, evaluate_into=fault.wrap_into(evaluate_into))
+        names = {"evaluate_into"}
+    else:
+        mech = UserMechanism(fault, which)
+        names = {which, "evaluate"}
+    fault.arm(None)
+    return mech, fault, names
+
+
+def run_plan(mech, planner: str, time_limit: float | None = None):
+    """The query; the randomized and anytime planners with a time limit (after a NaN on, the
+    randomized planner runs to it: every step fails)."""
+    extra = {} if planner == "astar" else dict(time_limit=time_limit or 60.0, seed=1)
+    return sf.plan(mech, Q_S, Q_G, planner=planner, **QUERY, **extra)
+
+
+@functools.lru_cache(maxsize=None)
+def first_calls(variant: str, which: str, planner: str) -> dict[str, int]:
+    """A clean run: the index of the first call of ``which`` in each stage."""
+    mech, fault, _ = make(variant, which)
+    res = run_plan(mech, planner)
+    assert res.status == "found", res.message
+    out: dict[str, int] = {}
+    for i, st in enumerate(fault.stages):
+        if st is not None:
+            out.setdefault(st, i)
+    return out
+
+
+def faulty_run(variant: str, which: str, kind: str, stage: str, planner: str = "astar"):
+    """(the outcome: the exception raised or the result, the function names allowed)."""
+    calls = first_calls(variant, which, planner)
+    assert stage in calls, f"{which} is never called during {stage!r} ({sorted(calls)})"
+    mech, fault, names = make(variant, which)
+    fault.arm(kind, after=calls[stage])
+    try:
+        return run_plan(mech, planner, time_limit=1.0 if kind == "nan" else None), names
+    except sf.SfPlannerError as exc:
+        return exc, names
+
+
+def assert_named(exc: BaseException, names: set[str], stage: str) -> None:
+    msg = str(exc)
+    assert any(f"the mechanism's {n}" in msg for n in names), msg
+    assert f"during {stage} at q = [" in msg, msg
+    assert "\n" not in msg
+
+
+def assert_answer(outcome, names: set[str], kind: str, stage: str, *, raised_nan: bool,
+                  nan_status: str | tuple[str, ...]) -> None:
+    if kind == "raise":
+        assert isinstance(outcome, sf.MechanismError) and not isinstance(outcome, BadValueError), outcome
+        assert isinstance(outcome.__cause__, RuntimeError) and "sensor unplugged" in str(outcome)
+        assert_named(outcome, names, stage)
+    elif kind in ("none", "shape"):
+        assert isinstance(outcome, BadValueError) and isinstance(outcome, sf.MechanismError), outcome
+        assert ("returned None" if kind == "none" else "wrong shape") in str(outcome)
+        assert_named(outcome, names, stage)
+    elif raised_nan:
+        assert isinstance(outcome, sf.NumericalError) and not isinstance(outcome, sf.MechanismError), outcome
+        assert "non-finite" in str(outcome)
+        assert_named(outcome, names, stage)
+    else:
+        assert isinstance(outcome, sf.PlanResult), outcome
+        allowed = (nan_status,) if isinstance(nan_status, str) else nan_status
+        assert outcome.status in allowed, outcome.message
+        assert outcome.status != "no_path"
+        if outcome.found:  # found before the fault began, and checked then: check it with the plain functions
+            rep = sf.verify_path(sf.paper.sinusoid(), outcome.path, b_max=QUERY["b_max"])
+            assert rep["ok"], rep
+
+
+@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("stage", ASTAR_STAGES)
+def test_phi_of_an_implicit_mechanism_at_every_stage_of_the_astar(stage, kind):
+    outcome, names = faulty_run("implicit", "phi", kind, stage)
+    assert_answer(outcome, names, kind, stage, raised_nan=stage in ("the start", "the goal"),
+                  nan_status="inconclusive")
+    if kind == "nan" and stage not in ("the start", "the goal"):
+        assert outcome.n_failures > 0 and "non-finite" in outcome.message, outcome.message
+
+
+@pytest.mark.parametrize("variant,which", [("implicit", "jacobian"), ("implicit", "hessian"), ("into", "into"),
+                                           ("custom", "phi"), ("custom", "jacobian"), ("custom", "hessian")])
+@pytest.mark.parametrize("stage", ["the goal", "the A* search", "densification", "the final check"])
+def test_every_user_function_at_the_astar_stages(variant, which, stage):
+    kinds = ("raise", "nan") if variant == "into" else KINDS
+    for kind in kinds:
+        outcome, names = faulty_run(variant, which, kind, stage)
+        assert_answer(outcome, names, kind, stage, raised_nan=stage == "the goal", nan_status="inconclusive")
+
+
+@pytest.mark.parametrize("planner,stage", [
+    ("rrt", "the randomized planner (RRT)"),
+    ("rrt", "the final check in the randomized planner (RRT)"),
+    ("anytime", "the anytime planner"),  # its randomized search
+    ("anytime", "the A* search in the anytime planner"),
+])
+@pytest.mark.parametrize("variant,which", [("implicit", "phi"), ("into", "into"), ("custom", "jacobian")])
+def test_the_other_planners(planner, stage, variant, which):
+    for kind in (("raise", "nan") if variant == "into" else ("raise", "shape", "nan")):
+        outcome, names = faulty_run(variant, which, kind, stage, planner)
+        if kind == "nan" and stage == "the anytime planner":
+            # a NaN from its randomized search on: then its A*'s start chart (made after that search)
+            # is a NaN at the start: the NumericalError of the start
+            assert_answer(outcome, names, kind, "the start in the anytime planner", raised_nan=True, nan_status="")
+            continue
+        # the anytime planner's A* runs after its randomized search found (and checked) a path
+        nan_status = {"rrt": "budget_exhausted", "anytime": ("inconclusive", "found")}[planner]
+        assert_answer(outcome, names, kind, stage, raised_nan=False, nan_status=nan_status)
+
+
+def test_nan_in_a_region_is_inconclusive_never_no_path():
+    """NaN where |q2| < 0.5 and q3 < -2: the region cuts the start's singularity-free component
+    (the half annulus q3 < 0, 3.54 < |(q2, q3)| < 5.01 of Sec. IV-A) in two, the goal on the other
+    side.  "no_path" would be a wrong answer (M is unknown there): "inconclusive"; a raise in the
+    same region is the MechanismError of the search."""
+    region = lambda q: abs(q[1]) < 0.5 and q[2] < -2.0  # noqa: E731
+    for variant, which in (("implicit", "phi"), ("custom", "jacobian")):
+        mech, fault, names = make(variant, which)
+        fault.arm("nan", region=region)
+        res = sf.plan(mech, Q_S, Q_G, **QUERY)
+        assert res.status == "inconclusive", res.message
+        assert res.n_failures > 0 and "non-finite" in res.message, res.message
+        fault.arm("raise", region=region)
+        with pytest.raises(sf.MechanismError) as info:
+            sf.plan(mech, Q_S, Q_G, **QUERY)
+        assert_named(info.value, names, "the A* search")
+        assert isinstance(info.value.__cause__, RuntimeError)
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_build_atlas_and_verify_path(kind):
+    mech, fault, names = make("custom", "phi")
+    clean = sf.plan(mech, Q_S, Q_G, **QUERY)
+    fault.arm(kind, after=50)  # past the start's projection and chart
+    try:
+        outcome = sf.build_atlas(mech, Q_S, b_max=12.0, r=1.0)
+    except sf.SfPlannerError as exc:
+        outcome = exc
+    if kind == "nan":
+        assert isinstance(outcome, sf.Atlas) and outcome.n_numerical_failures > 0
+    else:
+        assert_answer(outcome, names, kind, "the atlas building", raised_nan=False, nan_status="")
+    fault.arm(kind, after=len(clean.path) // 2)
+    with pytest.raises(sf.NumericalError if kind == "nan" else sf.MechanismError) as info:
+        sf.verify_path(mech, clean.path, b_max=12.0)
+    assert_named(info.value, {"phi"}, "verify_path")
+
+
+def test_atlas_load_names_the_stage(tmp_path):
+    mech, fault, _ = make("implicit", "phi")
+    atlas = sf.build_atlas(mech, Q_S, b_max=12.0, r=1.0)
+    atlas.save(tmp_path / "a.npz")
+    for kind in ("raise", "none"):
+        fault.arm(kind, after=0)
+        with pytest.raises(sf.MechanismError) as info:
+            sf.Atlas.load(tmp_path / "a.npz", mechanism=mech)
+        assert_named(info.value, {"phi"}, "the atlas loading")
+    fault.arm("nan", after=0)  # NaN at the probe: not the equations it was built on
+    with pytest.raises(sf.QueryError, match="equations differ"):
+        sf.Atlas.load(tmp_path / "a.npz", mechanism=mech)
+
+
+def test_the_cli_says_it_in_one_line(monkeypatch, capsys):
+    mech, fault, _ = make("implicit", "phi")
+    calls = first_calls("implicit", "phi", "astar")
+    monkeypatch.setattr(sf.paper, "sinusoid", lambda: mech)
+    for kind, line in (("raise", "phi failed during the A* search at q = ["),
+                       ("shape", "phi returned an array of the wrong shape (2,) during densification at q = [")):
+        fault.arm(kind, after=calls["the A* search" if kind == "raise" else "densification"])
+        code = main(["plan", "sinusoid", "--start", "0,4.33,-0.38", "--goal", "0,-4.33,-0.38", "--b-max", "12",
+                     "--r", "0.8", "-q"])
+        err = capsys.readouterr().err
+        assert code == EXIT_DATA, err
+        assert err.count("\n") == 1 and err.startswith("sfplanner: error: the mechanism's ") and line in err, err
+
+
+def test_from_sympy_nan_in_a_region():
+    """A compiled ``from_sympy`` mechanism NaN in a region (a Piecewise): "inconclusive" when the
+    region cuts the component, the NumericalError of the goal when the goal is in it."""
+    sp = pytest.importorskip("sympy", reason="from_sympy needs sympy (in the test extra)")
+    q1, q2, q3 = sp.symbols("q1 q2 q3")
+    phi_s = q1 - sp.Rational(1, 2) * sp.cos(sp.Rational(1, 4) * (q2 ** 2 + q3 ** 2))
+    cut = sp.Piecewise((sp.nan, (q2 > -0.5) & (q2 < 0.5) & (q3 < -2)), (phi_s, True))
+    mech = sf.ImplicitMechanism.from_sympy([cut], [q1, q2, q3], ["q1", "q2"], LOWER, UPPER)
+    res = sf.plan(mech, Q_S, Q_G, **QUERY)
+    assert res.status == "inconclusive" and "non-finite" in res.message, res.message
+    at_goal = sp.Piecewise((sp.nan, q2 < -3), (phi_s, True))
+    mech = sf.ImplicitMechanism.from_sympy([at_goal], [q1, q2, q3], ["q1", "q2"], LOWER, UPPER)
+    with pytest.raises(sf.NumericalError, match="non-finite") as info:
+        sf.plan(mech, Q_S, Q_G, **QUERY)
+    assert "during the goal at q = [" in str(info.value) and not isinstance(info.value, sf.MechanismError)
