@@ -510,7 +510,13 @@ def derivatives_section(dd: dict) -> list[str]:
           "(length 6.94 instead of 6.63, verified), so it stays an option. The atlas on Fig. 12 is sensitive to "
           "rounding: the exact phi + J + H with its J multiplied by 1 + 2.2e-16 N(0, 1) reaches the goal by "
           "another chart path in one seed of three (2509 charts, length 6.86 instead of 2350 and 6.63; both "
-          "verified); with the default derivative methods the five ways build the same Fig. 12 atlas "
+          "verified; measured again: 1 seed of 6, 2500 charts, 6.87). The charts agree to 1e-14 up to the "
+          "expansion of chart 669 (753 charts made), whose polytope has two vertices outside the ball at the "
+          "same distance (to rounding; (-0.1814, -0.1814, 0.1555) and (-0.1555, -0.1814, 0.1814)): rounding "
+          "picks the direction to expand toward, and the atlases differ from there. More accurate derivatives "
+          "cannot remove such ties (a tie-break of near-equal vertices, e.g. the first within 1e-9 relative, "
+          "would; left to the polytope's owners, as it may change the paper's atlases); with the "
+          "default derivative methods the five ways build the same Fig. 12 atlas "
           "(tests/mechanism/test_symbolic.py checks the lengths within 1%).", ""]
     return L
 

@@ -124,7 +124,9 @@ def test_the_3rrr_given_every_way_finds_fig11_and_fig12_with_the_same_length():
 
     The derivatives agree to rounding (complex step) or ~1e-11 (differences of it), and the atlas
     is sensitive at that level: on Fig. 12, J perturbed by 1 + 2.2e-16 N(0, 1) made one seed of three
-    take another chart path (6.86 instead of 6.63, both verified; docs/benchmarks.md), and so did
+    (again one of six) take another chart path (6.86 instead of 6.63, both verified; docs/benchmarks.md:
+    chart 669's polytope has two vertices at the same distance to rounding, and rounding picks the one
+    to expand toward), and so did
     ``quasi_newton=True`` on this query (6.94). With the default derivative methods the five ways build the
     same Fig. 12 atlas (2350 charts): this test fails if a change of them moves a way off it."""
     q_s, q_g = pose(0.4, -0.6, 0.0, "+++"), pose(1.4, 1.5, 0.0, "+++")
