@@ -128,6 +128,8 @@ def test_universal_override_on_a_fixed_urdf_joint(tmp_path):
     np.testing.assert_allclose(fp["coupler_tip"], fp["rocker_tip"], atol=1e-9)
     assert np.linalg.norm(fp["coupler_tip"] - fp["coupler"]) == pytest.approx(np.sqrt(0.9), abs=1e-12)
     assert mech.working_mode(mech.home) != 0
+    parents = {g.name: mech.pin_model.names[g.parentJoint] for g in mech.visual_model.geometryObjects}
+    assert parents["coupler_0"] == "s1.2" and parents["crank_0"] == "crank"  # visuals follow the new joints
 
 
 def test_ball_override_reports_the_idle_spin_and_its_fix(tmp_path):
