@@ -5,10 +5,12 @@ polytope vertices and faces per chart, and where the time goes, on d = 2..6.
 
 Each query is planned with ``planner="astar"`` in a fresh subprocess (its own peak memory,
 ``ru_maxrss``), with ``time_limit = --limit`` seconds; kernels are compiled first by an untimed
-small run of the same query.  Per query: status, seconds, charts, charts expanded, charts whose
+small run of the same query.  Per query: status, seconds (wall: ``time_limit`` is wall time) and CPU seconds of
+the process (the machine is shared: compare those), charts, charts expanded, charts whose
 polytope has its vertices (all of them when polytopes are exact everywhere), the median and largest
 vertex and face counts per polytope (over the charts that have vertices), the median neighbour
-count, peak RSS and its growth during the timed run, and (unless ``--no-profile``) the cProfile
+count, peak RSS and its growth during the timed run (the vertex counts are read after it, on a sample of
+charts), and (unless ``--no-profile``) the cProfile
 totals of the functions that take the time: the compiled kernels show as single calls
 (``_coordinate`` = the polytope and neighbour kernel of a new chart, ``project`` = Newton), the
 profile adds a little Python overhead to every call.
@@ -41,21 +43,28 @@ from .run import RESULTS, ROOT, machine
 QUERIES = ("sinusoid", "rrr_mode_change", "stewart_4dof", "stewart_5dof", "stewart_move", "stewart_rotate",
            "stewart_twist_nopath")
 #: The functions whose profile totals are reported (matched on the function name).
-PROFILED = ("_coordinate", "add_chart", "expand", "project", "query_radius", "astar", "_follow", "materialize",
+PROFILED = ("_coordinate", "add_chart", "expand", "project", "query_radius", "astar", "_follow", "replay_cuts",
             "_outside_direction", "outside_direction", "plan")
 
 
+#: Charts whose polytopes are read (after the timed run) for the vertex and face counts.
+SAMPLE = 40
+
+
 def _stats(atlas) -> dict:
+    """Counts of an atlas after the timed run: charts expanded, with vertices (lazy polytopes have
+    none until asked), neighbours; vertices and faces per polytope over :data:`SAMPLE` charts evenly
+    spread over the atlas (reading a lazy one computes its vertices: untimed, after the run)."""
     charts = atlas.charts
-    # charts whose polytope has its vertices (a lazy polytope, when there are such, has not)
-    has = [c.polytope for c in charts if getattr(c.polytope, "has_vertices", lambda: True)()]
-    nv = [p.n_vertices() for p in has]
-    nf = [p.n_faces for p in has]
-    out = {"d": int(atlas.manifold.d), "expanded": int(atlas.n_expanded), "with_vertices": len(has),
+    has = sum(bool(getattr(c.polytope, "has_vertices", lambda: True)()) for c in charts)
+    out = {"d": int(atlas.manifold.d), "expanded": int(atlas.n_expanded), "with_vertices": has,
            "neighbors_median": float(np.median([len(c.neighbors) for c in charts])) if charts else 0.0}
-    if has:
+    sample = [charts[i].polytope for i in np.unique(np.linspace(0, len(charts) - 1, SAMPLE).astype(int))]
+    if sample:
+        nv = [p.n_vertices() for p in sample]
+        nf = [p.n_faces for p in sample]
         out.update(vertices_median=float(np.median(nv)), vertices_max=int(max(nv)),
-                   faces_median=float(np.median(nf)), faces_max=int(max(nf)))
+                   faces_median=float(np.median(nf)), faces_max=int(max(nf)), sampled=len(sample))
     return out
 
 
@@ -71,15 +80,15 @@ def one(name: str, limit: float, profile: bool) -> dict:
     sf.plan(q.make_mechanism(), q.q_start, q.q_goal, **kw, max_charts=40)
     rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     prof = cProfile.Profile() if profile else None
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     if prof is not None:
         prof.enable()
     res = sf.plan(q.make_mechanism(), q.q_start, q.q_goal, **kw, time_limit=limit)
     if prof is not None:
         prof.disable()
-    sec = time.perf_counter() - t0
+    sec, cpu = time.perf_counter() - t0, time.process_time() - c0
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    row = {"query": name, "status": res.status, "seconds": sec, "charts": int(res.n_charts),
+    row = {"query": name, "status": res.status, "seconds": sec, "cpu_seconds": cpu, "charts": int(res.n_charts),
            "length": float(res.length) if res.found else None, "maxrss_mb": rss / 1024,
            "maxrss_growth_mb": (rss - rss0) / 1024, "message": res.message}
     if res.atlas is not None and len(res.atlas):
@@ -126,10 +135,67 @@ def _baseline_sources(commit: str) -> Path:
 
 
 def _line(tag: str, r: dict) -> str:
-    return (f"[{tag}] {r['query']} d={r.get('d')}: {r['status']} {r.get('seconds', float('nan')):.2f} s, "
+    return (f"[{tag}] {r['query']} d={r.get('d')}: {r['status']} {r.get('seconds', float('nan')):.2f} s "
+            f"({r.get('cpu_seconds', float('nan')):.2f} s CPU), "
             f"{r.get('charts')} charts ({r.get('expanded')} expanded, {r.get('with_vertices')} with vertices), "
             f"vertices {r.get('vertices_median')} / {r.get('vertices_max')}, faces {r.get('faces_median')}, "
             f"rss {r.get('maxrss_mb', float('nan')):.0f} MB (+{r.get('maxrss_growth_mb', float('nan')):.0f})")
+
+
+def _cell(r: dict | None) -> str:
+    if not r:
+        return "- | - | - | - | -"
+    if r.get("status") == "crashed":
+        return "crashed | - | - | - | -"
+    v = f"{r.get('vertices_median', 0):.0f} / {r.get('vertices_max', '-')}" if "vertices_median" in r else "-"
+    charts = f"{r.get('charts')}"
+    if r.get("with_vertices") is not None and r.get("with_vertices") != r.get("charts"):
+        charts += f" ({r['with_vertices']} with vertices)"
+    return (f"{r['status']} | {r['seconds']:.3g} ({r.get('cpu_seconds', float('nan')):.3g}) | {charts} | {v} | "
+            f"{r.get('maxrss_mb', float('nan')):.0f} (+{r.get('maxrss_growth_mb', float('nan')):.0f})")
+
+
+def section(data: dict) -> list[str]:
+    """The docs/benchmarks.md section of a highdim.json (``python -m benchmarks.report`` adds it)."""
+    meta = data["meta"]
+    m = meta["machine"]
+    rows = data["rows"]
+    before = {r["query"]: r for r in rows.get("before", [])}
+    after = {r["query"]: r for r in rows.get("after", [])}
+    L = ["## The exact-polytope A* against the dimension d (`python -m benchmarks.highdim`)", "",
+         f"`{meta['command']}`, {m['date_utc']}, load average at start "
+         f"{', '.join(f'{v:.1f}' for v in m.get('load_average_at_start', []))} on {m['cores']} cores, commit "
+         f"`{m.get('git_commit')}`{' (with uncommitted changes)' if m.get('git_dirty') else ''}. A* "
+         f"(`planner=\"astar\"`) with `time_limit = {meta['limit']:g}` s (wall), each in a fresh process after an "
+         "untimed compile run. *seconds*: wall (CPU of the process in parentheses: the machine is shared, compare "
+         "those); *charts*: in the atlas (how many have their vertices at the end: lazy polytopes, d >= 4, get "
+         "them only when asked, and drop them once closed); *vertices*: per polytope, median / max over "
+         f"{SAMPLE} charts spread over the atlas, read after the run; *RSS*: peak resident MB of the process (its growth "
+         "during the A*)." + (f" **before** = commit `{meta['baseline']}` (eager exact polytopes, the double-loop "
+                              "edge search), run in the same run on the same machine." if meta.get("baseline") else ""),
+         ""]
+    head = "status | s (CPU s) | charts | vertices | RSS MB"
+    if before:
+        L += [f"| query | d | before: {head.replace(' | ', ' | before: ')} | after: {head.replace(' | ', ' | after: ')} |",
+              "|---|---|" + "---|" * 10]
+    else:
+        L += [f"| query | d | {head} |", "|---|---|" + "---|" * 5]
+    for name, r in after.items():
+        d = r.get("d", before.get(name, {}).get("d", "-"))
+        L.append(f"| {name} | {d} | " + (f"{_cell(before.get(name))} | " if before else "") + f"{_cell(r)} |")
+    L.append("")
+    prof = [(n, r["profile"]) for n, r in after.items() if r.get("profile")]
+    if prof:
+        L += ["Where the time goes after (cProfile of the timed run, tottime s; the compiled kernels are single "
+              "calls: `_coordinate` = a new chart's polytope and neighbour kernel, `replay_cuts` = a lazy "
+              "polytope's materialization, `project` = Newton):", "",
+              "| query | _coordinate | replay_cuts | project | query_radius | astar |", "|---|---|---|---|---|---|"]
+        for n, pr in prof:
+            cell = lambda k: f"{pr[k]['tottime']:.3g} ({pr[k]['calls']})" if k in pr else "-"  # noqa: E731
+            L.append(f"| {n} | {cell('_coordinate')} | {cell('replay_cuts')} | {cell('project')} | "
+                     f"{cell('query_radius')} | {cell('astar')} |")
+        L.append("")
+    return L
 
 
 def main(argv=None) -> int:

@@ -595,6 +595,11 @@ def write(doc: Path, out: Path, tag: str = "") -> None:
     dd = _load(out, "derivatives", tag)
     if dd:
         L += derivatives_section(dd)
+    hd = _load(out, "highdim", "")
+    if hd:
+        from .highdim import section as highdim_section
+
+        L += highdim_section(hd)
     md = _load(out, "mechanisms", tag)
     if md:
         from .mechanism_cost import section as mechanisms_section

@@ -1,0 +1,17 @@
+"""benchmarks.highdim: one row of the A*-against-d measurement, and its page section."""
+from benchmarks import highdim
+
+
+def test_one_row_on_the_four_dof_platform_and_its_section():
+    row = highdim.one("stewart_4dof", 60.0, profile=True)
+    assert row["status"] == "found" and row["d"] == 4 and row["charts"] > 10
+    assert 0 < row["cpu_seconds"] and row["maxrss_mb"] > 0
+    # lazy polytopes (d = 4): charts closed by the search dropped their vertices; the sample read after
+    # the run has them (a 4-polytope has at least 5 vertices, and 8 box faces)
+    assert row["with_vertices"] < row["charts"] and row["vertices_median"] >= 5 and row["faces_median"] >= 8
+    assert row["profile"]["_coordinate"]["calls"] >= row["charts"]
+    data = {"meta": {"command": "python -m benchmarks.highdim", "limit": 60.0, "baseline": None,
+                     "machine": {"date_utc": "today", "cores": 2, "load_average_at_start": [1.0, 1.0, 1.0]}},
+            "rows": {"after": [row]}}
+    text = "\n".join(highdim.section(data))
+    assert "| stewart_4dof | 4 | found |" in text and "_coordinate" in text
