@@ -22,6 +22,15 @@ module's public kernels, for the atlas's coordination kernel to call: :func:`add
 (:class:`sfplanner.codes.Cut`): UNCHANGED, CHANGED, or the room it needs (NEED_V, NEED_F, NEED_W;
 nothing was changed: :meth:`PolytopeStore.grow` makes it and the call is repeated).
 
+A cut finds the edges its plane crosses by hashing edge keys (:func:`_crossing_edges`): the pairs,
+in the order, of the test of every (inside, outside) vertex pair, at O(d) per vertex.
+
+A polytope of the store may be *lazy* (atlases of d >= ``sfplanner.atlas.atlas.LAZY_FROM_D``): its
+face block holds the box's faces and the cuts recorded since (:func:`push_cut`), it has no vertex
+rows, and its vertices are computed when first asked for (:meth:`PolytopeStore.materialize`: every
+reading and cut of a :class:`Polytope` view does it first).  A closed polytope can be released
+(:meth:`PolytopeStore.release`): lazy again, known closed for good.
+
 A chart is *open* while some vertex lies outside the ball (``|v| > r``).
 """
 from __future__ import annotations
