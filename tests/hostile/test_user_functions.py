@@ -337,3 +337,22 @@ def test_from_sympy_nan_in_a_region():
     with pytest.raises(sf.NumericalError, match="non-finite") as info:
         sf.plan(mech, Q_S, Q_G, **QUERY)
     assert "during the goal at q = [" in str(info.value) and not isinstance(info.value, sf.MechanismError)
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_a_query_on_an_existing_atlas(kind):
+    """Atlas.plan (no expansion: the start, the goal, the A* search on the atlas, the shortcut,
+    densification, the final check) with the function failing from its densification on."""
+    mech, fault, names = make("implicit", "jacobian")
+    atlas = sf.plan(mech, Q_S, Q_G, **QUERY).atlas  # the A*'s atlas (partial), which holds a path
+    fault.arm(None)
+    assert atlas.plan(Q_S, Q_G).found
+    first = {}
+    for i, st in enumerate(fault.stages):
+        first.setdefault(st, i)
+    fault.arm(kind, after=first["densification"])
+    try:
+        outcome = atlas.plan(Q_S, Q_G)
+    except sf.SfPlannerError as exc:
+        outcome = exc
+    assert_answer(outcome, names, kind, "densification", raised_nan=False, nan_status="inconclusive")
