@@ -21,7 +21,8 @@ from .options import AtlasOptions, QueryOptions, atlas_options, query_options
 from .path import EdgeFailure, PlanResult, assemble, check_dense_path, densify_leg, shortcut_pieces, walk
 from .search import astar
 
-#: |det(Phi_y)| below this (relative to the scale of Phi_y) is a singular query.
+#: |det(Phi_y)| below this times Hadamard's bound (the product of Phi_y's row norms, >= |det|) is a
+#: singular query: a measure free of the rows' units and of the size of Phi_y.
 SINGULAR_DET_TOL = 1e-12
 MAX_REPLANS = 100
 
@@ -121,7 +122,8 @@ def _lift_checked(man: Manifold, q: np.ndarray, which: str) -> np.ndarray:
     if man.avoid:
         J = _jacobian(mech, q)
         det = 1.0 / float(man.b_of(x)) if np.isfinite(x[-1]) else 0.0
-        scale = max(1.0, float(np.max(np.abs(J)))) ** len(man.y)
+        # Hadamard's bound, not max|J|^n: with 36 rows of entries ~2 that would call |det| = 4e-4 singular
+        scale = float(np.prod(np.linalg.norm(J[:, man.y], axis=1)))
         if not np.isfinite(x[-1]) or abs(det) <= SINGULAR_DET_TOL * scale:
             raise QueryError(f"{which} is a forward singularity: det(Phi_y) = {det:.3g}")
     why = man.domain_violation(x)

@@ -3,7 +3,7 @@
 ``q`` holds plain coordinates, in Pinocchio's velocity order.  A revolute or prismatic joint is
 its Pinocchio coordinate; a continuous joint (Pinocchio's ``(cos, sin)`` pair) is one angle; a
 ball (spherical) joint is its unit quaternion ``(qx, qy, qz, qw)``, four coordinates named
-``<joint>.qx`` ... ``<joint>.qw``, with the extra equation ``(|quat|^2 - 1) / 2 = 0`` (its row
+``<joint>.qx`` ... ``<joint>.qw``, with the extra equation ``(|quat|^2 - 1) / 16 = 0`` (its row
 ``<joint>.unit``) and Pinocchio's kinematics evaluated at ``quat / |quat|`` (docs/method.md,
 "Ball joints").  Multi-DoF joints are first split into these (:func:`split_joints`):
 free-flyer -> prismatic x, y, z + ball; planar -> prismatic x, y + continuous theta; universal
@@ -38,6 +38,11 @@ QUATERNION_BOUND = 1.01
 QUATERNION_NAMES = ("qx", "qy", "qz", "qw")
 #: Suffix of a ball joint's norm row in ``Mechanism.rows``.
 NORM_ROW = "unit"
+#: A ball's norm row is ``NORM_SCALE (|quat|^2 - 1)``.  With 1/16 its gradient on the unit sphere is
+#: ``quat^T / 8``, which cancels the factor 8 of ``dv/dquat = 2 G`` in ``det(Phi_y)``: det(Phi_y) in
+#: quaternion coordinates is then +-det(Phi_y) in Pinocchio's angular-velocity coordinates, so
+#: b = 1/det and ``b_max`` keep the units they have with revolute joints (docs/method.md, "Ball joints").
+NORM_SCALE = 1.0 / 16.0
 
 #: Pinocchio joint models (``JointModel.shortname()``) of each supported kind (after :func:`split_joints`).
 KINDS: dict[str, frozenset[str]] = {
@@ -288,7 +293,7 @@ class JointLayout:
 
     def lift(self, q: np.ndarray, out: tuple[np.ndarray, ...], order: int) -> tuple[np.ndarray, ...]:
         """Pinocchio-tangent derivatives ``(phi, Jv, Hv)`` of the loop rows -> derivatives in q,
-        with the balls' norm rows ``(|quat|^2 - 1) / 2`` appended.
+        with the balls' norm rows ``NORM_SCALE (|quat|^2 - 1)`` appended.
 
         ``Jv`` (nl, nv) and ``Hv[i, j, k] = D_k D_j phi_i`` (nl, nv, nv; iterated derivatives
         along Pinocchio's local perturbations, not symmetric within a ball) become
@@ -302,7 +307,7 @@ class JointLayout:
         phi = out[0]
         nb = len(self.balls)
         quats = [q[b.coords] for b in self.balls]
-        norms = np.array([0.5 * (float(p @ p) - 1.0) for p in quats])
+        norms = np.array([NORM_SCALE * (float(p @ p) - 1.0) for p in quats])
         phi_full = np.concatenate([phi, norms])
         if order == 0:
             return (phi_full,)
@@ -327,7 +332,7 @@ class JointLayout:
         J = np.zeros((nl + nb, nq))
         J[:nl] = times_v(Jv)
         for i, (b, p) in enumerate(zip(self.balls, quats)):
-            J[nl + i, b.coords[0]:b.coords[0] + 4] = p
+            J[nl + i, b.coords[0]:b.coords[0] + 4] = 2.0 * NORM_SCALE * p
         if order == 1:
             return phi_full, J
         Hv = out[2]
@@ -340,7 +345,7 @@ class JointLayout:
             G = quaternion_g(p / n)
             W = -2.0 * (G[:, None, :] * p[None, :, None] + G[:, :, None] * p[None, None, :]) / n ** 3  # (3, 4, 4)
             H[:nl, c0:c0 + 4, c0:c0 + 4] += (Jv[:, v0:v0 + 3] @ W.reshape(3, 16)).reshape(nl, 4, 4)
-            H[nl + i, c0:c0 + 4, c0:c0 + 4] = np.eye(4)
+            H[nl + i, c0:c0 + 4, c0:c0 + 4] = 2.0 * NORM_SCALE * np.eye(4)
         return phi_full, J, H
 
 

@@ -310,8 +310,9 @@ class Mechanism:
         assembled home (:meth:`idle_freedoms`), each by one linear row of Phi: a 1-DoF joint held
         at its assembled value (row ``<joint>.hold``, ``q_k - value``), or a ball's spin about the
         idle axis w (child frame) held at its assembled orientation u0 (row ``<ball>.spin``,
-        ``w . Im(conj(u0) p)``: zero at u0, transversal to the spin while the ball stays within
-        180 degrees of u0, where det(Phi_y) keeps its sign)."""
+        ``2 w . Im(conj(u0) p)``: zero at u0, the spin angle in radians to first order, as a held
+        revolute's row, so det(Phi_y) keeps the units it has with revolutes; transversal to the spin
+        while the ball stays within 180 degrees of u0, where det(Phi_y) keeps its sign)."""
         from .joints import quaternion_g
 
         q0 = self.assembled_samples[0]
@@ -325,7 +326,7 @@ class Mechanism:
             else:
                 b = next(b for b in self._joints.balls if b.name == f["ball"])
                 u0 = q0[b.coords] / np.linalg.norm(q0[b.coords])
-                c[b.coords] = quaternion_g(u0).T @ np.asarray(f["axis"], dtype=float)
+                c[b.coords] = 2.0 * quaternion_g(u0).T @ np.asarray(f["axis"], dtype=float)
                 name, c0 = f"{b.name}.spin", 0.0
             self._linear.append((name, c, c0))
             self.eliminated.append(dict(f, row=name))

@@ -87,10 +87,10 @@ def test_quaternion_derivatives_match_finite_differences():
             assert np.abs(J[: ls.ne] @ (np.zeros(lay.nq) + np.isin(np.arange(lay.nq), b.coords) * q)).max() < 1e-12
 
 
-def test_det_phi_y_is_8_per_ball_times_the_tangent_one():
-    """det(Phi_y) with quaternion coordinates and norm rows = +-8^(balls) det(Phi_y) in Pinocchio's
-    tangent coordinates (angular velocities), with one sign everywhere: the singularity function and
-    the working modes mean the same."""
+def test_det_phi_y_is_the_tangent_one():
+    """det(Phi_y) with quaternion coordinates and norm rows = +-det(Phi_y) in Pinocchio's tangent
+    coordinates (angular velocities), with one sign everywhere: the singularity function, the working
+    modes and the units of b = 1/det (so of b_max) mean what they mean with revolute joints."""
     lay, ls, model, data, ev = _lifted_model()
     ne = ls.ne + len(lay.balls)
     y = [lay.names.index(n) for n in ("base.x", "base.y", "base.qx", "base.qy", "base.qz", "base.qw", "s1.qx",
@@ -106,8 +106,9 @@ def test_det_phi_y_is_8_per_ball_times_the_tangent_one():
         J = ev(q, 1)[1]
         Jv = ls.evaluate_at(pin, model, data, lay.to_pinocchio(q), 1, 1.0)[1]
         ratios.append(np.linalg.det(J[:, y]) / np.linalg.det(Jv[:, y_tangent]))
-    # a constant factor: +-8 per ball, the sign fixed by where the norm rows and quaternion columns sit
-    assert abs(ratios[0]) == pytest.approx(64.0, rel=1e-8)
+    # +-1 (the norm row's scale cancels dv/dquat's factor 8 per ball), the sign fixed by where the
+    # norm rows and quaternion columns sit
+    assert abs(ratios[0]) == pytest.approx(1.0, rel=1e-8)
     np.testing.assert_allclose(ratios, ratios[0], rtol=1e-8)
 
 
