@@ -51,3 +51,24 @@ def test_the_architecture_page_names_every_module():
     for f in ENGINE + ["planner.py", "cli.py", "paper.py", "planners/", "viz/", "mechanism/joints.py",
                        "mechanism/loops.py", "contract.py"]:
         assert f.split("/")[-1] in text, f
+
+
+def test_angles_are_wrapped_in_one_place():
+    """Angle differences are wrapped by sfplanner/coords.py only (wrap, wrap_diff, wrap_columns):
+    no module writes the nearest-turn formula ``d - p round(d / p)`` itself."""
+    import re
+
+    formula = re.compile(r"round\(\s*\w+(\[[^\]]*\])?\s*/\s*(p|per|period\[\w+\]|TWO_PI|2\s*\*\s*(np|math)\.pi)\s*\)")
+    hits = [f"{f.relative_to(ROOT)}:{n}" for f in sorted(PKG.rglob("*.py")) if f.name != "coords.py"
+            for n, line in enumerate(f.read_text().splitlines(), 1) if formula.search(line)]
+    assert not hits, hits
+
+
+def test_the_engine_imports_no_private_kernel_of_another_module():
+    """The kernels one engine module calls from another are public (documented) there."""
+    for f in ENGINE:
+        tree = ast.parse((PKG / f).read_text())
+        private = [f"{node.module}.{a.name}" for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)
+                   and node.module not in ("__future__",) for a in node.names
+                   if a.name.startswith("_") and not a.name.startswith("__")]
+        assert not private, f"{f} imports {private}"
