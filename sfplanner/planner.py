@@ -309,6 +309,34 @@ def _densify_either_way(atlas: Atlas, chart_id: int, u0, u1, x0, x1, step: float
         raise
 
 
+#: Charts tried by :func:`_reach`, nearest first.
+MAX_REACH = 8
+
+
+def _reach(atlas: Atlas, x: np.ndarray, which: str, step: float) -> tuple[int, list[np.ndarray]] | None:
+    """For a query point x that no chart covers (:meth:`Atlas.locate` None): a chart k inside D,
+    on x's side of the locus, within 2 r, from whose center a straight walk on M
+    (:func:`~sfplanner.path.walk`: inside D, every chord certified; tried both ways) joins x; ``(k, points)`` with
+    the points after k's center ending with x (``which`` "goal") or after x ending with k's
+    center ("start"); None when no walk from the MAX_REACH nearest charts gets there."""
+    man, opt = atlas.manifold, atlas.options
+    near = [k for k in atlas.index.query_radius(x, 2.0 * opt.r)
+            if atlas.charts[k].in_domain and man.same_side(x, atlas.charts[k].center)]
+    near.sort(key=lambda k: (man.distance(x, atlas.charts[k].center), k))
+    tol, max_iter, coarse = min(opt.newton_tol, 1e-12), max(opt.newton_max_iter, 30), max(step, min(4 * step, opt.r))
+    with stage(f"the walk to the {which}"):
+        for k in near[:MAX_REACH]:
+            c = atlas.charts[k].center
+            for a, b in ((c, x), (x, c)):  # both ways: a walk steps in the tangent space of the point it leaves
+                w = walk(man, a, b, step, tol=tol, max_iter=max_iter, eps=opt.epsilon, coarse_step=coarse)
+                if w is None:
+                    continue
+                if (a is c) != (which == "goal"):  # the other direction: the same points reversed
+                    w = [*w[-2::-1], a]
+                return k, w
+    return None
+
+
 def _chart_at_end(atlas: Atlas, b: int, x1) -> int:
     """b when x1 is chart b's center (a center-to-center leg), else -1."""
     return b if np.array_equal(atlas.charts[b].center, x1) else -1
@@ -528,26 +556,50 @@ def plan_on_atlas(atlas: Atlas, q_start, q_goal, query: QueryOptions | None = No
     if not man.same_side(x_s, x_g):
         return _empty(man, "no_path", _opposite_sides(man, x_s, x_g), atlas, t0, params)
     loc_s = atlas.locate(x_s)
-    if loc_s is None:
+    reach_s = _reach(atlas, x_s, "start", step) if loc_s is None else None
+    if loc_s is None and reach_s is None:
         raise QueryError("start is not covered by this atlas (another component, or outside the part "
-                         "built); build an atlas from it")
+                         "built) and no straight walk on M reaches it from a chart nearby; build an atlas from it")
     loc_g = atlas.locate(x_g)
-    if loc_g is None:
-        if atlas.complete and atlas.n_numerical_failures:
-            return _inconclusive(man, atlas, t0, params, [], False, "the goal is not covered by this atlas, "
-                                 "but the atlas has holes where expansions failed")
+    reach_g = _reach(atlas, x_g, "goal", step) if loc_g is None else None
+    if loc_g is None and reach_g is None:
         if atlas.complete:
-            return _empty(man, "no_path", "no path: the goal is not in the start's component, which this "
-                          f"atlas covers exhaustively ({len(atlas)} charts)", atlas, t0, params)
+            near = atlas.index.query_radius(x_g, 2.0 * opts.r)
+            if not near:  # farther than 2 r from every chart: outside what the start's exhaustive atlas reached
+                return _empty(man, "no_path", "no path: the goal is not in the start's component, which this "
+                              f"atlas covers exhaustively ({len(atlas)} charts; the goal is farther than "
+                              f"2 r = {2 * opts.r:g} from every chart)", atlas, t0, params)
+            # Within 2 r of a chart but covered by none: no proof.  Henderson's charts cover M only to first
+            # order, and near the boundary of D a point of the start's component can fall between their
+            # polytopes (sinusoid, b_max 12, r 0.8: the goal 0.5 from a chart center, reached by sf.plan)
+            d = min(man.distance(x_g, atlas.charts[k].center) for k in near)
+            return _inconclusive(man, atlas, t0, params, [], False,
+                                 f"the goal is covered by no chart of this atlas (the nearest chart center is "
+                                 f"{d:.3g} away, r = {opts.r:g}) and no straight walk on M reaches it from the "
+                                 "charts nearby; an atlas built from the start covers its component only up to "
+                                 "such gaps, so this is no proof: sf.plan (or `sfplanner plan` without --atlas), "
+                                 "which opens a chart at the goal, decides")
         return _empty(man, "budget_exhausted", "the goal is not covered by this partial atlas; "
                       "no conclusion: build it with a larger budget", atlas, t0, params)
-    (cs, us), (cg, ug) = loc_s, loc_g
+    if loc_s is not None:
+        cs, us = loc_s
+    else:
+        assert reach_s is not None
+        cs, us = reach_s[0], np.zeros(man.d)
+    if loc_g is not None:
+        cg, ug = loc_g
+    else:
+        assert reach_g is not None
+        cg, ug = reach_g[0], np.zeros(man.d)
 
     def legs_for(chain):
         zero = np.zeros(man.d)
-        first = (cs, us, zero, x_s, atlas.charts[cs].center, (cs, cs))
-        last = (cg, zero, ug, atlas.charts[cg].center, x_g, (cg, cg))
-        return [first] + _center_legs(atlas, chain) + [last]
+        legs = _center_legs(atlas, chain)
+        if loc_s is not None:
+            legs = [(cs, us, zero, x_s, atlas.charts[cs].center, (cs, cs))] + legs
+        if loc_g is not None:
+            legs = legs + [(cg, zero, ug, atlas.charts[cg].center, x_g, (cg, cg))]
+        return legs
 
     chain, pts, n_blocked, failures, gave_up = _search_and_follow(
         atlas, cs, cg, step, expand=False, legs_for=legs_for, weight=qopts.heuristic_weight, smooth=bool(smooth))
@@ -558,6 +610,9 @@ def plan_on_atlas(atlas: Atlas, q_start, q_goal, query: QueryOptions | None = No
         if atlas.complete:
             return _empty(man, "no_path", "no path in this exhaustive atlas", atlas, t0, params)
         return _empty(man, "budget_exhausted", "no path in this partial atlas; no conclusion", atlas, t0, params)
+    if reach_s is not None or reach_g is not None:  # walks on M between a chart center and a point no chart covers
+        mid = pts if pts else [atlas.charts[cs].center]  # from x_s (located) or cs's center, to cg's center or x_g
+        pts = ([x_s] + reach_s[1][:-1] if reach_s is not None else []) + mid + (reach_g[1] if reach_g is not None else [])
     if len(pts) < 2:  # start and goal at the same chart center
         pts = [x_s, x_g]
     unchecked = _verified(man, pts, step, opts)

@@ -165,3 +165,47 @@ def test_the_cli_exits_3_on_inconclusive_and_lists_the_failures(tmp_path, capsys
     d = json.loads(out.read_text())
     assert d["status"] == "inconclusive" and d["n_failures"] >= len(d["failures"]) > 0
     assert all(len(f["x"]) == 4 and f["chart"] >= 0 for f in d["failures"])
+
+
+# -- a query point that no chart of a prebuilt atlas covers ------------------------------------------
+QS_SIN, QG_SIN = [0.0, 4.33, -0.38], [0.0, -4.33, -0.38]
+
+
+@pytest.fixture(scope="module")
+def coarse_sinusoid_atlas():
+    """The paper's sinusoid at r = 0.8: a complete atlas from the start in which no chart covers the
+    goal (it lies 0.5 from a chart center, near |b| = b_max, between the polytopes)."""
+    atlas = sf.build_atlas(sf.paper.sinusoid(), QS_SIN, b_max=12, r=0.8)
+    assert atlas.status == "complete"
+    x_g = planner.project_query(atlas.manifold, QG_SIN, "goal", 1e-2)
+    assert atlas.locate(x_g) is None  # what these tests are about
+    return atlas
+
+
+@pytest.mark.parametrize("start, goal", [(QS_SIN, QG_SIN), (QG_SIN, QS_SIN)], ids=["goal-uncovered", "start-uncovered"])
+def test_an_uncovered_query_point_reached_on_m_gives_a_checked_path(coarse_sinusoid_atlas, start, goal):
+    """Was "no path: the goal is not in the start's component" (a false no_path: sf.plan finds it).
+    Now a straight walk on M joins the point to a chart nearby; the path is checked here by
+    sf.verify_path (the mechanism's own phi/jacobian), its ends and its gaps."""
+    atlas = coarse_sinusoid_atlas
+    res = atlas.plan(start, goal, snap_tol=1e-2)
+    assert res.status == "found", res.message
+    mech = sf.paper.sinusoid()
+    v = sf.verify_path(mech, res.path, b_max=12)
+    assert v["ok"], v
+    x_s = planner.project_query(atlas.manifold, start, "start", 1e-2)
+    x_g = planner.project_query(atlas.manifold, goal, "goal", 1e-2)
+    np.testing.assert_allclose(res.path[0], x_s[:3], atol=1e-9)
+    np.testing.assert_allclose(res.path[-1], x_g[:3], atol=1e-9)
+    gaps = np.linalg.norm(np.diff(res.path, axis=0), axis=1)
+    assert gaps.max() <= 0.8 / 4 * (1 + 1e-9)
+
+
+def test_an_uncovered_goal_that_no_walk_reaches_is_inconclusive_not_no_path(coarse_sinusoid_atlas, monkeypatch):
+    """A goal that no chart covers is no proof of another component: without a walk that reaches it
+    the answer is "inconclusive" with the reason, never "no_path" (which stays for a goal farther
+    than 2 r from every chart: tests/engine/test_planner.py's other component)."""
+    monkeypatch.setattr(planner, "_reach", lambda atlas, x, which, step: None if which == "goal" else (0, []))
+    res = coarse_sinusoid_atlas.plan(QS_SIN, QG_SIN, snap_tol=1e-2)
+    assert res.status == "inconclusive"
+    assert "covered by no chart" in res.message and "no proof" in res.message
