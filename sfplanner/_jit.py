@@ -8,7 +8,9 @@ as plain loops.  Each process decides once, at import, how they run (environment
     numba's nopython JIT, compiled on the first call of each kernel and cached on disk
     (``cache=True``): the first run of a fresh install spends 10-30 s compiling, later runs load
     the cache in milliseconds.  When a kernel compiles, a line on stderr says so (once, when
-    stderr is a terminal).
+    stderr is a terminal).  A kernel cached by other package sources (a stamp beside numba's
+    cache records :func:`cache_key`) is compiled again: numba itself checks only the kernel's own
+    file, not its callees'.
 ``python``
     The kernels run as ordinary Python (what happens without numba): the same results
     (tests/engine/test_without_numba.py), 3-100x slower per kernel call.
@@ -47,6 +49,7 @@ _PKG = Path(__file__).resolve().parent
 STALE_LOCK = 900.0
 
 
+@functools.lru_cache(maxsize=1)
 def cache_key() -> str:
     """Names this installation's kernels: the numba and Python versions and every source file's
     size and modification time (an edited file gives a new key, hence a new warm-up)."""
@@ -157,8 +160,30 @@ if HAVE_NUMBA and MODE == "compile":
 def njit(fn):
     """``fn`` compiled by numba (nopython, nogil, cached) in ``compile`` mode, else ``fn`` itself."""
     if MODE == "compile":
-        return _numba_njit(cache=True, nogil=True)(fn)
+        disp = _numba_njit(cache=True, nogil=True)(fn)
+        _drop_if_stale(disp, fn)
+        return disp
     return fn
+
+
+def _drop_if_stale(disp, fn) -> None:
+    """Empty the kernel's numba cache when it was written by other sources than these.
+
+    numba checks a cached kernel only against the file that defines it, but a kernel has its
+    callees compiled in: after an edit of polytope.py alone, atlas.py's coordination kernel would
+    load with the old cut inside (seen in development; also a ``git pull`` of an editable install).
+    A stamp beside the cache names the :func:`cache_key` it was written for; another key empties
+    the kernel's index (numba then compiles it again) and writes the new stamp."""
+    try:
+        cache = disp._cache
+        stamp = Path(cache.cache_path) / f"{fn.__module__}.{fn.__qualname__}.sfplanner-key"
+        key = cache_key()
+        if stamp.is_file() and stamp.read_text() == key:
+            return
+        cache.flush()
+        stamp.write_text(key)
+    except (AttributeError, OSError):  # another numba, or nowhere to write: numba's own checks only
+        pass
 
 
 def excluding_compile_time(fn):

@@ -115,3 +115,31 @@ def test_uncompiled_kernels_plan_a_fixed_orientation_query():
     env = dict(os.environ, SFPLANNER_JIT="python", PYTHONPATH=str(ROOT))
     r = subprocess.run([sys.executable, "-c", code], env=env, cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0 and r.stdout.strip() == "found", r.stderr[-2000:]
+
+
+@pytest.mark.skipif(_jit.MODE != "compile", reason="the suite forces SFPLANNER_JIT=compile; this checks numba's cache")
+def test_a_kernel_cached_for_other_sources_is_compiled_again(tmp_path, monkeypatch):
+    """numba checks a cached kernel against its own file only; a kernel cached under another
+    cache_key (another state of the package's sources: a callee edited elsewhere) is emptied
+    from the cache, and the stamp names the new key."""
+    import importlib.util
+
+    src = tmp_path / "kmod.py"
+    src.write_text("def twice(x):\n    return 2 * x\n")
+    spec = importlib.util.spec_from_file_location("kmod_stale_cache", src)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    monkeypatch.setattr(_jit, "cache_key", lambda: "key-one")
+    k1 = _jit.njit(mod.twice)
+    assert k1(3) == 6
+    index = k1._cache._cache_file
+    assert index._load_index(), "compiled and saved"
+    stamp = Path(k1._cache.cache_path) / "kmod_stale_cache.twice.sfplanner-key"
+    assert stamp.read_text() == "key-one"
+    _jit.njit(mod.twice)  # same key: the cache is kept
+    assert index._load_index()
+    monkeypatch.setattr(_jit, "cache_key", lambda: "key-two")
+    k2 = _jit.njit(mod.twice)
+    assert not k2._cache._cache_file._load_index(), "emptied: numba compiles it again"
+    assert stamp.read_text() == "key-two"
+    assert k2(4) == 8
