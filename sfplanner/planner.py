@@ -301,9 +301,7 @@ def _densify_either_way(atlas: Atlas, chart_id: int, u0, u1, x0, x1, step: float
             pass
         # last: a straight walk on M from x0 to x1, each step in the tangent space of the point it
         # leaves (a fresh F_x at every step), checked like every path piece
-        opt = atlas.options
-        w = walk(atlas.manifold, x0, x1, step, tol=min(opt.newton_tol, 1e-12), max_iter=max(opt.newton_max_iter, 30),
-                 eps=opt.epsilon, coarse_step=max(step, min(4 * step, opt.r)))
+        w = _walk(atlas, x0, x1, step)
         if w is not None:
             return [x0] + w[:-1]
         raise
@@ -323,18 +321,25 @@ def _reach(atlas: Atlas, x: np.ndarray, which: str, step: float) -> tuple[int, l
     near = [k for k in atlas.index.query_radius(x, 2.0 * opt.r)
             if atlas.charts[k].in_domain and man.same_side(x, atlas.charts[k].center)]
     near.sort(key=lambda k: (man.distance(x, atlas.charts[k].center), k))
-    tol, max_iter, coarse = min(opt.newton_tol, 1e-12), max(opt.newton_max_iter, 30), max(step, min(4 * step, opt.r))
     with stage(f"the walk to the {which}"):
         for k in near[:MAX_REACH]:
             c = atlas.charts[k].center
             for a, b in ((c, x), (x, c)):  # both ways: a walk steps in the tangent space of the point it leaves
-                w = walk(man, a, b, step, tol=tol, max_iter=max_iter, eps=opt.epsilon, coarse_step=coarse)
+                w = _walk(atlas, a, b, step)
                 if w is None:
                     continue
                 if (a is c) != (which == "goal"):  # the other direction: the same points reversed
                     w = [*w[-2::-1], a]
                 return k, w
     return None
+
+
+def _walk(atlas: Atlas, xa: np.ndarray, xb: np.ndarray, step: float) -> list[np.ndarray] | None:
+    """:func:`~sfplanner.path.walk` from xa to xb with the tolerances of the planner's walks (the
+    densification's last retry, the walk to an uncovered start/goal)."""
+    opt = atlas.options
+    return walk(atlas.manifold, xa, xb, step, tol=min(opt.newton_tol, 1e-12), max_iter=max(opt.newton_max_iter, 30),
+                eps=opt.epsilon, coarse_step=max(step, min(4 * step, opt.r)))
 
 
 def _chart_at_end(atlas: Atlas, b: int, x1) -> int:

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import math
 import time
+from typing import Callable
 
 import numpy as np
 
@@ -105,6 +106,21 @@ def finish(man: Manifold, pts: list[np.ndarray], *, x_s: np.ndarray, x_g: np.nda
             return cand, info
         info["problems"].extend(why)
     return None, info
+
+
+def finisher(man: Manifold, *, x_s: np.ndarray, x_g: np.ndarray, step: float, r: float, epsilon: float,
+             smooth: bool) -> tuple[Callable[[list[np.ndarray]], list[np.ndarray] | None], dict]:
+    """``(accept, kept)``: ``accept(pts)`` is :func:`finish` of a joined tree path (the points, or
+    None to refuse it), and ``kept`` holds the info of its last call (the randomized planners'
+    ``accept`` argument of :meth:`~sfplanner.planners.rrt.BiRRT.run`)."""
+    kept: dict = {}
+
+    def accept(pts: list[np.ndarray]) -> list[np.ndarray] | None:
+        out, info = finish(man, pts, x_s=x_s, x_g=x_g, step=step, r=r, epsilon=epsilon, smooth=smooth)
+        kept.update(info)
+        return out
+
+    return accept, kept
 
 
 def _length(man: Manifold, pts: list[np.ndarray]) -> float:

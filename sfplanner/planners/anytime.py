@@ -56,13 +56,7 @@ def plan_anytime(man: Manifold, opts, x_s: np.ndarray, x_g: np.ndarray, *, q_sta
     best_pts, best_len, best_cost, lower = None, math.inf, math.inf, 0.0
     history: list[dict] = []
     deadline = None if opts.time_limit is None else t0 + RRT_SHARE * opts.time_limit
-    kept: dict = {}
-
-    def accept(pts):
-        out, info = _common.finish(man, pts, x_s=x_s, x_g=x_g, step=step, r=opts.r, epsilon=opts.epsilon,
-                                   smooth=smooth)
-        kept.update(info)
-        return out
+    accept, kept = _common.finisher(man, x_s=x_s, x_g=x_g, step=step, r=opts.r, epsilon=opts.epsilon, smooth=smooth)
 
     first = rrt.search(man, x_s, x_g, r=opts.r, epsilon=opts.epsilon, step=step, seed=rrt._rng(seed),
                        max_charts=opts.max_charts, deadline=deadline, max_samples=RRT_SAMPLES,

@@ -655,13 +655,7 @@ def plan_rrt(man: Manifold, opts, x_s: np.ndarray, x_g: np.ndarray, *, q_start, 
 
     deadline = None if opts.time_limit is None else t0 + opts.time_limit
     samples = max_samples if opts.time_limit is None else 2**62
-    kept: dict = {}
-
-    def accept(pts):
-        out, info = _common.finish(man, pts, x_s=x_s, x_g=x_g, step=step, r=opts.r, epsilon=opts.epsilon,
-                                   smooth=smooth)
-        kept.update(info)
-        return out
+    accept, kept = _common.finisher(man, x_s=x_s, x_g=x_g, step=step, r=opts.r, epsilon=opts.epsilon, smooth=smooth)
 
     t_search = time.perf_counter()
     res = search(man, x_s, x_g, r=opts.r, epsilon=opts.epsilon, step=step, seed=_rng(seed),
