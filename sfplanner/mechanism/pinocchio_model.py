@@ -30,7 +30,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from ..coords import index_of
-from ..errors import MechanismError
+from ..errors import MechanismError, SfPlannerError, bad_value, checked_call, function_failed, stage
 from . import assembly
 from .joints import INFINITE_LIMIT, PERIODIC_SPAN, TWO_PI, JointLayout  # noqa: F401  (re-exported)
 from .loops import Loop, LoopSet, resolve_loops
@@ -55,6 +55,9 @@ class MechanismWarning(UserWarning):
     """Something was loaded in a degraded way (e.g. meshes missing); the mechanism is usable."""
 
 ZERO_ROW_TOL = assembly.ZERO_ROW_TOL
+#: The stage :meth:`Mechanism.assemble` (and :meth:`~Mechanism.complete`) names in the errors of the
+#: mechanism's functions (:func:`sfplanner.errors.stage`).
+ASSEMBLY_STAGE = "the assembly (complete)"
 
 
 class Mechanism:
@@ -512,7 +515,10 @@ class Mechanism:
         (+1 or -1, the sign of det(Phi_y)), an assembly in another mode or outside D is retried
         from up to MODE_ATTEMPTS random values of the free coordinates in D (seeded by ``seed``);
         a :class:`MechanismError` says which modes were found if none matches.  Raises
-        :class:`MechanismError` if Newton does not converge.
+        :class:`MechanismError` if Newton does not converge.  The mechanism's functions (a
+        subclass's own ``evaluate``, ``jacobian``, ``phi``) that fail give the errors of every
+        other stage (:func:`~sfplanner.errors.checked_call`), naming the function, the stage
+        :data:`ASSEMBLY_STAGE` and q.
         """
         if mode is not None and mode not in (1, -1):
             raise MechanismError(f"{self.source}: complete(mode=...): expected +1 or -1 (the sign of "
@@ -527,10 +533,16 @@ class Mechanism:
             raise MechanismError(f"{self.source}: complete(): guess/fixed contain non-finite values")
         if held.all():
             raise MechanismError(f"{self.source}: complete(): every coordinate is fixed; nothing to solve")
+        with stage(ASSEMBLY_STAGE):
+            return self._assemble(q, held, mode, tol, max_iter, seed)
+
+    def _assemble(self, q: np.ndarray, held: np.ndarray, mode: int | None, tol: float, max_iter: int,
+                  seed: int) -> assembly.Assembly:
+        """:meth:`assemble` from the checked guess ``q`` (nq,) with ``held`` (nq bool) coordinates."""
         start = q.copy()
-        q, res, ok = assembly.newton(self.evaluate, q, held, tol=tol, max_iter=max_iter)
+        q, res, ok = assembly.newton(self._checked_evaluate, q, held, tol=tol, max_iter=max_iter)
         if not ok:
-            worst = self.rows[int(np.argmax(np.abs(self.phi(q))))]
+            worst = self.rows[int(np.argmax(np.abs(checked_call("phi", self.phi, q.copy(), (self.ne,)))))]
             held_names = {self.names[i]: float(q[i]) for i in np.nonzero(held)[0]}
             raise MechanismError(
                 f"{self.source}: complete(): Newton did not converge in {max_iter} iterations (max |Phi| = "
@@ -545,7 +557,7 @@ class Mechanism:
         for _ in range(assembly.MODE_ATTEMPTS):
             q = start.copy()
             q[~held] = self._random_q(rng)[~held]
-            q, _, ok = assembly.newton(self.evaluate, q, held, tol=tol, max_iter=max_iter)
+            q, _, ok = assembly.newton(self._checked_evaluate, q, held, tol=tol, max_iter=max_iter)
             if ok:
                 other = self._classify(q)
                 if other.mode == mode and not other.outside:
@@ -556,9 +568,28 @@ class Mechanism:
                              f"{mode:+d} found from the guess and {assembly.MODE_ATTEMPTS} random restarts (found: "
                              f"{', '.join(modes)}). Fix: give a guess in that working mode, or other fixed values")
 
+    def _checked_evaluate(self, q: np.ndarray, order: int = 1) -> tuple[np.ndarray, ...]:
+        """:meth:`evaluate` (a subclass's own, if it has one) for the assembly's Newton iteration: a
+        raise is the MechanismError naming ``evaluate``, the stage and q
+        (:func:`~sfplanner.errors.function_failed`); None, too few arrays or wrong shapes a
+        BadValueError; NaN/inf a NumericalError (:func:`~sfplanner.errors.checked_call`)."""
+        try:
+            out = self.evaluate(q.copy(), order)
+        except SfPlannerError:
+            raise
+        except Exception as exc:  # a user subclass's evaluate raised: named, with the stage and q
+            raise function_failed("evaluate", q, exc) from exc
+        if not isinstance(out, (tuple, list)) or len(out) < order + 1:
+            raise bad_value("evaluate", q, "None" if out is None else f"a {type(out).__name__} of "
+                            f"{len(out) if isinstance(out, (tuple, list)) else 'no'} arrays",
+                            f"a tuple of {order + 1} arrays (phi, J)")
+        shapes = [(self.ne,), (self.ne, self.nq)]
+        return tuple(checked_call(f"evaluate (its {n})", lambda _q, a=a: a, q, sh)
+                     for n, a, sh in zip(("phi", "jacobian"), out[: order + 1], shapes))
+
     def _classify(self, q: np.ndarray) -> assembly.Assembly:
         q, outside = assembly.into_domain(q, self.lower, self.upper, self.periodic)
-        Jy = self.jacobian(q)[:, self.unactuated]
+        Jy = checked_call("jacobian", self.jacobian, q.copy(), (self.ne, self.nq))[:, self.unactuated]
         det = float(np.linalg.det(Jy))
         m = 0 if assembly.numerical_rank(Jy) < self.ne else int(np.sign(det))
         return assembly.Assembly(q, m, det, tuple(self.names[k] for k in outside))

@@ -27,6 +27,7 @@ import pytest
 
 import sfplanner as sf
 from sfplanner.cli import EXIT_DATA, main
+from sfplanner.demos import shipped
 from sfplanner.errors import BadValueError, current_stage
 
 from tests.implicit_models import Q_G, Q_S
@@ -356,3 +357,68 @@ def test_a_query_on_an_existing_atlas(kind):
     except sf.SfPlannerError as exc:
         outcome = exc
     assert_answer(outcome, names, kind, "densification", raised_nan=False, nan_status="inconclusive")
+
+
+# -- a user subclass of the Pinocchio-backed Mechanism: complete() ------------------------------
+@functools.lru_cache(maxsize=None)
+def _fourbar() -> sf.Mechanism:
+    import warnings
+
+    pytest.importorskip("pinocchio")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # meshes missing
+        return sf.load_mechanism(shipped("fourbar.yaml"))
+
+
+class FaultyLinkage(sf.Mechanism):
+    """A user's subclass of the Pinocchio mechanism whose ``phi``, ``jacobian`` or ``evaluate``
+    (``which``) goes through ``fault`` (the loaded four-bar's state, shared: no model is rebuilt)."""
+
+    def __init__(self, base: sf.Mechanism, fault: Fault, which: str) -> None:  # no super().__init__: a copy
+        self.__dict__.update(base.__dict__)
+        self.fault, self.which = fault, which
+        self._phi_f = fault.wrap(super().phi) if which == "phi" else super().phi
+        self._jac_f = fault.wrap(super().jacobian) if which == "jacobian" else super().jacobian
+
+    def phi(self, q):
+        return self._phi_f(q)
+
+    def jacobian(self, q):
+        return self._jac_f(q)
+
+    def evaluate(self, q, order=1):
+        out = super().evaluate(q, order)
+        if self.which != "evaluate" or not self.fault.fires(q):
+            return out
+        kind = self.fault.kind
+        if kind == "raise":
+            raise RuntimeError("sensor unplugged")
+        if kind == "none":
+            return None
+        if kind == "shape":
+            return (np.append(out[0], 0.0),) + tuple(out[1:])
+        return (np.full_like(out[0], np.nan),) + tuple(out[1:])
+
+
+@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("which", ["phi", "jacobian", "evaluate"])
+def test_complete_of_a_pinocchio_subclass(which, kind):
+    """``complete()`` (Newton through ``evaluate``, the mode through ``jacobian``, the report of a
+    Newton that did not converge through ``phi``) gives the error of every other stage, naming the
+    function, the stage "the assembly (complete)" and q; a clean run assembles."""
+    base = _fourbar()
+    fault = Fault()
+    mech = FaultyLinkage(base, fault, which)
+    crank = base.names[int(base.actuated[0])]
+    fault.arm(None)
+    q = mech.complete(fixed={crank: 1.0})
+    assert np.abs(base.phi(q)).max() < 1e-9 and q[int(base.actuated[0])] == 1.0
+    # phi is read only when Newton does not converge: one iteration from away from the closure
+    max_iter = 1 if which == "phi" else 60
+    fault.arm(kind, after=0)
+    try:
+        outcome = mech.complete(fixed={crank: 1.3}, guess=q, max_iter=max_iter)
+    except sf.SfPlannerError as exc:
+        outcome = exc
+    assert fault.calls > 0 and set(fault.stages) == {"the assembly (complete)"}, fault.stages
+    assert_answer(outcome, {which}, kind, "the assembly (complete)", raised_nan=True, nan_status="")
