@@ -215,11 +215,15 @@ class Manifold:
 
     # -- equations -----------------------------------------------------------------
     def _mech_eval(self, q: np.ndarray, order: int):
-        name = "phi or jacobian (in evaluate_for_det)"
-        try:
-            if order == 2 and self._eval_det is not None:
+        if order == 2 and self._eval_det is not None:
+            try:
                 return self._eval_det(q)
-            name = "evaluate"
+            except SfPlannerError:
+                raise
+            except Exception as exc:  # noqa: BLE001 - which of phi, jacobian: _det_eval_failed says
+                raise self._det_eval_failed(q, exc) from exc
+        name = "evaluate"
+        try:
             if self._eval is not None:
                 return self._eval(q, order)
             m = self.mech
@@ -237,6 +241,18 @@ class Manifold:
             raise
         except Exception as exc:  # a user function raised mid-plan: a MechanismError, as at construction
             raise function_failed(name, q, exc) from exc
+
+    def _det_eval_failed(self, q: np.ndarray, exc: Exception) -> Exception:
+        """The error for an ``evaluate_for_det`` that raised at q: it computes H from the
+        mechanism's phi and jacobian, so the error is that of the one of them that fails at q now
+        (:meth:`_culprit`: raises, returns None, a wrong shape or NaN), as on the other paths; where
+        both are fine at q itself (they failed only at the nearby points of the differences), the
+        MechanismError of "phi or jacobian (in evaluate_for_det)"."""
+        q = np.array(q, dtype=float)
+        err = self._culprit(q, order=1)
+        if err is not None:
+            return err
+        return function_failed("phi or jacobian (in evaluate_for_det, both fine at q itself)", q, exc)
 
     def _into_failed(self, q: np.ndarray, exc: Exception) -> Exception:
         """The error for an ``evaluate_into`` that raised (SfPlannerErrors pass unchanged)."""
@@ -513,13 +529,13 @@ class Manifold:
         NumericalError naming the function (or whatever else its functions do wrong there now)."""
         return self._eval_error(NONFINITE, np.asarray(q, dtype=float))
 
-    def _culprit(self, q: np.ndarray) -> Exception | None:
-        """The error of the first of the mechanism's phi, jacobian, hessian (as far as F_x needs)
-        that raises at q, returns None, an array of the wrong shape or a non-finite value; None
-        when they are all fine."""
+    def _culprit(self, q: np.ndarray, order: int | None = None) -> Exception | None:
+        """The error of the first of the mechanism's phi, jacobian, hessian (up to ``order``,
+        default as far as F_x needs) that raises at q, returns None, an array of the wrong shape or
+        a non-finite value; None when they are all fine."""
         ne, nq = self.ne, self.nq
         shapes = {"phi": (ne,), "jacobian": (ne, nq), "hessian": (ne, nq, nq)}
-        for name in ("phi", "jacobian", "hessian")[: self._order + 1]:
+        for name in ("phi", "jacobian", "hessian")[: (self._order if order is None else order) + 1]:
             fn = getattr(self.mech, name, None)
             if fn is None:
                 continue

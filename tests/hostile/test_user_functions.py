@@ -1,7 +1,9 @@
 """User functions that fail mid-plan: the same answer at every stage of every planner.
 
-The matrix: the user's function (``phi``, ``jacobian``, ``hessian`` of an ImplicitMechanism; a
-Python ``evaluate_into``; a mechanism class written from scratch) x the failure (raises, returns
+The matrix: the user's function (``phi``, ``jacobian``, ``hessian`` of an ImplicitMechanism; its
+``phi``, ``jacobian`` without a hessian, read through ``evaluate_for_det``; a Python
+``evaluate_into``; a mechanism class written from scratch; ``complete()`` of a subclass of the
+Pinocchio mechanism) x the failure (raises, returns
 None, returns an array of the wrong shape, returns NaN) x the stage (the start, the goal, the A*
 search, the shortcut, densification, the final check; the randomized and the anytime planners;
 build_atlas, verify_path, Atlas.load) x the planner.  Each fault starts at a given call: a first,
@@ -143,6 +145,12 @@ def make(variant: str, which: str) -> tuple[object, Fault, set[str]]:
         mech = sf.ImplicitMechanism(fns["phi"], ["q1", "q2"], LOWER, UPPER, jacobian=fns["jacobian"],
                                     hessian=fns["hessian"], names=NAMES)
         names = {which}
+    elif variant == "det":  # no hessian: the engine's order 2 is the mechanism's evaluate_for_det
+        fns = {"phi": phi, "jacobian": jacobian}
+        fns[which] = fault.wrap(fns[which])
+        mech = sf.ImplicitMechanism(fns["phi"], ["q1", "q2"], LOWER, UPPER, jacobian=fns["jacobian"], names=NAMES)
+        assert mech.evaluate_for_det is not None
+        names = {which}
     elif variant == "into":
         mech = sf.ImplicitMechanism(phi, ["q1", "q2"], LOWER, UPPER, jacobian=jacobian, hessian=hessian,
                                     names=NAMES, evaluate_into=fault.wrap_into(evaluate_into))
@@ -189,6 +197,7 @@ def faulty_run(variant: str, which: str, kind: str, stage: str, planner: str = "
 def assert_named(exc: BaseException, names: set[str], stage: str) -> None:
     msg = str(exc)
     assert any(f"the mechanism's {n}" in msg for n in names), msg
+    assert "phi or jacobian" not in msg, msg  # the function that failed, not a guess
     assert f"during {stage} at q = [" in msg, msg
     assert "\n" not in msg
 
@@ -235,6 +244,36 @@ def test_every_user_function_at_the_astar_stages(variant, which, stage):
     for kind in kinds:
         outcome, names = faulty_run(variant, which, kind, stage)
         assert_answer(outcome, names, kind, stage, raised_nan=stage == "the goal", nan_status="inconclusive")
+
+
+@pytest.mark.parametrize("which", ["phi", "jacobian"])
+@pytest.mark.parametrize("stage", ["the goal", "the A* search", "densification"])
+def test_phi_or_jacobian_read_through_evaluate_for_det(stage, which):
+    """Without a hessian, the engine's second derivatives come from the mechanism's
+    ``evaluate_for_det`` (differences of the given jacobian): the error names the one of phi and
+    jacobian that failed, as every other path does."""
+    for kind in KINDS:
+        outcome, names = faulty_run("det", which, kind, stage)
+        assert_answer(outcome, names, kind, stage, raised_nan=stage == "the goal", nan_status="inconclusive")
+
+
+def test_an_evaluate_for_det_that_fails_where_phi_and_jacobian_do_not():
+    """A mechanism's own ``evaluate_for_det`` that raises where its phi and jacobian are fine at q
+    (e.g. at the nearby points of its differences): the MechanismError says so, naming both."""
+    from sfplanner.manifold import Manifold
+
+    mech = UserMechanism(Fault(), "phi")
+
+    def evaluate_for_det(q):
+        raise RuntimeError("sensor unplugged")
+
+    mech.evaluate_for_det = evaluate_for_det
+    x = np.append(Q_S, 1.0 / (12.0 * np.linalg.det(jacobian(Q_S)[:, [2]])))
+    with pytest.raises(sf.MechanismError) as info:
+        Manifold(mech, b_max=12.0).F_and_jacobian(x)
+    assert "the mechanism's phi or jacobian (in evaluate_for_det, both fine at q itself) failed at q = [" \
+        in str(info.value), info.value
+    assert isinstance(info.value.__cause__, RuntimeError)
 
 
 @pytest.mark.parametrize("planner,stage", [
