@@ -32,10 +32,10 @@ import time
 
 from .run import DOC, RESULTS, ROOT, machine
 
-VARIANTS = ("phi", "phi+J", "phi+J qn", "phi+J+H", "sympy", "hand-fused")
+VARIANTS = ("phi", "phi+J", "phi+J qn", "phi+J+H", "phi compiled", "phi+J compiled", "sympy", "hand-fused")
 QUERIES = ("sinusoid", "rrr_fixed", "rrr_mode_change")
 #: The issue's targets: time per chart at most this many times hand-fused's.
-TARGETS = {"phi": 3.0, "phi+J": 1.5, "sympy": 1.2}
+TARGETS = {"phi": 3.0, "phi+J": 1.5, "phi compiled": 3.0, "phi+J compiled": 1.5, "sympy": 1.2}
 OMPL_VARIANTS = ("phi+J", "hand-fused")
 
 

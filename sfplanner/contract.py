@@ -22,9 +22,10 @@ reads; preferred for order 2), ``evaluate_rows(Q, order)`` (phi (m, ne), J (m, n
 H (m, ne, nq, nq) exact on ``[:, :, y, :]`` at the rows of Q (m, nq) in few calls: the engine's checks of
 whole paths), ``quasi_newton`` (True: Newton projections take the Hessian of their
 first iterate, and an exact one where they converge),
-``complete(fixed=..., guess=...)`` (the CLI completes a partial configuration), ``source`` (the
-file an atlas records), ``defaults`` (planner defaults from YAML).  The engine never imports a
-mechanism module: this Protocol is the whole interface between the two layers.
+``into_from_functions`` (True: ``evaluate_into`` is compiled from the mechanism's own
+``phi``/``jacobian``/``hessian``, so errors name those), ``complete(fixed=..., guess=...)`` (the CLI
+completes a partial configuration), ``source`` (the file an atlas records), ``defaults`` (planner
+defaults from YAML).  The engine never imports a mechanism module: this Protocol is the whole interface between the two layers.
 """
 from __future__ import annotations
 

@@ -155,6 +155,8 @@ class Manifold:
         self._qn_H: np.ndarray | None = None
         # the mechanism's (q, params, phi, J, H) -> None, if any: the Newton loop evaluates into these arrays
         self._into = getattr(mech, "evaluate_into", None)
+        # compiled from the mechanism's phi/jacobian/hessian (compile=True): errors name those
+        self._into_from_functions = bool(getattr(mech, "into_from_functions", False))
         #: perf_counter() time after which every Newton projection (eq. 9) raises BudgetExhausted
         #: (:meth:`check_deadline`; set by the planner for ``time_limit``, None: no limit).
         self.deadline: float | None = None
@@ -255,8 +257,18 @@ class Manifold:
         return function_failed("phi or jacobian (in evaluate_for_det, both fine at q itself)", q, exc)
 
     def _into_failed(self, q: np.ndarray, exc: Exception) -> Exception:
-        """The error for an ``evaluate_into`` that raised (SfPlannerErrors pass unchanged)."""
-        return exc if isinstance(exc, SfPlannerError) else function_failed("evaluate_into", q, exc)
+        """The error for an ``evaluate_into`` that raised (SfPlannerErrors pass unchanged); for one
+        compiled from the mechanism's own functions (``into_from_functions``), the error of the
+        function that fails at q, named as the user wrote it."""
+        if isinstance(exc, SfPlannerError):
+            return exc
+        if self._into_from_functions:
+            err = self._culprit(np.array(q, dtype=float))
+            if err is not None:
+                return err
+            return function_failed("phi/jacobian compiled by numba (compile=True; the Python functions "
+                                   "do not fail here)", q, exc)
+        return function_failed("evaluate_into", q, exc)
 
     def det_y(self, q: np.ndarray) -> float:
         """det(Phi_y(q))."""
@@ -509,7 +521,7 @@ class Manifold:
         BadValueError (None, a wrong shape: raised), a NumericalError (NaN/inf: a failure at this
         point, :func:`point_failure`) or the MechanismError of a function that raised now."""
         q = np.array(x[: self.nq], dtype=float)
-        err = self._into_culprit(q) if self._into is not None else self._culprit(q)
+        err = self._into_culprit(q) if self._into is not None and not self._into_from_functions else self._culprit(q)
         if err is not None:
             return err
         if status == BAD_SHAPE:  # the separate functions are fine: the fused one is not

@@ -1,6 +1,8 @@
 """The paper's example mechanisms written as implicit equations (shared by the tests)."""
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 import sfplanner as sf
@@ -122,6 +124,9 @@ def rrr_builders():
         "phi+J": lambda: sf.ImplicitMechanism(rrr_phi, act, RRR_LOWER, RRR_UPPER, jacobian=rrr_jac, **kw),
         "phi+J+H": lambda: sf.ImplicitMechanism(rrr_phi, act, RRR_LOWER, RRR_UPPER, jacobian=rrr_jac,
                                                 hessian=rrr_hess, **kw),
+        "phi compiled": lambda: sf.ImplicitMechanism(rrr_phi, act, RRR_LOWER, RRR_UPPER, compile=True, **kw),
+        "phi+J compiled": lambda: sf.ImplicitMechanism(rrr_phi, act, RRR_LOWER, RRR_UPPER, jacobian=rrr_jac,
+                                                       compile=True, **kw),
         "sympy": sympy_form,
         "hand-fused": threerrr.paper_mechanism,
     }
@@ -145,16 +150,26 @@ def sinusoid_builders():
         "phi+J": lambda: sf.ImplicitMechanism(sinusoid_phi, [0, 1], m.lower, m.upper, jacobian=jac, **box),
         "phi+J+H": lambda: sf.ImplicitMechanism(sinusoid_phi, [0, 1], m.lower, m.upper, jacobian=jac,
                                                 hessian=hess, **box),
+        "phi compiled": lambda: sf.ImplicitMechanism(sinusoid_phi, [0, 1], m.lower, m.upper, compile=True, **box),
+        "phi+J compiled": lambda: sf.ImplicitMechanism(sinusoid_phi, [0, 1], m.lower, m.upper, jacobian=jac,
+                                                       compile=True, **box),
         "sympy": sympy_form,
         "hand-fused": sinusoid,
     }
 
 
+@functools.lru_cache(maxsize=None)
+def _compiled(query: str, variant: str):
+    """The compile=True mechanisms, made once per test process (numba compiles each in ~2-4 s); no test
+    changes a mechanism it plans on."""
+    return (rrr_builders() if query == "rrr" else sinusoid_builders())[variant]()
+
+
 def rrr_variants():
-    """{name: mechanism} of :func:`rrr_builders`."""
-    return {k: f() for k, f in rrr_builders().items()}
+    """{name: mechanism} of :func:`rrr_builders` (the compiled ones shared within a process)."""
+    return {k: _compiled("rrr", k) if k.endswith("compiled") else f() for k, f in rrr_builders().items()}
 
 
 def sinusoid_variants():
-    """{name: mechanism} of :func:`sinusoid_builders`."""
-    return {k: f() for k, f in sinusoid_builders().items()}
+    """{name: mechanism} of :func:`sinusoid_builders` (the compiled ones shared within a process)."""
+    return {k: _compiled("sinusoid", k) if k.endswith("compiled") else f() for k, f in sinusoid_builders().items()}

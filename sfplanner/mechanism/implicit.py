@@ -140,6 +140,17 @@ class ImplicitMechanism:
         is redone exactly): fewer Hessian evaluations where they are costly (computed ones, Python
         callbacks), more iterations. The iterates, hence the atlas, differ from the default at the
         level of the Newton tolerance.
+    compile:
+        Default False. True compiles ``phi`` (and ``jacobian``/``hessian`` when given) with numba
+        into one ``evaluate_into`` kernel (:mod:`sfplanner.mechanism.compiled`) that the engine's
+        Newton loop calls: the speed of a hand-written kernel for functions written with NumPy
+        arrays and the NumPy/math functions numba supports. Compiling takes ~0.4-0.8 s per
+        function when the mechanism is made; a function numba cannot compile is a
+        :class:`MechanismError` naming it. The kernel is checked against the Python functions at
+        the probe points (phi and J to 1e-9, the second derivatives against differences), and the
+        mechanism's ``phi``/``jacobian``/``hessian`` stay the Python functions. numba freezes the
+        globals the functions read when the mechanism is made: make a new one after changing them.
+        Not combinable with ``evaluate``/``evaluate_into`` (already fused).
     """
 
     def __init__(
@@ -157,6 +168,7 @@ class ImplicitMechanism:
         evaluate_params: Sequence[float] = (),
         check_derivatives: bool = True,
         quasi_newton: bool = False,
+        compile: bool = False,
     ) -> None:
         if not callable(phi):
             raise MechanismError("phi must be a callable q -> Phi(q)")
@@ -254,6 +266,14 @@ class ImplicitMechanism:
         self.quasi_newton = bool(quasi_newton)
         if check_derivatives:
             self._check_derivatives(probes, fused_name)
+        #: Whether ``evaluate_into`` is compiled from this mechanism's own phi/jacobian/hessian
+        #: (``compile=True``): the engine then names those Python functions in its errors.
+        self.into_from_functions = False
+        if compile:
+            if evaluate is not None or evaluate_into is not None:
+                raise MechanismError("compile=True compiles phi/jacobian/hessian; it cannot be combined with "
+                                     "evaluate or evaluate_into (already fused): leave one of them out")
+            self._compile(probes)
 
     # -- how the derivatives are obtained, and their checks ----------------------
     def _probe_points(self, q0: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> list[np.ndarray]:
@@ -437,6 +457,45 @@ class ImplicitMechanism:
                                              lambda q: fused(q.copy(), 1)[1], qp, (ne, nq, nq), what="hessian")
             except _Undefined:
                 continue  # a function failed or was not finite near this probe point: check at the others
+
+    def _compile(self, probes: list[np.ndarray]) -> None:
+        """compile=True: the fused numba kernel of the given functions, checked at the probe points
+        against them (phi, J to 1e-9; the entries of H it writes against the Python second
+        derivatives, H[:, y, :] of :attr:`evaluate_for_det` or the given hessian, to 1e-6 relative,
+        1e-3 when both are differences of a Jacobian that is itself differences of phi)."""
+        from .compiled import compile_into
+
+        ne, nq, y = self.ne, self.nq, self.unactuated
+        built = compile_into(self._phi, self._jac, self._hess, nq, ne, y, probes[0])
+        into = built.evaluate_into
+        label = "phi/jacobian compiled by numba (compile=True)"
+        # both sides' second derivatives are differences of differences of phi (truncation ~1e-5) when
+        # the Jacobian itself is differences; otherwise both are exact or one difference of an exact J
+        rtol_h = 1e-3 if "Richardson" in built.jacobian else 1e-6
+        for qp in probes:
+            out = (np.full(ne, np.nan), np.full((ne, nq), np.nan), np.full((ne, nq, nq), np.nan))
+            try:
+                into(qp.copy(), np.zeros(0), *out)
+                want = (self.evaluate_for_det or (lambda v: self.evaluate(v, 2)))(qp.copy())
+                want = tuple(np.asarray(a, dtype=float) for a in want)
+            except Exception:  # noqa: BLE001 - not defined at this probe point (q0 is): skip it
+                continue
+            _tight(label, "phi", out[0], want[0].reshape(-1), qp)
+            _tight(label, "the jacobian", out[1], want[1].reshape(ne, nq), qp)
+            got_h = out[2] if built.hessian_entries == "all" else out[2][:, y, :]
+            want_h = want[2] if built.hessian_entries == "all" else want[2][:, y, :]
+            scale = max(1.0, float(np.abs(want_h).max(initial=0.0)))
+            bad = ~(np.abs(got_h - want_h) <= rtol_h * scale)
+            if bad.any():
+                i = tuple(int(v) for v in np.argwhere(bad)[0])
+                raise MechanismError(f"{label}: its second derivatives disagree with the Python ones at the probe "
+                                     f"point q = {qp.tolist()}: entry {i} is {float(got_h[i])!r}, expected "
+                                     f"{float(want_h[i])!r}; leave compile=False")
+        self.evaluate_into = into
+        self.evaluate_params = np.zeros(0)
+        self.into_from_functions = True
+        self.derivatives = {"jacobian": built.jacobian, "hessian": built.hessian,
+                            "compiled": f"numba kernel (exact H entries: {built.hessian_entries})"}
 
     @classmethod
     def from_sympy(cls, exprs, symbols, actuated, lower, upper, **options) -> "ImplicitMechanism":

@@ -1,0 +1,233 @@
+"""``ImplicitMechanism(..., compile=True)``: a user's NumPy ``phi``/``jacobian``/``hessian`` compiled
+by numba into one ``evaluate_into`` kernel, the form the paper's hand-written sinusoid has.
+
+A plain NumPy function called from the engine's Newton loop costs its interpretation, ~5-25 us per
+call for the paper's 3-RRR (eq. 13), against ~1 us for a compiled kernel; the engine evaluates the
+equations about 4-6 times per chart.  numba compiles such functions as they are when they use only
+what its nopython mode supports (NumPy arrays, math and most of NumPy's functions, loops; no Python
+objects, no SciPy).  :func:`compile_into` compiles each given function (numba freezes the globals
+they read at that moment), then builds the fused kernel around them:
+
+* Phi: the compiled ``phi``;
+* Phi_q: the compiled ``jacobian``; without one, the complex step of ``phi``
+  (``Im phi(q + i h e_k) / h``, h = 1e-20, exact to rounding) when numba compiles ``phi`` for
+  complex input, else Richardson-extrapolated central differences of ``phi`` (as
+  :mod:`~sfplanner.mechanism.derivatives` does in Python);
+* Phi_qq: the compiled ``hessian`` (all entries); without one, only what the derivative of
+  det(Phi_y) reads (eq. 6's Jacobian): ``H[:, y, :]`` and, by symmetry, ``H[:, :, y]``, each
+  direction ``e_y`` by the complex step of a complex-safe ``jacobian``, else by one central
+  difference of Phi_q (step eps^(1/3) max(1, |q_k|)); the other entries are 0.
+
+The caller (:class:`~sfplanner.mechanism.implicit.ImplicitMechanism`) checks the kernel against the
+Python functions at its probe points before it is used, and the mechanism's ``phi``/``jacobian``/
+``hessian`` stay the user's Python functions (what error messages name and what an independent
+check evaluates).  No on-disk cache: a cached kernel would keep the values of globals from another
+run; compiling costs ~0.4-0.8 s per function and form, once per mechanism.
+"""
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from ..errors import MechanismError
+from .derivatives import CHECK_STEP, COMPLEX_STEP, HESSIAN_STEP
+
+
+@dataclass(frozen=True)
+class CompiledInto:
+    """The fused kernel and how it obtains each derivative (words, for ``mech.derivatives``)."""
+
+    evaluate_into: Callable
+    jacobian: str
+    hessian: str
+    #: The entries of H the kernel writes exactly: "all", or "H[:, y, :] and H[:, :, y]".
+    hessian_entries: str
+
+
+def _numba():
+    try:
+        import numba
+    except ImportError:  # pragma: no cover - numba is a core dependency
+        raise MechanismError("compile=True needs numba (pip install numba); or leave compile=False "
+                             "(same results, the functions run as Python)") from None
+    return numba
+
+
+def _first_line(exc: BaseException) -> str:
+    lines = [ln.strip() for ln in str(exc).splitlines() if ln.strip()]
+    # numba's typing errors open with the pipeline step; the useful line names the operation
+    useful = [ln for ln in lines if not ln.startswith(("Failed in", "During:", "File", "^"))]
+    return (useful or lines or [type(exc).__name__])[0][:300]
+
+
+def _compile(numba, name: str, fn: Callable, sample: np.ndarray):
+    """``fn`` compiled (nopython) and called once at ``sample`` (compilation happens then)."""
+    try:
+        disp = numba.njit(nogil=True)(fn)  # a TypeError for what is no plain function (a method, an object)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # numba's deprecation/performance notes
+            disp(sample.copy())
+    except Exception as exc:  # noqa: BLE001 - a typing error of numba, or the function's own
+        raise MechanismError(
+            f"compile=True: numba cannot compile {name}: {_first_line(exc)}. Write {name} with NumPy arrays "
+            "and the NumPy/math functions numba supports (no Python objects, lists of arrays or SciPy), "
+            "or leave compile=False (same results, the functions run as Python)") from None
+    return disp
+
+
+def _compiles_complex(disp, sample: np.ndarray) -> bool:
+    """Whether the compiled function also takes complex input and gives complex output."""
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            v = np.asarray(disp(sample.astype(np.complex128) + 1j * COMPLEX_STEP))
+    except Exception:  # noqa: BLE001 - does not type for complex input
+        return False
+    return bool(np.iscomplexobj(v))
+
+
+def compile_into(phi: Callable, jacobian: Callable | None, hessian: Callable | None, nq: int, ne: int,
+                 y: np.ndarray, sample: np.ndarray) -> CompiledInto:
+    """The fused ``evaluate_into(q, params, P, J, H)`` of the given functions (see the module
+    docstring); ``y`` the (ne,) unactuated indices, ``sample`` (nq,) a point where they are defined.
+    A function numba cannot compile is a MechanismError naming it and numba's reason."""
+    numba = _numba()
+    njit = numba.njit(nogil=True)
+    sample = np.asarray(sample, dtype=float)
+    yy = np.ascontiguousarray(np.asarray(y, dtype=np.int64))
+    phi_c = _compile(numba, "phi", phi, sample)
+    hc, ns = COMPLEX_STEP, HESSIAN_STEP
+
+    # -- Phi_q ------------------------------------------------------------------------------------
+    if jacobian is not None:
+        jac_c = _compile(numba, "jacobian", jacobian, sample)
+        jdesc = "given (compiled)"
+
+        @njit
+        def jac_into(q, J):
+            v = np.asarray(jac_c(q))
+            for i in range(ne):
+                for k in range(nq):
+                    J[i, k] = v[i, k]
+    elif _compiles_complex(phi_c, sample):
+        jdesc = "complex step of phi (compiled)"
+
+        @njit
+        def jac_into(q, J):
+            qc = np.empty(nq, dtype=np.complex128)
+            for k in range(nq):
+                for t in range(nq):
+                    qc[t] = q[t]
+                qc[k] = complex(q[k], hc)
+                v = np.asarray(phi_c(qc)).ravel()
+                for i in range(ne):
+                    J[i, k] = v[i].imag / hc
+    else:
+        jdesc = "Richardson-extrapolated central differences of phi (compiled)"
+        rel = CHECK_STEP
+
+        @njit
+        def jac_into(q, J):
+            qs = q.copy()
+            for k in range(nq):
+                h = rel * max(1.0, abs(q[k]))
+                qs[k] = q[k] + h
+                p1 = np.asarray(phi_c(qs)).ravel()
+                qs[k] = q[k] - h
+                m1 = np.asarray(phi_c(qs)).ravel()
+                qs[k] = q[k] + 2.0 * h
+                p2 = np.asarray(phi_c(qs)).ravel()
+                qs[k] = q[k] - 2.0 * h
+                m2 = np.asarray(phi_c(qs)).ravel()
+                qs[k] = q[k]
+                for i in range(ne):
+                    d1 = (p1[i] - m1[i]) / (2.0 * h)
+                    d2 = (p2[i] - m2[i]) / (4.0 * h)
+                    J[i, k] = (4.0 * d1 - d2) / 3.0
+
+    # -- Phi_qq -----------------------------------------------------------------------------------
+    if hessian is not None:
+        hess_c = _compile(numba, "hessian", hessian, sample)
+        hdesc, entries = "given (compiled)", "all"
+
+        @njit
+        def hess_into(q, J, H):
+            v = np.asarray(hess_c(q))
+            for i in range(ne):
+                for j in range(nq):
+                    for k in range(nq):
+                        H[i, j, k] = v[i, j, k]
+    else:
+        entries = "H[:, y, :] and H[:, :, y]"
+        complex_jac = jacobian is not None and _compiles_complex(jac_c, sample)
+        if complex_jac:
+            hdesc = "complex step of the jacobian (compiled)"
+
+            @njit
+            def hess_into(q, J, H):
+                H[:] = 0.0
+                qc = np.empty(nq, dtype=np.complex128)
+                for c in range(ne):
+                    k = yy[c]
+                    for t in range(nq):
+                        qc[t] = q[t]
+                    qc[k] = complex(q[k], hc)
+                    v = np.asarray(jac_c(qc))
+                    for i in range(ne):
+                        for j in range(nq):
+                            d = v[i, j].imag / hc
+                            H[i, k, j] = d
+                            H[i, j, k] = d
+        else:
+            hdesc = "central differences of the " + ("jacobian" if jacobian is not None else "Phi_q above") \
+                + " (step eps^(1/3), compiled)"
+
+            @njit
+            def hess_into(q, J, H):
+                H[:] = 0.0
+                qs = q.copy()
+                Jp = np.empty((ne, nq))
+                Jm = np.empty((ne, nq))
+                for c in range(ne):
+                    k = yy[c]
+                    h = ns * max(1.0, abs(q[k]))
+                    qs[k] = q[k] + h
+                    jac_into(qs, Jp)
+                    qs[k] = q[k] - h
+                    jac_into(qs, Jm)
+                    qs[k] = q[k]
+                    for i in range(ne):
+                        for j in range(nq):
+                            d = (Jp[i, j] - Jm[i, j]) / (2.0 * h)
+                            H[i, k, j] = d
+                            H[i, j, k] = d
+                # the symmetric pairs of two y directions: the mean of both differences
+                for c in range(ne):
+                    for e in range(c + 1, ne):
+                        a, b = yy[c], yy[e]
+                        for i in range(ne):
+                            m = 0.5 * (H[i, a, b] + H[i, b, a])
+                            H[i, a, b] = m
+                            H[i, b, a] = m
+
+    @njit
+    def evaluate_into(q, params, P, J, H):
+        v = np.asarray(phi_c(q)).ravel()
+        for i in range(ne):
+            P[i] = v[i]
+        jac_into(q, J)
+        hess_into(q, J, H)
+
+    out = (np.empty(ne), np.empty((ne, nq)), np.empty((ne, nq, nq)))
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            evaluate_into(sample.copy(), np.zeros(0), *out)
+    except Exception as exc:  # noqa: BLE001 - e.g. phi returns something numba cannot index as (ne,)
+        raise MechanismError(
+            f"compile=True: numba cannot compile the functions together: {_first_line(exc)}. phi must return a "
+            f"(ne,) = ({ne},) array, jacobian ({ne}, {nq}), hessian ({ne}, {nq}, {nq}); or leave compile=False") from None
+    return CompiledInto(evaluate_into, jdesc, hdesc, entries)
