@@ -1,7 +1,7 @@
 """The exact-polytope A* against the dimension d (issue 15 item 3): charts, seconds, memory,
 polytope vertices and faces per chart, and where the time goes, on d = 2..6.
 
-    python -m benchmarks.highdim [--limit 60] [--only NAME ...] [--baseline COMMIT] [--no-profile]
+    python -m benchmarks.highdim [--limit 60] [--only NAME ...] [--baseline COMMIT] [--no-profile] [--tracemalloc]
 
 Each query is planned with ``planner="astar"`` in a fresh subprocess (its own peak memory,
 ``ru_maxrss``), with ``time_limit = --limit`` seconds; kernels are compiled first by an untimed
@@ -14,6 +14,14 @@ charts), and (unless ``--no-profile``) the cProfile
 totals of the functions that take the time: the compiled kernels show as single calls
 (``_coordinate`` = the polytope and neighbour kernel of a new chart, ``project`` = Newton), the
 profile adds a little Python overhead to every call.
+
+Memory: the polytope store's vertex rows (allocated = the arrays' rows, top = rows ever handed out
+since the last compaction, reserved/live = the rows the polytopes with vertices hold / use) and face
+rows, the store's bytes, and the other per-chart arrays (centers, bases, neighbour lists), read at
+the end of the run, and over time: the same counts and the current RSS at every growth of the store
+(``memory_trace``).  ``--tracemalloc`` also traces Python/NumPy allocations during the timed run
+(slower: for where the memory goes, not for the seconds) and reports the peak and the largest
+allocation sites.
 
 ``--baseline COMMIT`` runs the same measurement, in the same run, on the sources of another
 commit (``git archive`` of its ``sfplanner/`` into a cache directory beside the results, compiled
@@ -68,7 +76,70 @@ def _stats(atlas) -> dict:
     return out
 
 
-def one(name: str, limit: float, profile: bool) -> dict:
+def _rss_mb() -> float:
+    """The current resident set size of this process, MB (Linux /proc; NaN elsewhere)."""
+    try:
+        return int(Path("/proc/self/statm").read_text().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2 ** 20
+    except (OSError, ValueError, IndexError):
+        return float("nan")
+
+
+def store_memory(store) -> dict:
+    """Rows and bytes of a :class:`sfplanner.atlas.polytope.PolytopeStore` (read from its arrays only,
+    so that a baseline commit's store reads the same way): vertex rows allocated (the arrays' length),
+    ``top`` (the first never-used row: rows handed out, dead ones included), reserved and live (the
+    blocks of the polytopes with vertices: their capacity and their vertex count), the same for face
+    rows, the mask words per vertex row, and the bytes of the vertex, face and per-polytope arrays."""
+    S = store.arrays
+    n = int(store.count)
+    has = S.lazy[:n] == 0
+    vbytes = S.V.nbytes + S.M.nbytes + S.N2.nbytes
+    fbytes = S.FN.nbytes + S.Fo.nbytes + S.Fown.nbytes
+    pbytes = sum(getattr(S, k).nbytes for k in ("vs", "vn", "vc", "maxn2", "fs", "fn", "fc", "lazy"))
+    return {"polytopes": n, "with_vertices": int(has.sum()),
+            "v_rows_allocated": int(S.V.shape[0]), "v_rows_top": int(S.tops[0]),
+            "v_rows_reserved": int(S.vc[:n][has].sum()), "v_rows_live": int(S.vn[:n][has].sum()),
+            "f_rows_allocated": int(S.Fo.shape[0]), "f_rows_top": int(S.tops[1]),
+            "f_rows_reserved": int(S.fc[:n].sum()), "f_rows_live": int(S.fn[:n].sum()),
+            "mask_words": int(S.M.shape[1]), "vertex_mb": vbytes / 2 ** 20, "face_mb": fbytes / 2 ** 20,
+            "polytope_mb": pbytes / 2 ** 20}
+
+
+def atlas_memory(atlas) -> dict:
+    """The store's counts (:func:`store_memory`) and the atlas's other per-chart memory, MB: the
+    contiguous centers and bases (``_C``, ``_B``: allocated by doubling), each chart's own center and
+    basis arrays, and the neighbour lists (list objects and the int objects beyond the small-int cache,
+    counted once per entry: an upper bound)."""
+    charts = atlas.charts
+    own = sum(c.center.nbytes + c.basis.nbytes for c in charts)
+    nb = sum(len(c.neighbors) for c in charts)
+    lists = sum(sys.getsizeof(c.neighbors) for c in charts)
+    big = sum(1 for c in charts for k in c.neighbors if k > 256)
+    out = store_memory(atlas.polytopes)
+    out.update(centers_bases_mb=(atlas._C.nbytes + atlas._B.nbytes) / 2 ** 20, chart_arrays_mb=own / 2 ** 20,
+               neighbor_entries=nb, neighbors_mb=(lists + 28 * big) / 2 ** 20)
+    return out
+
+
+def _trace_store(trace: list, t0: float):
+    """Wrap PolytopeStore.grow (the class's) to append the store's counts and the RSS after every
+    growth to ``trace``; returns the original, to put back."""
+    from sfplanner.atlas import polytope
+
+    orig = polytope.PolytopeStore.grow
+
+    def grow(self, code):
+        orig(self, code)
+        m = store_memory(self)
+        trace.append({"t": time.perf_counter() - t0, "rss_mb": _rss_mb(),
+                      **{k: m[k] for k in ("v_rows_allocated", "v_rows_top", "v_rows_live", "f_rows_allocated",
+                                           "mask_words", "vertex_mb", "face_mb")}})
+
+    polytope.PolytopeStore.grow = grow
+    return orig
+
+
+def one(name: str, limit: float, profile: bool, trace_malloc: bool = False) -> dict:
     """A* on one query in this process (call it in a fresh one): the row of the table."""
     import sfplanner as sf
 
@@ -80,18 +151,44 @@ def one(name: str, limit: float, profile: bool) -> dict:
     sf.plan(q.make_mechanism(), q.q_start, q.q_goal, **kw, max_charts=40)
     rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     prof = cProfile.Profile() if profile else None
+    trace: list = []
+    if trace_malloc:
+        import tracemalloc
+
+        tracemalloc.start()
     t0, c0 = time.perf_counter(), time.process_time()
+    orig = _trace_store(trace, t0)
     if prof is not None:
         prof.enable()
-    res = sf.plan(q.make_mechanism(), q.q_start, q.q_goal, **kw, time_limit=limit)
-    if prof is not None:
-        prof.disable()
+    try:
+        res = sf.plan(q.make_mechanism(), q.q_start, q.q_goal, **kw, time_limit=limit)
+    finally:
+        if prof is not None:
+            prof.disable()
+        from sfplanner.atlas import polytope
+
+        polytope.PolytopeStore.grow = orig
     sec, cpu = time.perf_counter() - t0, time.process_time() - c0
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    rss_end = _rss_mb()
+    malloc = None
+    if trace_malloc:
+        import tracemalloc
+
+        snap = tracemalloc.take_snapshot()
+        cur, peak = tracemalloc.get_traced_memory()
+        tracemalloc.stop()
+        top = snap.statistics("lineno")[:8]
+        malloc = {"current_mb": cur / 2 ** 20, "peak_mb": peak / 2 ** 20,
+                  "top": [{"where": str(s.traceback[0]), "mb": s.size / 2 ** 20, "count": s.count} for s in top]}
     row = {"query": name, "status": res.status, "seconds": sec, "cpu_seconds": cpu, "charts": int(res.n_charts),
            "length": float(res.length) if res.found else None, "maxrss_mb": rss / 1024,
-           "maxrss_growth_mb": (rss - rss0) / 1024, "message": res.message}
+           "maxrss_growth_mb": (rss - rss0) / 1024, "rss_end_mb": rss_end, "message": res.message,
+           "memory_trace": trace}
+    if malloc is not None:
+        row["tracemalloc"] = malloc
     if res.atlas is not None and len(res.atlas):
+        row["memory"] = atlas_memory(res.atlas)  # before _stats reads (materializes) its sample
         row.update(_stats(res.atlas))
         row["us_per_chart"] = 1e6 * sec / len(res.atlas)
     if prof is not None:
@@ -107,13 +204,15 @@ def one(name: str, limit: float, profile: bool) -> dict:
     return row
 
 
-def _subprocess(name: str, limit: float, profile: bool, src: Path) -> dict:
+def _subprocess(name: str, limit: float, profile: bool, src: Path, trace_malloc: bool = False) -> dict:
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join([str(src), str(ROOT)] + ([env["PYTHONPATH"]] if env.get("PYTHONPATH") else []))
     env["SFPLANNER_JIT"] = "compile"
     cmd = [sys.executable, "-m", "benchmarks.highdim", "--one", name, "--limit", str(limit)]
     if not profile:
         cmd.append("--no-profile")
+    if trace_malloc:
+        cmd.append("--tracemalloc")
     # cwd = src: ``python -m`` puts it first on sys.path, so that sfplanner comes from there
     p = subprocess.run(cmd, cwd=src, env=env, capture_output=True, text=True, timeout=limit + 900)
     for line in reversed(p.stdout.splitlines()):
@@ -139,7 +238,15 @@ def _line(tag: str, r: dict) -> str:
             f"({r.get('cpu_seconds', float('nan')):.2f} s CPU), "
             f"{r.get('charts')} charts ({r.get('expanded')} expanded, {r.get('with_vertices')} with vertices), "
             f"vertices {r.get('vertices_median')} / {r.get('vertices_max')}, faces {r.get('faces_median')}, "
-            f"rss {r.get('maxrss_mb', float('nan')):.0f} MB (+{r.get('maxrss_growth_mb', float('nan')):.0f})")
+            f"rss {r.get('maxrss_mb', float('nan')):.0f} MB (+{r.get('maxrss_growth_mb', float('nan')):.0f})"
+            + (f"; {_memory_cell(r)}" if r.get("memory") else ""))
+
+
+def _memory_cell(r: dict) -> str:
+    """The store's vertex rows (allocated / top / live) and MB, at the end of the run."""
+    m = r["memory"]
+    return (f"{m['v_rows_allocated']} / {m['v_rows_top']} / {m['v_rows_live']} "
+            f"({m['vertex_mb']:.0f} + {m['face_mb']:.0f} MB)")
 
 
 def _cell(r: dict | None) -> str:
@@ -184,6 +291,19 @@ def section(data: dict) -> list[str]:
         d = r.get("d", before.get(name, {}).get("d", "-"))
         L.append(f"| {name} | {d} | " + (f"{_cell(before.get(name))} | " if before else "") + f"{_cell(r)} |")
     L.append("")
+    mem = [(n, before.get(n), r) for n, r in after.items() if r.get("memory")]
+    if mem:
+        L += ["The polytope store at the end of the run: vertex rows allocated / handed out (dead ones included) / "
+              "live (the vertices of the polytopes that have them), their MB (vertex arrays + face arrays), and the "
+              "largest vertex-row count over the run (`memory_trace`: at every growth of the store):", "",
+              "| query | " + ("before: rows alloc / top / live (MB) | before: max alloc | " if before else "")
+              + "rows alloc / top / live (MB) | max alloc |", "|---|" + "---|" * (4 if before else 2)]
+        for n, b, r in mem:
+            cells = [(_memory_cell(x) if x and x.get("memory") else "-",
+                      max([t["v_rows_allocated"] for t in x.get("memory_trace", [])] or [x["memory"]["v_rows_allocated"]])
+                      if x and x.get("memory") else "-") for x in ([b] if before else []) + [r]]
+            L.append(f"| {n} | " + " | ".join(f"{c} | {m}" for c, m in cells) + " |")
+        L.append("")
     prof = [(n, r["profile"]) for n, r in after.items() if r.get("profile")]
     if prof:
         L += ["Where the time goes after (cProfile of the timed run, tottime s; the compiled kernels are single "
@@ -204,11 +324,13 @@ def main(argv=None) -> int:
     ap.add_argument("--only", nargs="+", help="query names (default: %s)" % ", ".join(QUERIES))
     ap.add_argument("--baseline", help="also measure the sources of this commit (the 'before')")
     ap.add_argument("--no-profile", action="store_true")
+    ap.add_argument("--tracemalloc", action="store_true", help="trace Python/NumPy allocations (slower)")
     ap.add_argument("--out", default=str(RESULTS / "highdim.json"))
     ap.add_argument("--one", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.one:
-        sys.stdout.write("\nRESULT " + json.dumps(one(args.one, args.limit, not args.no_profile), default=float) + "\n")
+        row = one(args.one, args.limit, not args.no_profile, args.tracemalloc)
+        sys.stdout.write("\nRESULT " + json.dumps(row, default=float) + "\n")
         return 0
     names = args.only or list(QUERIES)
     runs = {"after": ROOT}
@@ -219,7 +341,7 @@ def main(argv=None) -> int:
                  "rows": {}}
     for name in names:  # before and after of each query next to each other: the same machine load
         for tag, src in runs.items():
-            r = _subprocess(name, args.limit, not args.no_profile, src)
+            r = _subprocess(name, args.limit, not args.no_profile, src, args.tracemalloc)
             out["rows"].setdefault(tag, []).append(r)
             print(_line(tag, r), flush=True)
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)

@@ -20,7 +20,15 @@ compiles it as a tuple of arrays) and the initial box as one :class:`Box`.  They
 module's public kernels, for the atlas's coordination kernel to call: :func:`add_box`,
 :func:`cut_store`, :func:`equal_ball_cut` (and :func:`outside_direction`).  Each returns a status
 (:class:`sfplanner.codes.Cut`): UNCHANGED, CHANGED, or the room it needs (NEED_V, NEED_F, NEED_W;
-nothing was changed: :meth:`PolytopeStore.grow` makes it and the call is repeated).
+nothing was changed: :meth:`PolytopeStore.grow` makes it and the call is repeated; a kernel asking for
+rows writes how many into ``tops[2]`` / ``tops[3]``).
+
+Rows a polytope gives up (its block moved to a bigger one, or its vertices dropped) are dead until
+the store next runs out of rows: :meth:`PolytopeStore.grow` then *compacts* the arrays (:data:`RECLAIM`),
+copying only the live blocks, in polytope order, into new arrays twice the size of the rows they hold
+plus the rows asked for, so that the store's size tracks the live rows (not every row ever handed out).
+The copies are exact, so the polytopes, hence the atlas, are the same bit for bit; views read before
+stay valid (the old arrays are left untouched, as after a plain growth).
 
 A cut finds the edges its plane crosses by hashing edge keys (:func:`_crossing_edges`): the pairs,
 in the order, of the test of every (inside, outside) vertex pair, at O(d) per vertex.
@@ -50,6 +58,10 @@ REL_TOL = 1e-9
 BOX_MARGIN = 1.01
 #: Spare face rows a new polytope starts with (its block moves, doubled, when full).
 SPARE_FACES = 8
+#: Whether a store that runs out of rows compacts (drops the dead rows: blocks that moved, vertices of
+#: released polytopes) into arrays sized by the live rows; False: the arrays only double, keeping every
+#: row ever handed out (the layout before compaction; for comparisons).
+RECLAIM = True
 
 # The store kernels' status ints (sfplanner.codes.Cut; module-level ints: numba constants).
 UNCHANGED, CHANGED = int(Cut.UNCHANGED), int(Cut.CHANGED)
@@ -78,7 +90,7 @@ class StoreArrays(NamedTuple):
     fs: np.ndarray  #: (capP,) int64 first face row of each polytope
     fn: np.ndarray  #: (capP,) int64 number of faces
     fc: np.ndarray  #: (capP,) int64 face rows reserved
-    tops: np.ndarray  #: (2,) int64 first free row of V and of FN
+    tops: np.ndarray  #: (4,) int64 first free row of V and of FN; rows asked for by the last NEED_V, NEED_F
     lazy: np.ndarray  #: (capP,) int8: 0 has its vertices; no vertices (pending half-spaces): 1 open or not known, 2 known closed
 
 
@@ -100,8 +112,9 @@ class PolytopeStore:
     ``N2`` (squared norms) are polytope p's; its faces are rows ``fs[p] .. fs[p] +
     fn[p] - 1`` of ``FN`` (normals), ``Fo`` (offsets) and ``Fown`` (the chart that made
     the face, -1 for the box's).  A block that outgrows its capacity moves to the end of
-    the arrays with twice the room; the arrays double when full (and :attr:`arrays` is
-    re-packed: hold on to the tuple only while nothing grows).
+    the arrays with twice the room; when the arrays are full they are compacted into new ones
+    (:meth:`grow`, the live blocks only; with :data:`RECLAIM` off they double), and :attr:`arrays`
+    is re-packed: hold on to the tuple only while nothing grows.
     """
 
     def __init__(self, d: int, r: float, capacity: int = 64) -> None:
@@ -126,13 +139,15 @@ class PolytopeStore:
         nbox = len(signs)
         cap = max(1, int(capacity))
         nv, nf = cap * 2 * nbox, cap * (2 * self.d + SPARE_FACES)
+        #: The fewest vertex and face rows compacted arrays have (the initial ones').
+        self.min_rows = (nv, nf)
         ints = [np.zeros(cap, dtype=np.int64) for _ in range(6)]
         #: The arrays, grouped as the kernels take them (re-packed when one is reallocated).
         self.arrays = StoreArrays(
             V=np.zeros((nv, self.d)), M=np.zeros((nv, words), dtype=np.uint64), N2=np.zeros(nv),
             vs=ints[0], vn=ints[1], vc=ints[2], maxn2=np.zeros(cap),
             FN=np.zeros((nf, self.d)), Fo=np.zeros(nf), Fown=np.full(nf, -1, dtype=np.int64),
-            fs=ints[3], fn=ints[4], fc=ints[5], tops=np.zeros(2, dtype=np.int64),
+            fs=ints[3], fn=ints[4], fc=ints[5], tops=np.zeros(4, dtype=np.int64),
             lazy=np.zeros(cap, dtype=np.int8))
         self.count = 0
 
@@ -155,13 +170,65 @@ class PolytopeStore:
         self.arrays = self.arrays._replace(M=M)
 
     def grow(self, code: int) -> None:
-        """Make the room a kernel asked for (its status code: NEED_V, NEED_F or NEED_W)."""
+        """Make the room a kernel asked for (its status code: NEED_V, NEED_F or NEED_W; the rows it
+        needs in ``tops[2]``, ``tops[3]``): the vertex or face arrays compacted (:meth:`compact`), or
+        doubled when :data:`RECLAIM` is off."""
+        a = self.arrays
         if code == NEED_V:
-            self._reserve_rows(need_v=self.arrays.V.shape[0])
+            if RECLAIM:
+                self.compact(vertex_rows=int(a.tops[2]))
+            else:
+                self._reserve_rows(need_v=a.V.shape[0])
         elif code == NEED_F:
-            self._reserve_rows(need_f=self.arrays.Fo.shape[0])
+            if RECLAIM:
+                self.compact(face_rows=int(a.tops[3]))
+            else:
+                self._reserve_rows(need_f=a.Fo.shape[0])
         elif code == NEED_W:
             self._more_words()
+
+    def compact(self, vertex_rows: int | None = None, face_rows: int | None = None) -> None:
+        """New vertex arrays (when ``vertex_rows`` is given) and/or face arrays (``face_rows``) holding
+        only the live blocks: each polytope that has vertices keeps its ``vc`` rows (its ``vn``
+        vertices copied), each polytope its ``fc`` face rows (its ``fn`` faces copied), packed in
+        polytope order from row 0; the arrays get ``2 (held + asked)`` rows (at least
+        :attr:`min_rows`), so that ``asked`` more rows fit at the top and the next compaction comes
+        after at least as many rows as it copied.  Exact copies: the polytopes are unchanged; the old
+        arrays are not written (views of them stay valid)."""
+        S = self.arrays
+        n = self.count
+        if vertex_rows is not None:
+            live = np.flatnonzero((S.lazy[:n] == 0) & (S.vc[:n] > 0))
+            starts, src, dst, held = _packing(S.vs[live], S.vn[live], S.vc[live])
+            cap = max(self.min_rows[0], 2 * (held + max(int(vertex_rows), 0)))
+            V, M, N2 = (np.zeros((cap,) + x.shape[1:], dtype=x.dtype) for x in (S.V, S.M, S.N2))
+            V[dst], M[dst], N2[dst] = S.V[src], S.M[src], S.N2[src]
+            S.vs[live] = starts
+            S.tops[0] = held
+            S = S._replace(V=V, M=M, N2=N2)
+        if face_rows is not None:
+            live = np.flatnonzero(S.fc[:n] > 0)
+            starts, src, dst, held = _packing(S.fs[live], S.fn[live], S.fc[live])
+            cap = max(self.min_rows[1], 2 * (held + max(int(face_rows), 0)))
+            FN, Fo = np.zeros((cap, self.d)), np.zeros(cap)
+            Fown = np.full(cap, -1, dtype=np.int64)
+            FN[dst], Fo[dst], Fown[dst] = S.FN[src], S.Fo[src], S.Fown[src]
+            S.fs[live] = starts
+            S.tops[1] = held
+            S = S._replace(FN=FN, Fo=Fo, Fown=Fown)
+        self.arrays = S
+
+    def usage(self) -> dict[str, int]:
+        """Rows of the vertex arrays: ``allocated`` (their length), ``top`` (the first row never handed
+        out since the last compaction: dead rows included), ``reserved`` and ``live`` (the capacity
+        and the vertex count of the polytopes that have vertices); the same for the face rows
+        (``f_*``: every polytope has faces)."""
+        S = self.arrays
+        n = self.count
+        has = S.lazy[:n] == 0
+        return {"allocated": int(S.V.shape[0]), "top": int(S.tops[0]), "reserved": int(S.vc[:n][has].sum()),
+                "live": int(S.vn[:n][has].sum()), "f_allocated": int(S.Fo.shape[0]), "f_top": int(S.tops[1]),
+                "f_reserved": int(S.fc[:n].sum()), "f_live": int(S.fn[:n].sum())}
 
     def slot(self) -> int:
         """A new polytope's index, its block not yet written (a kernel writes :attr:`box` there
@@ -288,6 +355,18 @@ class PolytopeStore:
         S = self.arrays
         b, n = S.fs[p], S.fn[p]
         return S.FN[b:b + n], S.Fo[b:b + n], S.Fown[b:b + n]
+
+
+def _packing(starts: np.ndarray, used: np.ndarray, room: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """Blocks (first rows ``starts``, ``used`` rows in use of ``room``) packed one after the other
+    from row 0: their new first rows, the rows to copy (old, new: the used ones) and the rows held
+    (the sum of ``room``)."""
+    room = room.astype(np.int64)
+    used = used.astype(np.int64)
+    new = np.zeros(room.shape[0], dtype=np.int64)
+    np.cumsum(room[:-1], out=new[1:])
+    within = np.arange(int(used.sum()), dtype=np.int64) - np.repeat(np.cumsum(used) - used, used)
+    return new, np.repeat(starts.astype(np.int64), used) + within, np.repeat(new, used) + within, int(room.sum())
 
 
 def _grown(a: np.ndarray, rows: int, fill=0) -> np.ndarray:
@@ -652,6 +731,7 @@ def cut_store(S, p, normal, offset, owner, tol, need):
     if not _face_room(S, p):
         return NEED_F
     if m > vc[p] and tops[0] + 2 * m > V.shape[0]:
+        tops[2] = 2 * m
         return NEED_V
     # the new vertices, computed from the old ones before any is overwritten
     SV = np.empty((m, d))
@@ -732,8 +812,12 @@ def _append_face(S, p, normal, offset, owner):
 
 @njit
 def _face_room(S, p):
-    """Whether polytope p can take one more face (:func:`_append_face`) without the arrays growing."""
-    return not (S.fn[p] == S.fc[p] and S.tops[1] + 2 * S.fc[p] + 4 > S.FN.shape[0])
+    """Whether polytope p can take one more face (:func:`_append_face`) without the arrays growing;
+    when not, the face rows its moved block needs go to ``tops[3]``."""
+    if S.fn[p] == S.fc[p] and S.tops[1] + 2 * S.fc[p] + 4 > S.FN.shape[0]:
+        S.tops[3] = 2 * S.fc[p] + 4
+        return False
+    return True
 
 
 @njit
@@ -745,6 +829,7 @@ def add_lazy(S, p, box):
     BN, half, spare = box.N, box.half, box.spare
     nf, d = BN.shape
     if S.tops[1] + nf + spare > FN.shape[0]:
+        S.tops[3] = nf + spare
         return NEED_F
     b = S.tops[1]
     for f in range(nf):
@@ -806,8 +891,10 @@ def add_box(S, p, box):
     BV, BM, BN, half, spare = box.V, box.M, box.N, box.half, box.spare
     nv, d = BV.shape
     if tops[0] + 2 * nv > V.shape[0]:
+        tops[2] = 2 * nv
         return NEED_V
     if tops[1] + BN.shape[0] + spare > FN.shape[0]:
+        tops[3] = BN.shape[0] + spare
         return NEED_F
     a = tops[0]
     mx = _write_rows(V, M, N2, a, BV, BM)
