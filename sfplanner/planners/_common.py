@@ -76,8 +76,8 @@ def certify_chords(man: Manifold, pts: list[np.ndarray], *, tol: float, max_iter
 def finish(man: Manifold, pts: list[np.ndarray], *, x_s: np.ndarray, x_g: np.ndarray, step: float, r: float,
            epsilon: float, smooth: bool) -> tuple[list[np.ndarray] | None, dict]:
     """The dense path ``pts`` (x-space, start to goal) shortcut on M (``smooth``) and checked by
-    :func:`path_problems`; the shortcut one when it passes, else the given one when it passes,
-    else None.  Returns (points, info) with info ``{"shortcut", "length_before", "problems"}``."""
+    :func:`path_problems`; the shortcut one when it passes (``info["shortcut"]``: a walk
+    shortened it), else the given one when it passes, else None.  Returns (points, info) with info ``{"shortcut", "length_before", "problems"}``."""
     info: dict = {"shortcut": False, "length_before": _length(man, pts), "problems": []}
     try:
         with stage("the chord certification"):
@@ -97,7 +97,8 @@ def finish(man: Manifold, pts: list[np.ndarray], *, x_s: np.ndarray, x_g: np.nda
         with stage("the shortcut"):
             short = shortcut(man, list(pts), step, tol=1e-12, max_iter=30, eps=epsilon,
                              coarse_step=max(step, min(4 * step, r)), min_span=4, sweeps=2)
-        candidates.append((short, True))
+        if len(short) != len(pts) or not all(np.array_equal(a, b) for a, b in zip(short, pts)):
+            candidates.append((short, True))  # (no walk shortened it: not "shortcut", not checked twice)
     candidates.append((list(pts), False))
     for cand, is_short in candidates:
         why = path_problems(man, cand, x_s, x_g, step)

@@ -72,12 +72,13 @@ class Fault:
     def __init__(self) -> None:
         self.kind: str | None = None
         self.after: int | None = None
+        self.during: str | None = None
         self.region = None
         self.calls = 0
         self.stages: list[str | None] = []
 
-    def arm(self, kind: str | None, after: int | None = None, region=None) -> None:
-        self.kind, self.after, self.region = kind, after, region
+    def arm(self, kind: str | None, after: int | None = None, region=None, during: str | None = None) -> None:
+        self.kind, self.after, self.region, self.during = kind, after, region, during
         self.calls = 0
         self.stages = []
 
@@ -86,6 +87,8 @@ class Fault:
         self.stages.append(current_stage())
         if self.kind is None:
             return False
+        if self.during is not None:  # only inside that stage
+            return self.stages[-1] == self.during
         if self.region is not None:
             return bool(self.region(q))
         return self.after is not None and self.calls > self.after
@@ -294,6 +297,55 @@ def test_the_other_planners(planner, stage, variant, which):
         # the anytime planner's A* runs after its randomized search found (and checked) a path
         nan_status = {"rrt": "budget_exhausted", "anytime": ("inconclusive", "found")}[planner]
         assert_answer(outcome, names, kind, stage, raised_nan=False, nan_status=nan_status)
+
+
+@pytest.mark.parametrize("planner,inner", [("rrt", "the randomized planner (RRT)"), ("anytime", "the anytime planner")])
+@pytest.mark.parametrize("step", ["the chord certification", "the shortcut"])
+@pytest.mark.parametrize("variant,which", [("implicit", "phi"), ("custom", "jacobian")])
+def test_the_randomized_planners_finish(planner, inner, step, variant, which):
+    """The stages between the randomized search's connection and its final check (the chords of
+    the joined tree path certified, then the path shortcut on M), each with the function failing
+    from its first call there on: the error of every other stage; a NaN: "budget_exhausted" (the
+    randomized planner: every later step fails too), for the anytime planner its A*'s start is then
+    a NaN at the start (the NumericalError of the start), never "no_path" nor an unchecked "found"."""
+    stage = f"{step} in {inner}"
+    for kind in KINDS:
+        outcome, names = faulty_run(variant, which, kind, stage, planner)
+        if kind == "nan" and planner == "anytime":
+            assert_answer(outcome, names, kind, "the start in the anytime planner", raised_nan=True, nan_status="")
+            continue
+        assert_answer(outcome, names, kind, stage, raised_nan=False, nan_status="budget_exhausted")
+        if kind == "nan":
+            assert outcome.stats.get("refused_paths", 0) >= 1, outcome.stats  # the path joined, then refused
+
+
+@pytest.mark.parametrize("planner,inner,step", [
+    (p, inner, step) for p, inner in (("rrt", "the randomized planner (RRT)"), ("anytime", "the anytime planner"))
+    for step in ("the chord certification", "the shortcut")] + [("astar", None, "the shortcut")])
+def test_a_function_failing_only_during_the_finish(planner, inner, step):
+    """phi failing only inside that stage (fine before and after it): a raise or a wrong shape is
+    the error of the stage; a NaN is a failure there: the path is refused (the chords) or not
+    shortened (the shortcut), and the answer is "found" only for a path that passes the check with
+    the plain functions (:func:`assert_answer`), else "budget_exhausted"/"inconclusive"."""
+    stage = step if inner is None else f"{step} in {inner}"
+    for kind in KINDS:
+        mech, fault, names = make("implicit", "phi")
+        fault.arm(kind, during=stage)
+        try:
+            outcome = run_plan(mech, planner, time_limit=1.0 if kind == "nan" else None)
+        except sf.SfPlannerError as exc:
+            outcome = exc
+        assert stage in fault.stages
+        assert_answer(outcome, names, kind, stage, raised_nan=False,
+                      nan_status=("found", "budget_exhausted", "inconclusive"))
+        if kind == "nan" and step == "the chord certification" and planner == "rrt":
+            assert outcome.status == "budget_exhausted", outcome.message  # every joined path is refused
+        if kind == "nan" and planner == "astar":
+            assert outcome.found, outcome.message  # the legs followed as they are
+        if kind == "nan" and planner == "rrt" and step == "the shortcut":
+            # no walk of the shortcut can succeed: the joined path itself, checked, and not called shortcut
+            assert outcome.found and outcome.stats["shortcut"] is False, outcome.stats
+            assert "shortcut on M" not in outcome.message, outcome.message
 
 
 def test_nan_in_a_region_is_inconclusive_never_no_path():
