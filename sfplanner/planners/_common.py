@@ -77,7 +77,8 @@ def finish(man: Manifold, pts: list[np.ndarray], *, x_s: np.ndarray, x_g: np.nda
            epsilon: float, smooth: bool) -> tuple[list[np.ndarray] | None, dict]:
     """The dense path ``pts`` (x-space, start to goal) shortcut on M (``smooth``) and checked by
     :func:`path_problems`; the shortcut one when it passes (``info["shortcut"]``: a walk
-    shortened it), else the given one when it passes, else None.  Returns (points, info) with info ``{"shortcut", "length_before", "problems"}``."""
+    shortened it), else the given one when it passes, else None.  Returns (points, info) with
+    info ``{"shortcut", "length_before", "problems"}``."""
     info: dict = {"shortcut": False, "length_before": _length(man, pts), "problems": []}
     try:
         with stage("the chord certification"):
