@@ -431,14 +431,16 @@ def weighted_section(wd: dict, q: dict | None) -> list[str]:
 def derivatives_section(dd: dict) -> list[str]:
     """benchmarks.derivatives: the same mechanism given five ways, hand-fused the baseline of the run."""
     m = dd["machine"]
-    L = ["## Ways of giving the equations: phi only, phi + J, phi + J + H, SymPy, hand-fused (one run)", "",
+    L = ["## Ways of giving the equations: phi only, phi + J, phi + J + H, compiled, SymPy, hand-fused (one run)", "",
          f"`{dd.get('command', 'python -m benchmarks.derivatives')}`, {m['date_utc']}, commit `{m.get('git_commit')}`"
          f"{' (uncommitted changes)' if m.get('git_dirty') else ''}, load average at start "
          f"{', '.join(f'{v:.1f}' for v in m.get('load_average_at_start', []))}; {dd['repeats']} rounds (each variant "
          "once per round, after one untimed warm-up), median **process** time (the machine is shared); every path "
          "through the same independent check. Per chart = time / charts; the ratio is to hand-fused in the same "
-         "run; the targets are issue 11's. phi, J, H are NumPy functions (tests/implicit_models.py), SymPy is "
-         "`ImplicitMechanism.from_sympy` (generated numba kernel), hand-fused the package's numba kernel.", "",
+         "run; the targets are issue 11's. phi, J, H are NumPy functions (tests/implicit_models.py); 'compiled' "
+         "are the same functions with `compile=True` (numba compiles them into one kernel when the mechanism is "
+         "made: the build column), SymPy is `ImplicitMechanism.from_sympy` (generated numba kernel), hand-fused "
+         "the package's numba kernel.", "",
          "| query | given | derivatives (J; H) | status | charts | s | us / chart | per chart / hand-fused | target | "
          "length | check | build s |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for name, entry in dd["queries"].items():
@@ -491,8 +493,11 @@ def derivatives_section(dd: dict) -> list[str]:
                          f"{_f(o['seconds_median'])} | {o['charts_median'] if o['charts_median'] is not None else '-'} | "
                          f"{_f(o['length_median'])} |")
         L += [""]
-    L += ["What the columns show: the generated SymPy kernel costs what the hand-written one does. Python "
-          "callbacks cost their calls. Whatever the way of giving the equations, the engine makes about 5-6 "
+    L += ["What the columns show: the generated SymPy kernel costs what the hand-written one does, and so do "
+          "the user's own NumPy phi + J compiled by numba (`compile=True`), at the price of a few seconds of "
+          "compiling when the mechanism is made; compiled phi alone pays for its derivatives by differences "
+          "inside the kernel (on the 3-RRR, 2 ne nq = 108 complex calls of phi for dPhi_y/dq per evaluation). "
+          "Python callbacks (not compiled) cost their calls. Whatever the way of giving the equations, the engine makes about 5-6 "
           "order-2 evaluations per chart (the Newton iterations of eq. 9, ~3.6 per projection, over the chart's "
           "projections); a compiled kernel costs ~1 us a call, NumPy functions from a few us (the sinusoid) to "
           "tens (eq. 13 of the 3-RRR: ~10 us a call of phi or of the jacobian unloaded) and, for dPhi_y/dq by the "
@@ -506,19 +511,14 @@ def derivatives_section(dd: dict) -> list[str]:
           "`phi+J qn` is `quasi_newton=True`: a kept Hessian between iterates, a fresh one where convergence "
           "is slow or about to happen and where it converges (exact F_x, exact tangent bases): fewer order-2 "
           "and more order-1 evaluations, a gain where dPhi_y/dq costs much more than phi and J (the 3-RRR), a "
-          "loss on the sinusoid; its iterates differ at the Newton tolerance, and the Fig. 12 atlas with it "
-          "(length 6.94 instead of 6.63, verified), so it stays an option. The atlas on Fig. 12 is sensitive to "
-          "rounding: the exact phi + J + H with its J multiplied by 1 + 2.2e-16 N(0, 1) reaches the goal by "
-          "another chart path in one seed of three (2509 charts, length 6.86 instead of 2350 and 6.63; both "
-          "verified; measured again: 1 seed of 6, 2500 charts, 6.87). The charts agree to 1e-14 up to the "
-          "expansion of chart 669 (753 charts made), whose polytope has two vertices outside the ball at the "
-          "same distance (to rounding; the steps toward them, r times the unit directions in tangent "
-          "coordinates: (-0.1814, -0.1814, 0.1555) and (-0.1555, -0.1814, 0.1814)): rounding "
-          "picks the direction to expand toward, and the atlases differ from there. More accurate derivatives "
-          "cannot remove such ties (a tie-break of near-equal vertices, e.g. the first within 1e-9 relative, "
-          "would; left to the polytope's owners, as it may change the paper's atlases); with the "
-          "default derivative methods the five ways build the same Fig. 12 atlas "
-          "(tests/mechanism/test_symbolic.py checks the lengths within 1%).", ""]
+          "loss on the sinusoid; its iterates differ at the Newton tolerance. On Fig. 12 every way builds the "
+          "same atlas (2350 charts, length 6.63): chart 669's polytope has two vertices at the same distance "
+          "in exact arithmetic (mirror images; the steps toward them, r times (-0.1814, -0.1814, 0.1555) and "
+          "(-0.1555, -0.1814, 0.1814) in tangent coordinates), and rounding used to pick the one to expand "
+          "toward, so that quasi-Newton, another difference formula or J times 1 + 2.2e-16 N(0, 1) reached the "
+          "goal by another chart path (6.86-6.94, verified); the expansion now takes the first of the vertices "
+          "tied within 1e-10 relative (atlas/polytope.py TIE_RTOL; the paper's atlases are unchanged); "
+          "tests/mechanism/test_symbolic.py checks every way's lengths within 1%.", ""]
     return L
 
 

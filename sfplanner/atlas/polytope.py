@@ -53,6 +53,9 @@ from ..codes import Cut
 
 #: Relative tolerance (times r) for "on the plane" and "outside the ball".
 REL_TOL = 1e-9
+#: Vertices whose squared norms agree to this relative tolerance are tied for the expansion
+#: (:func:`outside_direction`): the first of them is taken.
+TIE_RTOL = 1e-10
 #: Half-side of the initial box, times r: slightly more than the ball's radius, so
 #: that in d = 1 the interval's ends lie outside the ball (and the chart is open).
 BOX_MARGIN = 1.01
@@ -916,18 +919,24 @@ def add_box(S, p, box):
 
 @njit
 def outside_direction(S, p, thr):
-    """V[k] / |V[k]| (d,) for the first vertex k of polytope p of the store S with the largest
-    squared norm, when that exceeds thr; else an empty array."""
+    """V[k] / |V[k]| (d,) for the first vertex k of polytope p of the store S whose squared norm is
+    within TIE_RTOL of the largest, when that exceeds thr; else an empty array.  (Vertices tied in
+    exact arithmetic, e.g. mirror images, differ by rounding: the relative window makes the choice
+    the same for equations that agree to rounding, e.g. derivatives by another exact method.)"""
     V, N2, vs, vn = S.V, S.N2, S.vs, S.vn
     a = vs[p]
-    best = -1
     bn = -1.0
     for i in range(vn[p]):
         if N2[a + i] > bn:
             bn = N2[a + i]
-            best = i
-    if best < 0 or not bn > thr:
+    if vn[p] == 0 or not bn > thr:
         return np.empty(0)
+    lim = bn * (1.0 - TIE_RTOL)
+    best = 0
+    for i in range(vn[p]):
+        if N2[a + i] >= lim:
+            best = i
+            break
     d = V.shape[1]
     out = np.empty(d)
     s = 0.0

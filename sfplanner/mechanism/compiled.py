@@ -100,6 +100,10 @@ def compile_into(phi: Callable, jacobian: Callable | None, hessian: Callable | N
     yy = np.ascontiguousarray(np.asarray(y, dtype=np.int64))
     phi_c = _compile(numba, "phi", phi, sample)
     hc, ns = COMPLEX_STEP, HESSIAN_STEP
+    phi_complex = jacobian is None and _compiles_complex(phi_c, sample)
+    # where each coordinate sits in y (-1: actuated)
+    where_y = np.full(nq, -1, dtype=np.int64)
+    where_y[yy] = np.arange(ne)
 
     # -- Phi_q ------------------------------------------------------------------------------------
     if jacobian is not None:
@@ -112,7 +116,7 @@ def compile_into(phi: Callable, jacobian: Callable | None, hessian: Callable | N
             for i in range(ne):
                 for k in range(nq):
                     J[i, k] = v[i, k]
-    elif _compiles_complex(phi_c, sample):
+    elif phi_complex:
         jdesc = "complex step of phi (compiled)"
 
         @njit
@@ -181,6 +185,32 @@ def compile_into(phi: Callable, jacobian: Callable | None, hessian: Callable | N
                             d = v[i, j].imag / hc
                             H[i, k, j] = d
                             H[i, j, k] = d
+        elif phi_complex:
+            hdesc = "complex step of phi along q_k, central difference along q_y (step eps^(1/3), compiled)"
+
+            @njit
+            def hess_into(q, J, H):
+                # H[:, a, k] = Im(phi(q + s e_a + i h e_k) - phi(q - s e_a + i h e_k)) / (2 s h), a in y: two
+                # complex calls a pair, each unordered pair of y coordinates once (2 ne nq - ne (ne - 1) calls)
+                H[:] = 0.0
+                qc = np.empty(nq, dtype=np.complex128)
+                for c in range(ne):
+                    a = yy[c]
+                    s = ns * max(1.0, abs(q[a]))
+                    for k in range(nq):
+                        if where_y[k] >= 0 and where_y[k] < c:
+                            continue  # (a, k) with k an earlier y coordinate: written as (k, a)
+                        for t in range(nq):
+                            qc[t] = q[t]
+                        qc[k] = complex(q[k], hc)
+                        qc[a] = complex(q[a] + s, qc[a].imag)
+                        vp = np.asarray(phi_c(qc)).ravel()
+                        qc[a] = complex(q[a] - s, qc[a].imag)
+                        vm = np.asarray(phi_c(qc)).ravel()
+                        for i in range(ne):
+                            d = (vp[i].imag - vm[i].imag) / (2.0 * s * hc)
+                            H[i, a, k] = d
+                            H[i, k, a] = d
         else:
             hdesc = "central differences of the " + ("jacobian" if jacobian is not None else "Phi_q above") \
                 + " (step eps^(1/3), compiled)"

@@ -139,7 +139,7 @@ class ImplicitMechanism:
         converges, so charts get exact tangent bases; a projection that fails with a kept Hessian
         is redone exactly): fewer Hessian evaluations where they are costly (computed ones, Python
         callbacks), more iterations. The iterates, hence the atlas, differ from the default at the
-        level of the Newton tolerance.
+        level of the Newton tolerance. No effect with ``compile=True`` or ``evaluate_into``.
     compile:
         Default False. True compiles ``phi`` (and ``jacobian``/``hessian`` when given) with numba
         into one ``evaluate_into`` kernel (:mod:`sfplanner.mechanism.compiled`) that the engine's

@@ -170,3 +170,22 @@ def test_crossing_edges_are_the_double_loops_pairs(d, n_cuts, seed):
         E = _crossing_edges(M, 0, len(V), s, tol, d - 1, p.n_faces)
         ref = _all_pairs(M, len(V), s, tol, d - 1)
         assert [tuple(e) for e in np.asarray(E).tolist()] == ref
+
+
+@pytest.mark.parametrize("rel", [1e-15, -1e-15, 3e-12, -3e-12])
+def test_vertices_tied_to_rounding_expand_toward_the_first(rel):
+    """Two mirror vertices whose norms differ by rounding: the expansion takes the first either way
+    (the choice no longer follows the last bits of the equations), a real difference the farther."""
+    p = Polytope(2, 0.5)
+    assert p.cut(np.array([1.0, 0.0]), 0.45)  # two vertices on the cut plane, two box corners
+    S, a = p.store.arrays, int(p.store.arrays.vs[p.index])
+    order = np.argsort(-S.N2[a:a + p.n_vertices()])
+    i, j = int(order[0]), int(order[1])  # the two box corners at x = -0.505: the same norm
+    assert S.N2[a + i] == S.N2[a + j]
+    first, second = min(i, j), max(i, j)
+    S.N2[a + second] = S.N2[a + first] * (1.0 + rel)
+    u = p.outside_direction()
+    np.testing.assert_allclose(u, S.V[a + first] / np.linalg.norm(S.V[a + first]), rtol=0, atol=1e-15)
+    S.N2[a + second] = S.N2[a + first] * (1.0 + 1e-6)  # really farther: taken
+    u = p.outside_direction()
+    np.testing.assert_allclose(u, S.V[a + second] / np.linalg.norm(S.V[a + second]), rtol=0, atol=1e-15)

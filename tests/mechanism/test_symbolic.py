@@ -119,18 +119,21 @@ def test_the_sinusoid_query_given_every_way_is_found_with_the_same_path_length()
 
 
 def test_the_3rrr_given_every_way_finds_fig11_and_fig12_with_the_same_length():
-    """Figs. 11 and 12 with eq. 13 given as phi only, phi + J, phi + J + H, SymPy and the hand-fused
-    kernel: found, checked independently, lengths within 1% of the hand-fused one.
+    """Figs. 11 and 12 with eq. 13 given as phi only, phi + J, phi + J + H, each also compiled
+    (compile=True), SymPy, the hand-fused kernel, and phi + J with quasi_newton: found, checked
+    independently, lengths within 1% of the hand-fused one.
 
-    The derivatives agree to rounding (complex step) or ~1e-11 (differences of it), and the atlas
-    is sensitive at that level: on Fig. 12, J perturbed by 1 + 2.2e-16 N(0, 1) made one seed of three
-    (again one of six) take another chart path (6.86 instead of 6.63, both verified; docs/benchmarks.md:
-    chart 669's polytope has two vertices at the same distance to rounding, and rounding picks the one
-    to expand toward), and so did
-    ``quasi_newton=True`` on this query (6.94). With the default derivative methods the five ways build the
-    same Fig. 12 atlas (2350 charts): this test fails if a change of them moves a way off it."""
+    The derivatives agree to rounding (complex step) or ~1e-11 (differences of it). On Fig. 12, chart
+    669's polytope has two vertices at the same distance in exact arithmetic (mirror images), and which
+    one rounding made farther decided the chart to expand toward, hence the atlas (6.86-6.94 instead of
+    6.63, both verified, for J perturbed by 1 + 2.2e-16 N(0, 1), quasi_newton, or another difference
+    formula); the expansion now takes the first of vertices tied within 1e-10 relative
+    (polytope.TIE_RTOL), and every way builds the same Fig. 12 atlas (2350 charts)."""
     q_s, q_g = pose(0.4, -0.6, 0.0, "+++"), pose(1.4, 1.5, 0.0, "+++")
     variants = rrr_variants()
+    qn = rrr_variants()["phi+J"]
+    qn.quasi_newton = True
+    variants["phi+J qn"] = qn
     lengths = {}
     for name, m in variants.items():
         r = sf.plan(m, q_s, q_g, b_max=3.333, r=0.2, fixed={"theta": 0.0})
