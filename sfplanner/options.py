@@ -163,6 +163,17 @@ class QueryOptions:
                 raise QueryError(f"option {name} must be a finite number > 0, got {value!r}")
 
 
+def random_generator(seed: int | np.random.Generator) -> np.random.Generator:
+    """The option ``seed`` of the randomized planners as a generator: a ``numpy.random.Generator``
+    as is, an integer >= 0 (Python or NumPy) seeding a new one; anything else is a QueryError
+    (:func:`sfplanner.plan` checks it for every planner)."""
+    if isinstance(seed, np.random.Generator):
+        return seed
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise QueryError(f"option seed must be an integer >= 0 or a numpy Generator, got {seed!r}")
+    return np.random.default_rng(int(seed))
+
+
 # -- one path from an options object, a mechanism's defaults and keyword overrides -------------
 ATLAS_FIELDS = tuple(AtlasOptions.__dataclass_fields__)
 QUERY_FIELDS = tuple(QueryOptions.__dataclass_fields__)

@@ -313,7 +313,9 @@ def walk(man: Manifold, xa: np.ndarray, xb: np.ndarray, step: float, *, tol: flo
     return [x for inner, (b, _) in zip(filled, coarse[1:]) for x in inner + [b]]
 
 
-def _polyline_length(man: Manifold, pts: list[np.ndarray]) -> float:
+def polyline_length(man: Manifold, pts: list[np.ndarray]) -> float:
+    """The length in x of the polyline through ``pts`` (points of M, each (nx,)): the sum of the
+    chords' lengths, periodic coordinates wrapped (:meth:`Manifold.diff`); 0 for fewer than two."""
     if len(pts) < 2:
         return 0.0
     X = np.asarray(pts)
@@ -330,7 +332,7 @@ def _piece_length(man: Manifold, a: np.ndarray, b: np.ndarray, piece) -> float:
     (a lower bound of the followed leg's length)."""
     if isinstance(piece, tuple):
         return man.distance(a, b)
-    return _polyline_length(man, [a] + piece + [b])
+    return polyline_length(man, [a] + piece + [b])
 
 
 def shortcut_pieces(man: Manifold, nodes: list[np.ndarray], pieces: list, step: float, *, tol: float,
@@ -371,11 +373,11 @@ def shortcut_pieces(man: Manifold, nodes: list[np.ndarray], pieces: list, step: 
                 seg = sum(L[i:j])
                 if man.distance(X[i], X[j]) < 0.98 * seg:
                     coarse = _coarse_walk(man, X[i], X[j], h, tol=tol, max_iter=max_iter, eps=eps)
-                    if coarse is not None and _polyline_length(man, [c[0] for c in coarse]) < 0.995 * seg:
+                    if coarse is not None and polyline_length(man, [c[0] for c in coarse]) < 0.995 * seg:
                         filled = _fill(man, coarse, step, tol=tol, max_iter=max_iter, eps=eps)
                         if filled is not None:
                             ends = [c[0] for c in coarse]
-                            lens = [_polyline_length(man, [a] + f + [b]) for a, f, b in zip(ends[:-1], filled, ends[1:])]
+                            lens = [polyline_length(man, [a] + f + [b]) for a, f, b in zip(ends[:-1], filled, ends[1:])]
                             if sum(lens) < 0.995 * seg and _keeps_side(man, coarse, filled):
                                 X[i + 1:j + 1] = ends[1:]
                                 P[i:j] = filled

@@ -17,8 +17,8 @@ from ._newton import newton_held, two_norm
 from .coords import wrap
 from .errors import InternalError, QueryError, checked_call, stage
 from .manifold import Manifold, point_failure
-from .options import AtlasOptions, QueryOptions, atlas_options, query_options
-from .path import EdgeFailure, PlanResult, assemble, check_dense_path, densify_leg, shortcut_pieces, walk
+from .options import AtlasOptions, QueryOptions, atlas_options, query_options, random_generator
+from .path import EdgeFailure, Leg, PlanResult, assemble, check_dense_path, densify_leg, shortcut_pieces, walk
 from .search import astar
 
 #: |det(Phi_y)| below this times Hadamard's bound (the product of Phi_y's row norms, >= |det|) is a
@@ -347,7 +347,11 @@ def _chart_at_end(atlas: Atlas, b: int, x1) -> int:
     return b if np.array_equal(atlas.charts[b].center, x1) else -1
 
 
-def _center_legs(atlas: Atlas, chain: list[int]):
+def center_legs(atlas: Atlas, chain: list[int]) -> list[Leg]:
+    """The legs (:data:`~sfplanner.path.Leg`) from chart center to chart center along ``chain`` (chart
+    indices, start to goal), each in the tangent space of the chart it leaves: ``(a, 0, u_b, x_a, x_b,
+    (a, b))`` with ``u_b`` the next center's coordinates in chart a (what :func:`search_and_follow`
+    follows)."""
     man = atlas.manifold
     legs = []
     for a, b in zip(chain[:-1], chain[1:]):
@@ -356,14 +360,20 @@ def _center_legs(atlas: Atlas, chain: list[int]):
     return legs
 
 
-def _search_and_follow(atlas, s, g, step, *, expand, legs_for, weight=1.0, smooth=True):
-    """Run A*, shortcut (``smooth``) and densify; on an unusable transition block it and search again.
+def search_and_follow(atlas: Atlas, s: int, g: int, step: float, *, expand: bool,
+                      legs_for: Callable[[list[int]], list[Leg]], weight: float = 1.0, smooth: bool = True
+                      ) -> tuple[list[int] | None, list[np.ndarray], int, list[dict], bool]:
+    """Run A* from chart s to chart g (:func:`~sfplanner.search.astar`, growing the atlas when
+    ``expand``, heuristic ``weight``), shortcut (``smooth``) and densify the legs ``legs_for(chain)``
+    into points at most ``step`` apart; on an unusable transition block it and search again.
+    The A* planner's search and the anytime planner's (each weight) are this function.
 
-    Returns ``(chain, points, n_left_domain, failures, gave_up)``: chain and points are None when
-    the search ended without a path; ``n_left_domain`` counts the transitions blocked because they
-    leave D, ``failures`` (dicts as :attr:`Atlas.numerical_failures`) those that failed for numerical
-    reasons; ``gave_up`` is True when MAX_REPLANS transitions were blocked (or a located start/goal
-    leg could not be followed) and the search stopped before its end.
+    Returns ``(chain, points, n_left_domain, failures, gave_up)``: chain (chart indices) is None and
+    points (x, each (nx,)) empty when the search ended without a path; ``n_left_domain`` counts the
+    transitions blocked because they leave D, ``failures`` (dicts as
+    :attr:`Atlas.numerical_failures`) those that failed for numerical reasons; ``gave_up`` is True
+    when MAX_REPLANS transitions were blocked (or a located start/goal leg could not be followed)
+    and the search stopped before its end.
     """
     blocked: set[tuple[int, int]] = set()
     n_domain = 0
@@ -372,7 +382,7 @@ def _search_and_follow(atlas, s, g, step, *, expand, legs_for, weight=1.0, smoot
         with stage("the A* search"):
             chain = astar(atlas, s, g, expand=expand, blocked=blocked, weight=weight)
         if chain is None:
-            return None, None, n_domain, failures, False
+            return None, [], n_domain, failures, False
         try:
             return chain, _follow(atlas, legs_for(chain), step, smooth), n_domain, failures, False
         except EdgeFailure as exc:
@@ -383,10 +393,10 @@ def _search_and_follow(atlas, s, g, step, *, expand, legs_for, weight=1.0, smoot
             else:
                 n_domain += 1
             if a == b:  # the leg of a located start/goal: no other way to it in this atlas
-                return None, None, n_domain, failures, True
+                return None, [], n_domain, failures, True
             blocked.add((a, b))
             blocked.add((b, a))
-    return None, None, n_domain, failures, True
+    return None, [], n_domain, failures, True
 
 
 @excluding_compile_time
@@ -424,9 +434,7 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], options: Atlas
     """
     t0 = time.perf_counter()
     planner = _check_planner(planner)
-    from .planners.rrt import _rng
-
-    _rng(seed)  # validated for every planner
+    random_generator(seed)  # validated for every planner
     opts = atlas_options(options, b_max=b_max, r=r, epsilon=epsilon, avoid_singularities=avoid_singularities,
                          max_charts=max_charts, time_limit=time_limit, b_scale=b_scale, alpha_shrink=alpha_shrink,
                          min_alpha=min_alpha, newton_tol=newton_tol, newton_max_iter=newton_max_iter)
@@ -461,13 +469,13 @@ def plan(mech, q_start: Sequence[float], q_goal: Sequence[float], options: Atlas
         return _empty(man, "no_path", _opposite_sides(man, x_s, x_g), atlas, t0, params)
     try:
         if man.distance(x_s, x_g) > 0:
-            atlas._check_budget()  # max_charts is exact: the goal's chart counts (max_charts=1: the start's only)
+            atlas.check_budget()  # max_charts is exact: the goal's chart counts (max_charts=1: the start's only)
             with stage("the goal"):
                 g = atlas.chart_at(x_g, which="goal")
         else:
             g = s
-        chain, pts, n_blocked, failures, gave_up = _search_and_follow(
-            atlas, s, g, step, expand=True, legs_for=lambda ch: _center_legs(atlas, ch),
+        chain, pts, n_blocked, failures, gave_up = search_and_follow(
+            atlas, s, g, step, expand=True, legs_for=lambda ch: center_legs(atlas, ch),
             weight=qopts.heuristic_weight, smooth=bool(smooth))
         if chain is not None:
             if len(pts) < 2:  # start and goal in the same chart
@@ -599,14 +607,14 @@ def plan_on_atlas(atlas: Atlas, q_start, q_goal, query: QueryOptions | None = No
 
     def legs_for(chain):
         zero = np.zeros(man.d)
-        legs = _center_legs(atlas, chain)
+        legs = center_legs(atlas, chain)
         if loc_s is not None:
             legs = [(cs, us, zero, x_s, atlas.charts[cs].center, (cs, cs))] + legs
         if loc_g is not None:
             legs = legs + [(cg, zero, ug, atlas.charts[cg].center, x_g, (cg, cg))]
         return legs
 
-    chain, pts, n_blocked, failures, gave_up = _search_and_follow(
+    chain, pts, n_blocked, failures, gave_up = search_and_follow(
         atlas, cs, cg, step, expand=False, legs_for=legs_for, weight=qopts.heuristic_weight, smooth=bool(smooth))
     if chain is None:
         if gave_up or failures or n_blocked or (atlas.complete and atlas.n_numerical_failures):

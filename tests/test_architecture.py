@@ -72,3 +72,111 @@ def test_the_engine_imports_no_private_kernel_of_another_module():
                    and node.module not in ("__future__",) for a in node.names
                    if a.name.startswith("_") and not a.name.startswith("__")]
         assert not private, f"{f} imports {private}"
+
+
+# -- private names stay in their module --------------------------------------------------------
+def _module_of(path: Path) -> list[str]:
+    parts = list(path.relative_to(ROOT).with_suffix("").parts)
+    return parts[:-1] if parts[-1] == "__init__" else parts
+
+
+def _is_module(dotted: str) -> bool:
+    p = ROOT.joinpath(*dotted.split("."))
+    return p.with_suffix(".py").is_file() or (p / "__init__.py").is_file()
+
+
+def _private(name: str) -> bool:
+    return name.startswith("_") and not name.startswith("__")
+
+
+def _defined_privates(tree: ast.AST) -> set[str]:
+    """Private names a module defines: functions, classes, their methods and attributes (``self._x =``,
+    ``obj._x =``), module-level and class-level assignments."""
+    out: set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            out.add(node.name)
+        elif isinstance(node, ast.Attribute) and isinstance(node.ctx, ast.Store):
+            out.add(node.attr)
+        elif isinstance(node, ast.Name) and isinstance(node.ctx, ast.Store):
+            out.add(node.id)
+    return {n for n in out if _private(n)}
+
+
+def _private_uses(sources: dict[Path, str]) -> list[str]:
+    """Every place one module of ``sources`` (path under sfplanner/ -> its text) reads a private name
+    (``_x``, not a private module such as ``_jit``) of another: ``from .m import _x``, ``m._x`` /
+    ``Cls._x`` through a name imported from the package, and ``obj._x`` (``obj`` not self/cls) where
+    ``_x`` is defined by another module only."""
+    trees = {f: ast.parse(text) for f, text in sources.items()}
+    defined = {f: _defined_privates(t) for f, t in trees.items()}
+    everywhere = set().union(*defined.values())
+    out = []
+    for f, tree in trees.items():
+        rel = f.relative_to(ROOT)
+        here = _module_of(f)
+        package_names = set()  # names bound to the package's modules, classes and functions
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom):
+                if node.level:
+                    base = here[: len(here) - node.level + (1 if f.name == "__init__.py" else 0)]
+                    mod = ".".join(base + ([node.module] if node.module else []))
+                elif (node.module or "").split(".")[0] == "sfplanner":
+                    mod = node.module or ""
+                else:
+                    continue
+                for a in node.names:
+                    package_names.add(a.asname or a.name)
+                    if _private(a.name) and not _is_module(f"{mod}.{a.name}"):
+                        out.append(f"{rel}:{node.lineno}: from {mod} import {a.name}")
+            elif isinstance(node, ast.Import):
+                for a in node.names:
+                    if a.name.split(".")[0] == "sfplanner":
+                        package_names.add(a.asname or a.name.split(".")[0])
+        for node in ast.walk(tree):
+            if not (isinstance(node, ast.Attribute) and _private(node.attr)):
+                continue
+            v = node.value
+            if isinstance(v, ast.Name) and v.id in ("self", "cls"):
+                continue
+            if isinstance(v, ast.Name) and v.id in package_names:
+                if not _is_module(".".join(here[:-1] + [v.id, node.attr])):
+                    out.append(f"{rel}:{node.lineno}: {v.id}.{node.attr}")
+            elif node.attr not in defined[f] and node.attr in everywhere:
+                out.append(f"{rel}:{node.lineno}: {ast.unparse(v)}.{node.attr} (defined in another module)")
+    return out
+
+
+def test_no_module_reads_a_private_name_of_another():
+    """What one module of the package uses from another is public there (documented, typed): no
+    private name crosses a module boundary (private modules such as ``_jit``, ``_common`` are
+    imported for their public names)."""
+    uses = _private_uses({f: f.read_text() for f in sorted(PKG.rglob("*.py"))})
+    assert not uses, "\n".join(uses)
+
+
+def test_the_private_name_check_sees_each_kind():
+    """The check above finds each kind of use in made-up modules (so that its silence means
+    something), and lets a module use its own private names and the package's private modules."""
+    owner = ("class Atlas:\n    def _grow(self):\n        self._C = 0\n"
+             "def _budget():\n    pass\n")
+    user = ("from .planner import _walk\nfrom . import _common, rrt\nfrom .atlas.atlas import Atlas\n"
+            "from sfplanner.planners._common import finish\n"
+            "rrt._budget()\nAtlas._grow\n_common.finish\n"
+            "def f(atlas, other):\n    other._mine = 1\n    return atlas._C, other._mine, atlas.shape._replace\n")
+    uses = _private_uses({PKG / "planners" / "made_up_owner.py": owner, PKG / "planners" / "made_up_user.py": user})
+    assert sorted(u.split(": ", 1)[1] for u in uses) == [
+        "Atlas._grow", "atlas._C (defined in another module)", "from sfplanner.planners.planner import _walk",
+        "rrt._budget"], uses
+
+
+def test_two_pi_has_one_definition():
+    """``TWO_PI`` is defined in sfplanner/coords.py only (the wrap helpers' period); every other
+    module imports it from there."""
+    defs = [f"{f.relative_to(ROOT)}:{node.lineno}" for f in sorted(PKG.rglob("*.py"))
+            for node in ast.walk(ast.parse(f.read_text()))
+            if isinstance(node, (ast.Assign, ast.AnnAssign))
+            and any(isinstance(t, ast.Name) and t.id == "TWO_PI"
+                    for t in (node.targets if isinstance(node, ast.Assign) else [node.target]))]
+    assert defs == ["sfplanner/coords.py:" + str(next(
+        n for n, line in enumerate((PKG / "coords.py").read_text().splitlines(), 1) if line.startswith("TWO_PI =")))], defs

@@ -136,7 +136,9 @@ class Atlas:
         return np.asarray(self.charts[i].neighbors, dtype=int)
 
     # -- growth ----------------------------------------------------------------------
-    def _check_budget(self) -> None:
+    def check_budget(self) -> None:
+        """Raise BudgetExhausted when the atlas holds ``max_charts`` charts or its ``deadline`` has
+        passed (before a chart is added: ``max_charts`` is exact)."""
         if len(self.charts) >= self.options.max_charts:
             raise BudgetExhausted(f"max_charts = {self.options.max_charts} reached")
         if self.deadline is not None and time.perf_counter() > self.deadline:
@@ -150,6 +152,19 @@ class Atlas:
         C[:n] = self._C[:n]
         B[:n] = self._B[:n]
         self._C, self._B = C, B
+
+    def append_saved(self, chart: Chart) -> int:
+        """Append a chart as it was saved, its polytope and neighbour lists already made (no
+        coordination with the others; :func:`~sfplanner.atlas.storage.load_atlas`); its index."""
+        j = len(self.charts)
+        if j >= self._C.shape[0]:
+            self._grow()
+        self._C[j] = chart.center
+        self._B[j] = chart.basis
+        self.charts.append(chart)
+        self.index.add(chart.center)
+        self.n_in_domain += chart.in_domain
+        return j
 
     def add_chart(self, x: np.ndarray, basis: np.ndarray, parent: int = -1) -> int:
         """Add a chart at x (on M) with tangent basis (nx, d), coordinated with its neighbours.
@@ -166,7 +181,7 @@ class Atlas:
         r = self.options.r
         j = len(self.charts)
         store = self.polytopes
-        chart = Chart(center=np.array(x, dtype=float), basis=basis, polytope=Polytope._view(store, store.slot()),
+        chart = Chart(center=np.array(x, dtype=float), basis=basis, polytope=Polytope.in_store(store, store.slot()),
                       in_domain=man.in_domain(x), parent=parent)
         cand = self.index.query_radius(x, 2.0 * r)
         if man.avoid and cand:
@@ -234,7 +249,7 @@ class Atlas:
                 if self.lazy:  # closed for good: its vertices go, later cuts are only recorded
                     self.polytopes.release(poly.index)
                 return added
-            self._check_budget()
+            self.check_budget()
             new = self._step_toward(i, direction)
             if new is None:
                 # give up on this vertex (a hole in the atlas: recorded, "no path" becomes inconclusive);

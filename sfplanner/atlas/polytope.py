@@ -395,7 +395,8 @@ class Polytope:
         self.index = self.store.new()
 
     @classmethod
-    def _view(cls, store: PolytopeStore, index: int) -> "Polytope":
+    def in_store(cls, store: PolytopeStore, index: int) -> "Polytope":
+        """The polytope ``index`` of ``store`` (a view: its arrays are the store's rows)."""
         p = cls.__new__(cls)
         p.store, p.index = store, index
         return p
@@ -525,7 +526,7 @@ class Polytope:
         face bit sets ``masks`` (V, W) uint64, and the faces' normals, offsets and owners;
         added to ``store`` when given."""
         store = PolytopeStore(d, r, capacity=1) if store is None else store
-        return cls._view(store, store.add(vertices, masks, normals, offsets, owners))
+        return cls.in_store(store, store.add(vertices, masks, normals, offsets, owners))
 
 
 # -- kernels ---------------------------------------------------------------------------

@@ -473,11 +473,5 @@ def load_atlas(cls, path: str | os.PathLike, mechanism=None):
                       in_domain=bool(data["in_domain"][i]), parent=int(data["parent"][i]),
                       neighbors=nbrs[ni:ni + nn].tolist(), failed=bool(data["failed"][i]))
         ni += nn
-        if i >= atlas._C.shape[0]:
-            atlas._grow()
-        atlas._C[i] = chart.center
-        atlas._B[i] = chart.basis
-        atlas.charts.append(chart)
-        atlas.index.add(chart.center)
-        atlas.n_in_domain += chart.in_domain
+        atlas.append_saved(chart)
     return atlas

@@ -14,9 +14,9 @@ from typing import Callable, NamedTuple, Sequence
 import numpy as np
 
 from .._newton import NEWTON_TOL, newton_held
+from ..coords import TWO_PI
 from .spec import error
 
-TWO_PI = 2.0 * math.pi
 #: A loop row whose value and gradient stay below this at random configurations is identically zero.
 ZERO_ROW_TOL = 1e-10
 #: Relative tolerance of the numerical rank of Phi_q (times max(1, max |Phi_q|)).

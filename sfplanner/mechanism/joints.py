@@ -24,10 +24,10 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
+from ..coords import TWO_PI
 from ..errors import MechanismError
 from .spec import JointOverride, closest, error
 
-TWO_PI = 2.0 * math.pi
 #: A revolute joint whose limits span at least this much is a periodic coordinate.
 PERIODIC_SPAN = TWO_PI - 1e-4
 #: Limits beyond this magnitude are treated as infinite (URDF parsers use huge numbers).

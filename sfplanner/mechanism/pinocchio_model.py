@@ -29,12 +29,12 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from ..coords import index_of
+from ..coords import TWO_PI, index_of  # noqa: F401  (TWO_PI re-exported)
 from ..errors import MechanismError, SfPlannerError, bad_value, checked_call, function_failed, stage
 from . import assembly
-from .joints import INFINITE_LIMIT, PERIODIC_SPAN, TWO_PI, JointLayout  # noqa: F401  (re-exported)
+from .joints import INFINITE_LIMIT, PERIODIC_SPAN, JointLayout  # noqa: F401  (re-exported)
 from .loops import Loop, LoopSet, resolve_loops
-from .so3 import _jlog3_coeffs, jlog3, jlog3_derivative  # noqa: F401  (re-exported)
+from .so3 import jlog3, jlog3_derivative  # noqa: F401  (re-exported)
 from .spec import LoopSpec, closest, error
 
 log = logging.getLogger("sfplanner.mechanism")

@@ -10,7 +10,7 @@ import numpy as np
 from ..atlas.chart import newton_project
 from ..errors import stage
 from ..manifold import Manifold, point_failure
-from ..path import PlanResult, assemble, check_dense_path, shortcut, verify_path
+from ..path import PlanResult, assemble, check_dense_path, polyline_length, shortcut, verify_path
 
 
 def path_problems(man: Manifold, pts: list[np.ndarray], x_s: np.ndarray, x_g: np.ndarray, step: float,
@@ -79,7 +79,7 @@ def finish(man: Manifold, pts: list[np.ndarray], *, x_s: np.ndarray, x_g: np.nda
     :func:`path_problems`; the shortcut one when it passes (``info["shortcut"]``: a walk
     shortened it), else the given one when it passes, else None.  Returns (points, info) with
     info ``{"shortcut", "length_before", "problems"}``."""
-    info: dict = {"shortcut": False, "length_before": _length(man, pts), "problems": []}
+    info: dict = {"shortcut": False, "length_before": polyline_length(man, pts), "problems": []}
     try:
         with stage("the chord certification"):
             certified = certify_chords(man, pts, tol=1e-12, max_iter=30, eps=epsilon)
@@ -123,13 +123,6 @@ def finisher(man: Manifold, *, x_s: np.ndarray, x_g: np.ndarray, step: float, r:
         return out
 
     return accept, kept
-
-
-def _length(man: Manifold, pts: list[np.ndarray]) -> float:
-    if len(pts) < 2:
-        return 0.0
-    X = np.asarray(pts)
-    return float(np.linalg.norm(man.diff(X[1:], X[:-1]), axis=1).sum())
 
 
 def result(man: Manifold, pts: list[np.ndarray], *, x_s: np.ndarray, message: str, n_charts: int, t0: float,

@@ -30,6 +30,8 @@ import numpy as np
 from ..atlas.atlas import Atlas, BudgetExhausted
 from ..errors import stage
 from ..manifold import Manifold
+from ..options import random_generator
+from ..path import polyline_length
 from . import _common
 
 #: The heuristic weights, in the order they are run.
@@ -50,7 +52,7 @@ def plan_anytime(man: Manifold, opts, x_s: np.ndarray, x_g: np.ndarray, *, q_sta
                  smooth: bool, seed, t0: float, params: dict, progress=None, weights=WEIGHTS):
     """``sf.plan(..., planner="anytime")`` (see the module docstring); ``seed`` seeds the first,
     randomized, search."""
-    from ..planner import _center_legs, _search_and_follow
+    from ..planner import center_legs, search_and_follow
     from . import rrt
 
     best_pts, best_len, best_cost, lower = None, math.inf, math.inf, 0.0
@@ -58,12 +60,12 @@ def plan_anytime(man: Manifold, opts, x_s: np.ndarray, x_g: np.ndarray, *, q_sta
     deadline = None if opts.time_limit is None else t0 + RRT_SHARE * opts.time_limit
     accept, kept = _common.finisher(man, x_s=x_s, x_g=x_g, step=step, r=opts.r, epsilon=opts.epsilon, smooth=smooth)
 
-    first = rrt.search(man, x_s, x_g, r=opts.r, epsilon=opts.epsilon, step=step, seed=rrt._rng(seed),
+    first = rrt.search(man, x_s, x_g, r=opts.r, epsilon=opts.epsilon, step=step, seed=random_generator(seed),
                        max_charts=opts.max_charts, deadline=deadline, max_samples=RRT_SAMPLES,
                        newton_tol=opts.newton_tol, newton_max_iter=max(opts.newton_max_iter, 30), accept=accept)
     if first.accepted is not None:
         best_pts = first.accepted
-        best_len = _common._length(man, best_pts)
+        best_len = polyline_length(man, best_pts)
         entry = {"weight": None, "chain_cost": math.nan, "length": best_len, "verified": True, "bound": math.inf,
                  "charts": first.stats["charts"], "seconds": time.perf_counter() - t0}
         history.append(entry)
@@ -81,12 +83,12 @@ def plan_anytime(man: Manifold, opts, x_s: np.ndarray, x_g: np.ndarray, *, q_sta
     try:
         g = s
         if man.distance(x_s, x_g) > 0:
-            atlas._check_budget()  # max_charts is exact: the goal's chart counts
+            atlas.check_budget()  # max_charts is exact: the goal's chart counts
             with stage("the goal"):
                 g = atlas.chart_at(x_g, which="goal")
         for w in weights:
-            chain, pts, n_blocked, failures, gave_up = _search_and_follow(
-                atlas, s, g, step, expand=True, legs_for=lambda ch: _center_legs(atlas, ch), weight=w, smooth=smooth)
+            chain, pts, n_blocked, failures, gave_up = search_and_follow(
+                atlas, s, g, step, expand=True, legs_for=lambda ch: center_legs(atlas, ch), weight=w, smooth=smooth)
             if chain is None:
                 exhausted = True
                 unproven = gave_up or bool(failures) or n_blocked > 0 or atlas.n_numerical_failures > 0
@@ -97,7 +99,7 @@ def plan_anytime(man: Manifold, opts, x_s: np.ndarray, x_g: np.ndarray, *, q_sta
             lower = max(lower, cost / w)
             best_cost = min(best_cost, cost)
             why = _common.path_problems(man, pts, x_s, x_g, step)
-            length = _common._length(man, pts)
+            length = polyline_length(man, pts)
             if not why and length < best_len:
                 best_pts, best_len = pts, length
             bound = best_cost / lower if lower > 0 else 1.0  # lower = 0: start and goal in one chart

@@ -49,6 +49,7 @@ from ..codes import TangentStep
 from ..coords import wrap_diff
 from ..errors import QueryError, stage
 from ..manifold import Manifold, point_failure
+from ..options import random_generator
 
 if TYPE_CHECKING:
     from ..path import PlanResult
@@ -658,7 +659,7 @@ def plan_rrt(man: Manifold, opts, x_s: np.ndarray, x_g: np.ndarray, *, q_start, 
     accept, kept = _common.finisher(man, x_s=x_s, x_g=x_g, step=step, r=opts.r, epsilon=opts.epsilon, smooth=smooth)
 
     t_search = time.perf_counter()
-    res = search(man, x_s, x_g, r=opts.r, epsilon=opts.epsilon, step=step, seed=_rng(seed),
+    res = search(man, x_s, x_g, r=opts.r, epsilon=opts.epsilon, step=step, seed=random_generator(seed),
                  max_charts=opts.max_charts, deadline=deadline, max_samples=samples,
                  newton_tol=opts.newton_tol, newton_max_iter=max(opts.newton_max_iter, 30), progress=progress,
                  accept=accept)
@@ -679,10 +680,3 @@ def plan_rrt(man: Manifold, opts, x_s: np.ndarray, x_g: np.ndarray, *, q_start, 
     return _common.result(man, pts, x_s=x_s, message=msg, n_charts=stats["charts"], t0=t0, params=params,
                           stats=stats)
 
-
-def _rng(seed) -> np.random.Generator:
-    if isinstance(seed, np.random.Generator):
-        return seed
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise QueryError(f"option seed must be an integer >= 0 or a numpy Generator, got {seed!r}")
-    return np.random.default_rng(int(seed))

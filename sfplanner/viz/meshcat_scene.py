@@ -158,7 +158,7 @@ def _trace_and_marker(vis, base: str, line_name: str, pts: np.ndarray, marker_ra
         info.animated.append(node.path.lower())
 
 
-def _keyframe_times(path: np.ndarray, duration: float) -> np.ndarray:
+def keyframe_times(path: np.ndarray, duration: float) -> np.ndarray:
     """Times of the path points, proportional to the cumulative arc length in q."""
     n = len(path)
     if n <= 1:
@@ -401,7 +401,7 @@ def build_scene(
     qs = path[keep] if len(path) else path
     if duration is None:
         duration = float(np.clip(len(qs) / 25.0, 4.0, 20.0)) if len(qs) > 1 else 0.0
-    times = _keyframe_times(qs, duration) if len(qs) > 1 else np.zeros(len(qs))
+    times = keyframe_times(qs, duration) if len(qs) > 1 else np.zeros(len(qs))
     fps = 30.0
     anim = Animation(default_framerate=fps)
     animated = len(qs) > 1 and duration > 0

@@ -521,7 +521,7 @@ def plot_snapshots(
     current point.  Panels are labelled (a), (b), ... and share their limits.  Returns the Figure.
     """
     plt = _plt()
-    from .meshcat_scene import _keyframe_times, default_frame, is_pinocchio_mechanism
+    from .meshcat_scene import default_frame, keyframe_times, is_pinocchio_mechanism
 
     if not is_pinocchio_mechanism(mech):
         raise QueryError("plot_snapshots needs a Pinocchio-backed mechanism (sf.load_mechanism); "
@@ -536,7 +536,7 @@ def plot_snapshots(
     if frame is None:
         frame = default_frame(mech.pin_model)
     n = max(1, min(int(n), len(path)))
-    t = _keyframe_times(path, 1.0) if len(path) > 1 else np.zeros(1)
+    t = keyframe_times(path, 1.0) if len(path) > 1 else np.zeros(1)
     picks = [int(np.argmin(np.abs(t - s))) for s in np.linspace(0.0, t[-1], n)]
     trace = np.array([_stick_segments(mech, q)[2][frame] for q in path]) if frame else None
     nrows = int(np.ceil(n / ncols))

@@ -46,7 +46,7 @@ def test_a_lazy_polytope_gets_the_vertices_of_eager_cuts(d):
     store = polytope.PolytopeStore(d, r, capacity=1)
     p = store.slot()
     assert polytope.add_lazy(store.arrays, p, store.box) == polytope.CHANGED
-    lazy, eager = polytope.Polytope._view(store, p), polytope.Polytope(d, r)
+    lazy, eager = polytope.Polytope.in_store(store, p), polytope.Polytope(d, r)
     assert not lazy.has_vertices()
     for _ in range(8 * d):
         c = rng.normal(size=d)
