@@ -1,4 +1,6 @@
-"""Issue 11 item 0: a "found" path never crosses det(Phi_y) = 0 (checked here independently)."""
+"""Issue 11 item 0: a "found" path never crosses det(Phi_y) = 0 (checked here independently), from
+the A* (:func:`test_no_found_path_ever_crosses_the_singular_circles`) and from every planner of
+``sf.plan`` with random legal options (:func:`test_every_found_path_of_sf_plan_is_checked_independently`)."""
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, assume, event, given, settings, strategies as st
@@ -145,3 +147,70 @@ def test_no_chart_is_created_across_the_locus_from_its_parent():
     assert np.all(np.sign(det_y_sinusoid(q)) == side)
     assert np.all(np.sign(det_y_sinusoid(0.5 * (q + qp))) == side)
     assert atlas.stats["sign_rejections"] > 0  # the tests did reject steps here
+
+
+@st.composite
+def _queries(draw):
+    """A query on sf.paper.sinusoid() through the public API: a start and a goal on C (the goal within 3
+    in (q2, q3)), a b_max they satisfy, and random legal options for a random planner."""
+    a2, a3 = draw(st.floats(-7, 7)), draw(st.floats(-7, 7))
+    d2, d3 = draw(st.floats(-3, 3)), draw(st.floats(-3, 3))
+    q_s, q_g = _on_c(a2, a3), _on_c(a2 + d2, a3 + d3)
+    d_min = min(abs(det_y_sinusoid(q_s)[0]), abs(det_y_sinusoid(q_g)[0]))
+    need = 1.0 / d_min if d_min > 1e-12 else np.inf
+    assume(need < 500)
+    b_max = float(need * 1.01 * (500.0 / (need * 1.01)) ** draw(st.floats(0.0, 1.0)))  # in [1.01 need, 500]
+    planner = draw(st.sampled_from(["astar", "rrt", "anytime"]))
+    r = draw(st.floats(0.3, 1.5))
+    opts: dict = dict(b_max=b_max, r=r, planner=planner)
+    if draw(st.booleans()):
+        opts["path_step"] = r / 4 * draw(st.floats(0.3, 1.5))
+    if draw(st.booleans()):
+        opts["smooth"] = draw(st.booleans())
+    if draw(st.booleans()):
+        opts["b_scale"] = draw(st.floats(0.5, 50.0))
+    if planner == "astar":
+        opts["max_charts"] = 2000
+        if draw(st.booleans()):
+            opts["heuristic_weight"] = draw(st.floats(1.0, 3.0))
+    else:
+        opts["time_limit"] = 0.5  # the randomized planners stop only at a budget
+        opts["seed"] = draw(st.integers(0, 2**31 - 1))
+    return q_s, q_g, opts
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(_queries())
+def test_every_found_path_of_sf_plan_is_checked_independently(query):
+    """sf.plan with random legal options and each planner: every "found" path is checked here from
+    the mechanism's own phi and jacobian (:func:`_independent_check`: the sign of det(Phi_y) at every
+    point and along every chord, |Phi|, |b| <= b_max, the bounds), its b against 1/det, its gaps in
+    x = [q, b / b_scale] against the path step, its ends against the query, its length; start and goal
+    on opposite sides are never "found" (a "no_path" from any planner), and "no_path" is never a
+    guess of the randomized planner."""
+    q_s, q_g, opts = query
+    mech = sf.paper.sinusoid()
+    res = sf.plan(mech, q_s, q_g, **opts)
+    opposite = det_y_sinusoid(q_s)[0] * det_y_sinusoid(q_g)[0] < 0
+    event(f"{opts['planner']}: {res.status}, {'opposite' if opposite else 'same'} signs")
+    assert res.status in ("found", "no_path", "budget_exhausted", "inconclusive"), res.status
+    if opposite:
+        assert res.status == "no_path" and "crosses the singularity locus" in res.message, res.message
+    elif opts["planner"] == "rrt":
+        assert res.status != "no_path", res.message
+    if not res.found:
+        assert len(res.path) == 0
+        return
+    b_max, r = opts["b_max"], opts["r"]
+    _independent_check(mech, res.path, b_max)
+    det = np.array([mech.jacobian(q)[0, 2] for q in res.path])
+    np.testing.assert_allclose(res.b * det, 1.0, rtol=1e-6)
+    assert np.all(np.sign(res.b) == np.sign(det))
+    np.testing.assert_allclose(res.path[0], q_s, atol=1e-9)
+    np.testing.assert_allclose(res.path[-1], q_g, atol=1e-9)
+    b_scale = opts.get("b_scale", b_max)
+    X = np.column_stack([res.path, res.b / b_scale])
+    gaps = np.linalg.norm(np.diff(X, axis=0), axis=1)
+    step = opts.get("path_step", r / 4)
+    assert gaps.max() <= step * (1 + 1e-9), (gaps.max(), step)
+    assert res.length == pytest.approx(gaps.sum(), rel=1e-9)
