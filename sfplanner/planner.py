@@ -15,7 +15,7 @@ from .atlas.atlas import Atlas, BudgetExhausted
 from ._jit import excluding_compile_time
 from ._newton import newton_held, two_norm
 from .coords import wrap
-from .errors import InternalError, QueryError, checked_call, stage
+from .errors import InternalError, MechanismError, QueryError, checked_call, stage
 from .manifold import Manifold, point_failure
 from .options import AtlasOptions, QueryOptions, atlas_options, query_options, random_generator
 from .path import EdgeFailure, Leg, PlanResult, assemble, check_dense_path, densify_leg, shortcut_pieces, walk
@@ -115,9 +115,35 @@ def _jacobian(mech, q: np.ndarray) -> np.ndarray:
     return checked_call("jacobian", mech.jacobian, q, (int(mech.ne), int(mech.nq)))
 
 
+def _fused_agrees(mech, q: np.ndarray, which: str) -> None:
+    """A mechanism's ``evaluate_into`` against its own phi and jacobian at a query point q (nq,), to
+    1e-9: the Newton loop evaluates the kernel, the checks of the query the functions. A kernel that
+    keeps other values (numba freezes the globals a compiled function reads) is a MechanismError."""
+    into = getattr(mech, "evaluate_into", None)
+    if into is None:
+        return
+    ne, nq = int(mech.ne), int(mech.nq)
+    out = (np.zeros(ne), np.zeros((ne, nq)), np.zeros((ne, nq, nq)))
+    try:
+        into(np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(mech.evaluate_params, dtype=float), *out)
+    except Exception:  # noqa: BLE001 - the planner's own evaluation names it, with its stage
+        return
+    for name, got, want in (("phi", out[0], _phi(mech, q)), ("jacobian", out[1], _jacobian(mech, q))):
+        bad = ~np.isclose(got, want, rtol=1e-9, atol=1e-9)
+        if bad.any():
+            i = tuple(int(v) for v in np.argwhere(bad)[0])
+            raise MechanismError(
+                f"evaluate_into disagrees with {name} at the {which} q = {np.asarray(q).tolist()}: entry {i} is "
+                f"{float(got[i])!r}, {name} gives {float(want[i])!r}. A compiled kernel keeps the values of the "
+                "globals its functions read when it was compiled (compile=True: when the mechanism was made): "
+                "make the mechanism again after changing them")
+
+
 def _lift_checked(man: Manifold, q: np.ndarray, which: str) -> np.ndarray:
-    """x = [q, b(q) / b_scale], checked: not singular, inside D."""
+    """x = [q, b(q) / b_scale], checked: not singular, inside D, the fused kernel (if any) agreeing
+    with the mechanism's phi and jacobian there."""
     mech = man.mech
+    _fused_agrees(mech, q, which)
     x = man.lift(q)
     if man.avoid:
         J = _jacobian(mech, q)

@@ -26,6 +26,7 @@ run; compiling costs ~0.4-0.8 s per function and form, once per mechanism.
 """
 from __future__ import annotations
 
+import re
 import warnings
 from dataclasses import dataclass
 from typing import Callable
@@ -56,8 +57,12 @@ def _numba():
     return numba
 
 
+_ANSI = re.compile(r"\x1b\[[0-9;]*m")
+
+
 def _first_line(exc: BaseException) -> str:
-    lines = [ln.strip() for ln in str(exc).splitlines() if ln.strip()]
+    """The line of numba's error that names the problem, without its terminal colours."""
+    lines = [ln.strip() for ln in _ANSI.sub("", str(exc)).splitlines() if ln.strip()]
     # numba's typing errors open with the pipeline step; the useful line names the operation
     useful = [ln for ln in lines if not ln.startswith(("Failed in", "During:", "File", "^"))]
     return (useful or lines or [type(exc).__name__])[0][:300]

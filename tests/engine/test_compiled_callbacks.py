@@ -101,8 +101,9 @@ def test_what_numba_cannot_compile_is_named_with_the_way_out():
         return np.array([q[0] - table["a"] * np.cos(0.25 * (q[1] ** 2 + q[2] ** 2))])
 
     ref = make_sinusoid()
-    with pytest.raises(sf.MechanismError, match=r"numba cannot compile phi: .*compile=False"):
+    with pytest.raises(sf.MechanismError, match=r"numba cannot compile phi: .*compile=False") as info:
         sf.ImplicitMechanism(phi, [0, 1], ref.lower, ref.upper, compile=True)
+    assert "\x1b" not in str(info.value)  # numba's terminal colours are not passed on
     sf.ImplicitMechanism(phi, [0, 1], ref.lower, ref.upper)  # the same phi, uncompiled: fine
 
     # a bound method (here the package's own mechanism's): numba compiles plain functions only
@@ -171,3 +172,31 @@ def test_a_nan_slab_in_a_compiled_phi_is_inconclusive_never_no_path():
     assert res.n_failures > 0
     assert all(-0.1 - 0.6 <= f["x"][0] <= 0.6 + 0.6 for f in res.failures)
     assert math.isfinite(res.n_failures)
+
+
+_SIGMA = np.array([0.5])  # numba takes a global array as a constant when it compiles
+
+
+def _param_phi(q):
+    return np.array([q[0] - _SIGMA[0] * np.cos(0.25 * (q[1] ** 2 + q[2] ** 2))])
+
+
+def test_a_global_changed_after_compiling_is_refused_at_the_query():
+    """numba froze _SIGMA[0] = 0.5 in the kernel; the Python phi reads 0.3 now: the plan refuses (the
+    kernel and the functions would describe two mechanisms), named, with the way out."""
+    ref = make_sinusoid()
+    m = sf.ImplicitMechanism(_param_phi, [0, 1], ref.lower, ref.upper, compile=True)
+    assert sf.plan(m, SQ["q_start"], SQ["q_goal"], b_max=SQ["b_max"], r=SQ["r"]).status == "found"
+    _SIGMA[0] = 0.3
+    try:
+        q_s = np.array([0.3 * np.cos(0.25 * (4.33 ** 2 + 0.38 ** 2)), 4.33, -0.38])  # on the new M
+        with pytest.raises(sf.MechanismError, match=r"evaluate_into disagrees with phi at the start.*make the "
+                                                    r"mechanism again"):
+            sf.plan(m, q_s, SQ["q_goal"], b_max=SQ["b_max"], r=SQ["r"])
+        again = sf.ImplicitMechanism(_param_phi, [0, 1], ref.lower, ref.upper, compile=True)
+        q_g = np.array([0.3 * np.cos(0.25 * (4.33 ** 2 + 0.38 ** 2)), -4.33, -0.38])
+        res = sf.plan(again, q_s, q_g, b_max=25, r=SQ["r"])  # (sigma 0.3: |b| at the start 17.5)
+        assert res.status == "found", res.message
+        assert max(abs(p[0] - 0.3 * np.cos(0.25 * (p[1] ** 2 + p[2] ** 2))) for p in res.path) < 1e-8
+    finally:
+        _SIGMA[0] = 0.5
