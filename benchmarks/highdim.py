@@ -108,13 +108,13 @@ def store_memory(store) -> dict:
 def atlas_memory(atlas) -> dict:
     """The store's counts (:func:`store_memory`) and the atlas's other per-chart memory, MB: the
     contiguous centers and bases (``_C``, ``_B``: allocated by doubling), each chart's own center and
-    basis arrays, and the neighbour lists (list objects and the int objects beyond the small-int cache,
-    counted once per entry: an upper bound)."""
+    basis arrays, and the neighbour lists (list objects and the distinct int objects beyond the
+    small-int cache)."""
     charts = atlas.charts
     own = sum(c.center.nbytes + c.basis.nbytes for c in charts)
     nb = sum(len(c.neighbors) for c in charts)
     lists = sum(sys.getsizeof(c.neighbors) for c in charts)
-    big = sum(1 for c in charts for k in c.neighbors if k > 256)
+    big = len({id(k) for c in charts for k in c.neighbors if k > 256})  # the int objects (shared or not)
     out = store_memory(atlas.polytopes)
     out.update(centers_bases_mb=(atlas._C.nbytes + atlas._B.nbytes) / 2 ** 20, chart_arrays_mb=own / 2 ** 20,
                neighbor_entries=nb, neighbors_mb=(lists + 28 * big) / 2 ** 20)

@@ -78,6 +78,7 @@ class Atlas:
         # contiguous copies of the centers and bases, for vectorised neighbour work
         self._C = np.empty((0, manifold.nx))
         self._B = np.empty((0, manifold.nx, manifold.d))
+        self._ids: list[int] = []  # the chart ids as int objects (see add_chart)
         self.stats = {"newton_failures": 0, "eq11_rejections": 0, "eq12_rejections": 0,
                       "not_neighbor": 0, "singular_basis": 0, "sign_rejections": 0, "nonfinite": 0,
                       "retried_expansions": 0, "midpoint_checks": 0}
@@ -210,9 +211,12 @@ class Atlas:
             store.grow(code)
         if cand:
             charts = self.charts
+            ids = self._ids  # one int object per chart id, shared by every neighbour list (8 bytes an entry)
+            while len(ids) <= j:
+                ids.append(len(ids))
             for k in idx[linked].tolist():
-                chart.neighbors.append(k)
-                charts[k].neighbors.append(j)
+                chart.neighbors.append(ids[k])
+                charts[k].neighbors.append(ids[j])
         if self.progress is not None and (j & 63) == 0:
             now = time.perf_counter()
             if now - self._t_progress >= 0.25:

@@ -198,6 +198,8 @@ def test_reclaimed_rows_give_the_same_plan_and_track_the_live_rows(monkeypatch):
     a, b = ref.atlas, new.atlas
     np.testing.assert_array_equal(a.centers, b.centers)
     assert [c.neighbors for c in a.charts] == [c.neighbors for c in b.charts]
+    # the neighbour lists share one int object per chart id (8 bytes an entry, not a new int each)
+    assert len({id(k) for c in b.charts for k in c.neighbors}) <= len(b)
     old, now = a.polytopes.usage(), b.polytopes.usage()  # (before reading polytopes: that materializes them)
     assert [c.polytope.has_vertices() for c in a.charts] == [c.polytope.has_vertices() for c in b.charts]
     vertex_growths = [g for g in growth if g[0] == polytope.NEED_V]
