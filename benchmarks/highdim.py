@@ -262,14 +262,19 @@ def _cell(r: dict | None) -> str:
             f"{r.get('maxrss_mb', float('nan')):.0f} (+{r.get('maxrss_growth_mb', float('nan')):.0f})")
 
 
-def section(data: dict) -> list[str]:
+#: What "before" was in the first highdim.json (a run's ``--baseline-note`` says it since).
+FIRST_BASELINE_NOTE = "eager exact polytopes, the double-loop edge search"
+
+
+def section(data: dict, title: str = "The exact-polytope A* against the dimension d (`python -m benchmarks.highdim`)"
+            ) -> list[str]:
     """The docs/benchmarks.md section of a highdim.json (``python -m benchmarks.report`` adds it)."""
     meta = data["meta"]
     m = meta["machine"]
     rows = data["rows"]
     before = {r["query"]: r for r in rows.get("before", [])}
     after = {r["query"]: r for r in rows.get("after", [])}
-    L = ["## The exact-polytope A* against the dimension d (`python -m benchmarks.highdim`)", "",
+    L = [f"## {title}", "",
          f"`{meta['command']}`, {m['date_utc']}, load average at start "
          f"{', '.join(f'{v:.1f}' for v in m.get('load_average_at_start', []))} on {m['cores']} cores, commit "
          f"`{m.get('git_commit')}`{' (with uncommitted changes)' if m.get('git_dirty') else ''}. A* "
@@ -278,8 +283,8 @@ def section(data: dict) -> list[str]:
          "those); *charts*: in the atlas (how many have their vertices at the end: lazy polytopes, d >= 4, get "
          "them only when asked, and drop them once closed); *vertices*: per polytope, median / max over "
          f"{SAMPLE} charts spread over the atlas, read after the run; *RSS*: peak resident MB of the process (its growth "
-         "during the A*)." + (f" **before** = commit `{meta['baseline']}` (eager exact polytopes, the double-loop "
-                              "edge search), run in the same run on the same machine." if meta.get("baseline") else ""),
+         "during the A*)." + (f" **before** = commit `{meta['baseline']}` ({meta.get('baseline_note') or FIRST_BASELINE_NOTE}), "
+                              "run in the same run on the same machine." if meta.get("baseline") else ""),
          ""]
     head = "status | s (CPU s) | charts | vertices | RSS MB"
     if before:
@@ -323,6 +328,7 @@ def main(argv=None) -> int:
     ap.add_argument("--limit", type=float, default=60.0, help="A*'s time_limit per query, seconds")
     ap.add_argument("--only", nargs="+", help="query names (default: %s)" % ", ".join(QUERIES))
     ap.add_argument("--baseline", help="also measure the sources of this commit (the 'before')")
+    ap.add_argument("--baseline-note", help="what the baseline commit is (for the page)")
     ap.add_argument("--no-profile", action="store_true")
     ap.add_argument("--tracemalloc", action="store_true", help="trace Python/NumPy allocations (slower)")
     ap.add_argument("--out", default=str(RESULTS / "highdim.json"))
@@ -337,6 +343,7 @@ def main(argv=None) -> int:
     if args.baseline:
         runs = {"before": _baseline_sources(args.baseline), "after": ROOT}
     out: dict = {"meta": {"machine": machine(), "limit": args.limit, "baseline": args.baseline,
+                          "baseline_note": args.baseline_note,
                           "command": "python -m benchmarks.highdim " + " ".join(argv or sys.argv[1:])},
                  "rows": {}}
     for name in names:  # before and after of each query next to each other: the same machine load

@@ -600,6 +600,11 @@ def write(doc: Path, out: Path, tag: str = "") -> None:
         from .highdim import section as highdim_section
 
         L += highdim_section(hd)
+    hm = _load(out, "highdim-memory", "")  # the polytope store's memory, before/after its compaction
+    if hm:
+        from .highdim import section as highdim_section
+
+        L += highdim_section(hm, title="Memory of the polytope store at d >= 4 (`python -m benchmarks.highdim`)")
     md = _load(out, "mechanisms", tag)
     if md:
         from .mechanism_cost import section as mechanisms_section
