@@ -19,8 +19,9 @@ Memory: the polytope store's vertex rows (allocated = the arrays' rows, top = ro
 since the last compaction, reserved/live = the rows the polytopes with vertices hold / use) and face
 rows, the store's bytes, and the other per-chart arrays (centers, bases, neighbour lists), read at
 the end of the run, and over time: the same counts and the current RSS at every growth of the store
-(``memory_trace``).  ``--tracemalloc`` also traces Python/NumPy allocations during the timed run
-(slower: for where the memory goes, not for the seconds) and reports the peak and the largest
+(``memory_trace``: :data:`TRACE_KEPT` of them, evenly spread; the largest row counts over all of them
+in ``v_rows_allocated_max``, ``f_rows_allocated_max``).  ``--tracemalloc`` also traces Python/NumPy
+allocations during the timed run (slower: for where the memory goes, not for the seconds) and reports the peak and the largest
 allocation sites.
 
 ``--baseline COMMIT`` runs the same measurement, in the same run, on the sources of another
@@ -121,6 +122,17 @@ def atlas_memory(atlas) -> dict:
     return out
 
 
+#: Growth events of the store kept in a row's ``memory_trace`` (evenly spread, the last one included).
+TRACE_KEPT = 40
+
+
+def _thinned(trace: list, k: int) -> list:
+    """At most k entries of trace, evenly spread over it, its last one included."""
+    if len(trace) <= k:
+        return trace
+    return [trace[i] for i in np.unique(np.linspace(0, len(trace) - 1, k).astype(int))]
+
+
 def _trace_store(trace: list, t0: float):
     """Wrap PolytopeStore.grow (the class's) to append the store's counts and the RSS after every
     growth to ``trace``; returns the original, to put back."""
@@ -184,7 +196,9 @@ def one(name: str, limit: float, profile: bool, trace_malloc: bool = False) -> d
     row = {"query": name, "status": res.status, "seconds": sec, "cpu_seconds": cpu, "charts": int(res.n_charts),
            "length": float(res.length) if res.found else None, "maxrss_mb": rss / 1024,
            "maxrss_growth_mb": (rss - rss0) / 1024, "rss_end_mb": rss_end, "message": res.message,
-           "memory_trace": trace}
+           "v_rows_allocated_max": max([t["v_rows_allocated"] for t in trace], default=0),
+           "f_rows_allocated_max": max([t["f_rows_allocated"] for t in trace], default=0),
+           "memory_trace": _thinned(trace, TRACE_KEPT)}
     if malloc is not None:
         row["tracemalloc"] = malloc
     if res.atlas is not None and len(res.atlas):
@@ -300,12 +314,12 @@ def section(data: dict, title: str = "The exact-polytope A* against the dimensio
     if mem:
         L += ["The polytope store at the end of the run: vertex rows allocated / handed out (dead ones included) / "
               "live (the vertices of the polytopes that have them), their MB (vertex arrays + face arrays), and the "
-              "largest vertex-row count over the run (`memory_trace`: at every growth of the store):", "",
+              "largest vertex-row count over the run (at every growth of the store):", "",
               "| query | " + ("before: rows alloc / top / live (MB) | before: max alloc | " if before else "")
               + "rows alloc / top / live (MB) | max alloc |", "|---|" + "---|" * (4 if before else 2)]
         for n, b, r in mem:
             cells = [(_memory_cell(x) if x and x.get("memory") else "-",
-                      max([t["v_rows_allocated"] for t in x.get("memory_trace", [])] or [x["memory"]["v_rows_allocated"]])
+                      x.get("v_rows_allocated_max") or x["memory"]["v_rows_allocated"]
                       if x and x.get("memory") else "-") for x in ([b] if before else []) + [r]]
             L.append(f"| {n} | " + " | ".join(f"{c} | {m}" for c, m in cells) + " |")
         L.append("")

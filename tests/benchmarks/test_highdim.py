@@ -16,6 +16,7 @@ def test_one_row_on_the_four_dof_platform_and_its_section():
     assert m["v_rows_reserved"] >= m["v_rows_live"] and m["f_rows_allocated"] >= m["f_rows_top"] >= m["f_rows_live"] > 0
     assert m["neighbor_entries"] > row["charts"] and m["neighbors_mb"] > 0
     assert row["memory_trace"] and all(t["v_rows_allocated"] >= t["v_rows_top"] for t in row["memory_trace"])
+    assert row["v_rows_allocated_max"] >= max(t["v_rows_allocated"] for t in row["memory_trace"])
     data = {"meta": {"command": "python -m benchmarks.highdim", "limit": 60.0, "baseline": None,
                      "machine": {"date_utc": "today", "cores": 2, "load_average_at_start": [1.0, 1.0, 1.0]}},
             "rows": {"after": [row]}}
