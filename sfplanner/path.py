@@ -209,12 +209,13 @@ def densify_leg(atlas: Atlas, chart_id: int, u0: np.ndarray, u1: np.ndarray, x0:
 
 
 def _coarse_walk(man: Manifold, xa: np.ndarray, xb: np.ndarray, h: float, *, tol: float, max_iter: int,
-                 eps: float) -> list[tuple[np.ndarray, np.ndarray]] | None:
+                 eps: float, failures: list[str] | None = None) -> list[tuple[np.ndarray, np.ndarray]] | None:
     """Points on M from xa straight toward xb, about h apart, with their tangent bases.
 
     Each step moves h along the tangent projection of ``xb - p`` and projects back onto M
     (eq. 9).  Fails (None) when the walk stops getting closer, leaves D, or a projection
-    fails.  Returns ``[(xa, B_a), ..., (last point, B), (xb, None)]``.
+    fails (a NaN/inf from the mechanism: its message appended to ``failures`` when given).
+    Returns ``[(xa, B_a), ..., (last point, B), (xb, None)]``.
     """
     p = xa
     try:
@@ -222,6 +223,7 @@ def _coarse_walk(man: Manifold, xa: np.ndarray, xb: np.ndarray, h: float, *, tol
     except Exception as exc:
         if not point_failure(exc):
             raise
+        _record(failures, exc)
         return None  # a NaN/inf from the mechanism at xa
     dn = man.distance(xb, p)
     out: list[tuple[np.ndarray, np.ndarray]] = []
@@ -243,6 +245,7 @@ def _coarse_walk(man: Manifold, xa: np.ndarray, xb: np.ndarray, h: float, *, tol
         except Exception as exc:
             if not point_failure(exc):
                 raise
+            _record(failures, exc)
             return None
         if x is None or not man.in_domain(x) or not man.same_side(x, xa):
             return None
@@ -253,11 +256,18 @@ def _coarse_walk(man: Manifold, xa: np.ndarray, xb: np.ndarray, h: float, *, tol
     return None
 
 
+def _record(failures: list[str] | None, exc: BaseException) -> None:
+    """Append the message of a point failure (NaN/inf from the mechanism) to ``failures``, if given."""
+    if failures is not None:
+        failures.append(str(exc))
+
+
 def _fill(man: Manifold, coarse: list[tuple[np.ndarray, np.ndarray]], step: float, *, tol: float,
-          max_iter: int, eps: float) -> list[list[np.ndarray]] | None:
+          max_iter: int, eps: float, failures: list[str] | None = None) -> list[list[np.ndarray]] | None:
     """The coarse walk made dense: for each coarse step, the points strictly between its ends, at
     most ``step`` apart, each projected onto M in the tangent space of the step's first point and
-    checked inside D; None when one fails."""
+    checked inside D; None when one fails (a NaN/inf: recorded in ``failures`` as in
+    :func:`_coarse_walk`)."""
     out: list[list[np.ndarray]] = []
     for (a, B), (b, _) in zip(coarse[:-1], coarse[1:]):
         d = man.diff(b, a)
@@ -276,6 +286,7 @@ def _fill(man: Manifold, coarse: list[tuple[np.ndarray, np.ndarray]], step: floa
             except Exception as exc:
                 if not point_failure(exc):
                     raise
+                _record(failures, exc)
                 return None
             if x is None or not man.in_domain(x) or not man.same_side(x, a) or man.distance(x, prev) > step:
                 return None
@@ -297,17 +308,19 @@ def _keeps_side(man: Manifold, coarse: list, filled: list[list[np.ndarray]]) -> 
 
 
 def walk(man: Manifold, xa: np.ndarray, xb: np.ndarray, step: float, *, tol: float, max_iter: int,
-         eps: float, coarse_step: float | None = None) -> list[np.ndarray] | None:
+         eps: float, coarse_step: float | None = None, failures: list[str] | None = None) -> list[np.ndarray] | None:
     """A path on M inside D from xa straight toward xb (points after xa, ending with xb), or None.
 
     The walk advances ``coarse_step`` (default ``step``) at a time along the tangent projection of
-    ``xb - p``; it is then filled in so that consecutive points are at most ``step`` apart.
+    ``xb - p``; it is then filled in so that consecutive points are at most ``step`` apart.  A
+    NaN/inf from the mechanism on the way stops it (None) and, with ``failures`` (a list), appends
+    the error's message there: the caller can tell "no straight walk" from "unknown there".
     """
     h = 0.9 * (coarse_step if coarse_step is not None else step)
-    coarse = _coarse_walk(man, xa, xb, h, tol=tol, max_iter=max_iter, eps=eps)
+    coarse = _coarse_walk(man, xa, xb, h, tol=tol, max_iter=max_iter, eps=eps, failures=failures)
     if coarse is None:
         return None
-    filled = _fill(man, coarse, step, tol=tol, max_iter=max_iter, eps=eps)
+    filled = _fill(man, coarse, step, tol=tol, max_iter=max_iter, eps=eps, failures=failures)
     if filled is None or not _keeps_side(man, coarse, filled):
         return None
     return [x for inner, (b, _) in zip(filled, coarse[1:]) for x in inner + [b]]

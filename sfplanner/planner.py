@@ -337,12 +337,15 @@ def _densify_either_way(atlas: Atlas, chart_id: int, u0, u1, x0, x1, step: float
 MAX_REACH = 8
 
 
-def _reach(atlas: Atlas, x: np.ndarray, which: str, step: float) -> tuple[int, list[np.ndarray]] | None:
+def _reach(atlas: Atlas, x: np.ndarray, which: str, step: float,
+           failures: list[dict] | None = None) -> tuple[int, list[np.ndarray]] | None:
     """For a query point x that no chart covers (:meth:`Atlas.locate` None): a chart k inside D,
     on x's side of the locus, within 2 r, from whose center a straight walk on M
     (:func:`~sfplanner.path.walk`: inside D, every chord certified; tried both ways) joins x; ``(k, points)`` with
     the points after k's center ending with x (``which`` "goal") or after x ending with k's
-    center ("start"); None when no walk from the MAX_REACH nearest charts gets there."""
+    center ("start"); None when no walk from the MAX_REACH nearest charts gets there.  The walks
+    stopped by a NaN/inf from the mechanism are appended to ``failures`` (dicts as
+    :attr:`Atlas.numerical_failures`, kind "walk to the start/goal")."""
     man, opt = atlas.manifold, atlas.options
     near = [k for k in atlas.index.query_radius(x, 2.0 * opt.r)
             if atlas.charts[k].in_domain and man.same_side(x, atlas.charts[k].center)]
@@ -351,7 +354,11 @@ def _reach(atlas: Atlas, x: np.ndarray, which: str, step: float) -> tuple[int, l
         for k in near[:MAX_REACH]:
             c = atlas.charts[k].center
             for a, b in ((c, x), (x, c)):  # both ways: a walk steps in the tangent space of the point it leaves
-                w = _walk(atlas, a, b, step)
+                why: list[str] = []
+                w = _walk(atlas, a, b, step, why)
+                if failures is not None:
+                    failures.extend({"kind": f"walk to the {which}", "chart": int(k), "x": [float(v) for v in c],
+                                     "u": None, "why": m} for m in why)
                 if w is None:
                     continue
                 if (a is c) != (which == "goal"):  # the other direction: the same points reversed
@@ -360,12 +367,13 @@ def _reach(atlas: Atlas, x: np.ndarray, which: str, step: float) -> tuple[int, l
     return None
 
 
-def _walk(atlas: Atlas, xa: np.ndarray, xb: np.ndarray, step: float) -> list[np.ndarray] | None:
+def _walk(atlas: Atlas, xa: np.ndarray, xb: np.ndarray, step: float,
+          failures: list[str] | None = None) -> list[np.ndarray] | None:
     """:func:`~sfplanner.path.walk` from xa to xb with the tolerances of the planner's walks (the
-    densification's last retry, the walk to an uncovered start/goal)."""
+    densification's last retry, the walk to an uncovered start/goal); ``failures`` as there."""
     opt = atlas.options
     return walk(atlas.manifold, xa, xb, step, tol=min(opt.newton_tol, 1e-12), max_iter=max(opt.newton_max_iter, 30),
-                eps=opt.epsilon, coarse_step=max(step, min(4 * step, opt.r)))
+                eps=opt.epsilon, coarse_step=max(step, min(4 * step, opt.r)), failures=failures)
 
 
 def _chart_at_end(atlas: Atlas, b: int, x1) -> int:
@@ -595,12 +603,18 @@ def plan_on_atlas(atlas: Atlas, q_start, q_goal, query: QueryOptions | None = No
     if not man.same_side(x_s, x_g):
         return _empty(man, "no_path", _opposite_sides(man, x_s, x_g), atlas, t0, params)
     loc_s = atlas.locate(x_s)
-    reach_s = _reach(atlas, x_s, "start", step) if loc_s is None else None
+    unknown: list[dict] = []  # walks toward an uncovered start/goal stopped by a NaN/inf from the mechanism
+    reach_s = _reach(atlas, x_s, "start", step, unknown) if loc_s is None else None
     if loc_s is None and reach_s is None:
+        if unknown:  # not "not covered": the mechanism could not be evaluated on the way there
+            return _inconclusive(man, atlas, t0, params, unknown, False,
+                                 "the start is covered by no chart of this atlas and the straight walks on M "
+                                 "toward it from the charts nearby met points where the mechanism could not be "
+                                 "evaluated")
         raise QueryError("start is not covered by this atlas (another component, or outside the part "
                          "built) and no straight walk on M reaches it from a chart nearby; build an atlas from it")
     loc_g = atlas.locate(x_g)
-    reach_g = _reach(atlas, x_g, "goal", step) if loc_g is None else None
+    reach_g = _reach(atlas, x_g, "goal", step, unknown) if loc_g is None else None
     if loc_g is None and reach_g is None:
         if atlas.complete:
             near = atlas.index.query_radius(x_g, 2.0 * opts.r)
@@ -612,7 +626,7 @@ def plan_on_atlas(atlas: Atlas, q_start, q_goal, query: QueryOptions | None = No
             # order, and near the boundary of D a point of the start's component can fall between their
             # polytopes (sinusoid, b_max 12, r 0.8: the goal 0.5 from a chart center, reached by sf.plan)
             d = min(man.distance(x_g, atlas.charts[k].center) for k in near)
-            return _inconclusive(man, atlas, t0, params, [], False,
+            return _inconclusive(man, atlas, t0, params, unknown, False,
                                  f"the goal is covered by no chart of this atlas (the nearest chart center is "
                                  f"{d:.3g} away, r = {opts.r:g}) and no straight walk on M reaches it from the "
                                  "charts nearby; an atlas built from the start covers its component only up to "

@@ -205,7 +205,7 @@ def test_an_uncovered_goal_that_no_walk_reaches_is_inconclusive_not_no_path(coar
     """A goal that no chart covers is no proof of another component: without a walk that reaches it
     the answer is "inconclusive" with the reason, never "no_path" (which stays for a goal farther
     than 2 r from every chart: tests/engine/test_planner.py's other component)."""
-    monkeypatch.setattr(planner, "_reach", lambda atlas, x, which, step: None if which == "goal" else (0, []))
+    monkeypatch.setattr(planner, "_reach", lambda atlas, x, which, step, failures=None: None if which == "goal" else (0, []))
     res = coarse_sinusoid_atlas.plan(QS_SIN, QG_SIN, snap_tol=1e-2)
     assert res.status == "inconclusive"
     assert "covered by no chart" in res.message and "no proof" in res.message

@@ -513,3 +513,30 @@ def test_complete_of_a_pinocchio_subclass(which, kind):
         outcome = exc
     assert fault.calls > 0 and set(fault.stages) == {"the assembly (complete)"}, fault.stages
     assert_answer(outcome, {which}, kind, "the assembly (complete)", raised_nan=True, nan_status="")
+
+
+@pytest.mark.parametrize("which_end", ["goal", "start"])
+@pytest.mark.parametrize("variant,which", [("implicit", "phi"), ("into", "into"), ("custom", "jacobian")])
+def test_the_walk_to_an_uncovered_query_point(variant, which, which_end):
+    """Atlas.plan on a complete atlas (r = 0.8) that covers the paper's goal with no chart: the
+    straight walk on M that joins it to a chart nearby (stage "the walk to the goal"/"... start",
+    the function failing only there): the error of every other stage; a NaN: "inconclusive" with
+    the failure (was, for the start, the QueryError "not covered by this atlas (another
+    component...)": M there is unknown, not absent), never "no_path"."""
+    mech, fault, names = make(variant, which)
+    atlas = sf.build_atlas(mech, Q_S, b_max=QUERY["b_max"], r=QUERY["r"])
+    ends = (Q_S, Q_G) if which_end == "goal" else (Q_G, Q_S)
+    stage = f"the walk to the {which_end}"
+    for kind in (("raise", "nan") if variant == "into" else KINDS):
+        fault.arm(kind, during=stage)
+        try:
+            outcome = atlas.plan(*ends)
+        except sf.SfPlannerError as exc:
+            outcome = exc
+        assert stage in fault.stages, sorted(set(map(str, fault.stages)))
+        assert_answer(outcome, names, kind, stage, raised_nan=False, nan_status="inconclusive")
+        if kind == "nan":  # says why: the walks met points where the mechanism is not finite
+            assert outcome.n_failures > 0 and "non-finite" in outcome.message, outcome.message
+            assert f"walk to the {which_end}" in outcome.message, outcome.message
+    fault.arm(None)
+    assert atlas.plan(*ends).found  # (the walk does reach it)
