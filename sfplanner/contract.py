@@ -22,6 +22,9 @@ reads; preferred for order 2), ``evaluate_rows(Q, order)`` (phi (m, ne), J (m, n
 H (m, ne, nq, nq) exact on ``[:, :, y, :]`` at the rows of Q (m, nq) in few calls: the engine's checks of
 whole paths), ``quasi_newton`` (True: Newton projections take the Hessian of their
 first iterate, and an exact one where they converge),
+``clearance(q) -> float`` (>= 0: free of collisions, < 0: in collision, e.g. the least distance
+between bodies minus a margin; D is then the bounds and clearance >= 0; None: no collision checking)
+with ``collision_report(q) -> str`` (a sentence naming the collision, for errors),
 ``into_from_functions`` (True: ``evaluate_into`` is compiled from the mechanism's own
 ``phi``/``jacobian``/``hessian``, so errors name those), ``complete(fixed=..., guess=...)`` (the CLI
 completes a partial configuration), ``source`` (the file an atlas records), ``defaults`` (planner

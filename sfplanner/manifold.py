@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 import time
-from typing import TYPE_CHECKING, Mapping, NamedTuple, cast
+from typing import TYPE_CHECKING, Callable, Mapping, NamedTuple, cast
 
 import numpy as np
 from scipy.linalg import lapack
@@ -28,8 +28,8 @@ from ._dense import lu_det, lu_factor, lu_solve, null_basis
 from ._jit import njit
 from .codes import Newton
 from .coords import TWO_PI, index_of, wrap_columns
-from .errors import (BadValueError, NumericalError, QueryError, SfPlannerError, bad_value, function_failed,
-                     not_finite)
+from .errors import (BadValueError, NumericalError, QueryError, SfPlannerError, bad_value, checked_call,
+                     function_failed, not_finite)
 
 
 class BudgetExhausted(SfPlannerError):
@@ -157,6 +157,17 @@ class Manifold:
         self._into = getattr(mech, "evaluate_into", None)
         # compiled from the mechanism's phi/jacobian/hessian (compile=True): errors name those
         self._into_from_functions = bool(getattr(mech, "into_from_functions", False))
+        # the mechanism's clearance(q) -> float (>= 0: free of collisions), or None: D is the box alone
+        self._clearance = getattr(mech, "clearance", None)
+        #: Whether D excludes collisions (the mechanism has ``clearance``).
+        self.collides = self._clearance is not None
+        #: Points found in collision by :meth:`in_domain` (a statistic).
+        self.n_collisions = 0
+        #: ``(kind, chart, to, x, u, why) -> None`` where a NaN/inf clearance is recorded as a numerical
+        #: failure (the atlas that owns this manifold sets it: "no path" is then no proof); None: counted only.
+        self.failure_sink: Callable[..., None] | None = None
+        #: Points where ``clearance`` was not finite (taken as not in D, never as a boundary of the problem).
+        self.n_clearance_failures = 0
         #: perf_counter() time after which every Newton projection (eq. 9) raises BudgetExhausted
         #: (:meth:`check_deadline`; set by the planner for ``time_limit``, None: no limit).
         self.deadline: float | None = None
@@ -196,11 +207,62 @@ class Manifold:
         return math.sqrt(float(d @ d))
 
     def in_domain(self, x: np.ndarray) -> bool:
-        """Whether x lies in D (bounds, |b| <= b_max), periodic bounds modulo 2 pi."""
-        return _in_domain(np.asarray(x, dtype=float), self.lower, self.upper, self.is_periodic)
+        """Whether x lies in D: the bounds (|b| <= b_max, periodic bounds modulo 2 pi) and, for a
+        mechanism with ``clearance``, ``clearance(q) >= 0`` (no collision closer than its margin)."""
+        x = np.asarray(x, dtype=float)
+        if not _in_domain(x, self.lower, self.upper, self.is_periodic):
+            return False
+        if self._clearance is None or self._clear_or_failed(x):
+            return True
+        self.n_collisions += 1
+        return False
+
+    def _clear_or_failed(self, x: np.ndarray) -> bool:
+        """clearance >= 0 at x; a NaN/inf clearance is False, recorded as a numerical failure
+        (:attr:`failure_sink`): M's domain is unknown there, which proves nothing."""
+        try:
+            return self.clearance(x) >= 0.0
+        except NumericalError as exc:
+            if not point_failure(exc):
+                raise
+            self.n_clearance_failures += 1
+            if self.failure_sink is not None:
+                self.failure_sink("clearance", -1, -1, np.asarray(x, dtype=float), None, str(exc))
+            return False
+
+    def clearance(self, x: np.ndarray) -> float:
+        """The mechanism's ``clearance(q)`` at the q of x (nx,) or q (nq,) (inf without collision
+        checking): a raise names the function, a NaN is a NumericalError (a failure at this point)."""
+        if self._clearance is None:
+            return math.inf
+        q = np.array(np.asarray(x, dtype=float)[: self.nq])
+        return float(checked_call("clearance", self._clearance, q, (1,))[0])
+
+    def collision_text(self, x: np.ndarray, value: float | None = None) -> str:
+        """A sentence on the collision at x (the mechanism's ``collision_report`` when it has one)."""
+        q = np.array(np.asarray(x, dtype=float)[: self.nq])
+        report = getattr(self.mech, "collision_report", None)
+        if report is not None:
+            try:
+                return f"in collision: {report(q)}"
+            except Exception as exc:  # noqa: BLE001 - a report is no reason to fail: say what is known
+                return f"in collision (clearance {self.clearance(q):.3g}; collision_report failed: {exc!r})"
+        value = self.clearance(q) if value is None else value
+        return f"in collision: clearance(q) = {value:.6g} < 0"
+
+    def colliding_chords(self, X: np.ndarray) -> np.ndarray:
+        """Indices k of the chords X[k] -> X[k + 1] ((m, nx) or (m, nq)) whose midpoint in q is in
+        collision (clearance < 0, or not finite: recorded as in :meth:`in_domain`); empty without
+        collision checking."""
+        X = np.asarray(X, dtype=float)
+        if self._clearance is None or X.shape[0] < 2:
+            return np.zeros(0, dtype=int)
+        q = X[:, : self.nq]
+        mids = q[:-1] + 0.5 * self.diff(q[1:], q[:-1])
+        return np.array([k for k in range(len(mids)) if not self._clear_or_failed(mids[k])], dtype=int)
 
     def domain_violation(self, x: np.ndarray) -> str | None:
-        """A sentence naming the first bound x violates, or None."""
+        """A sentence naming the first bound x violates (or its collision), or None."""
         if self.in_domain(x):
             return None
         names = self.coordinate_names
@@ -213,6 +275,13 @@ class Manifold:
                 if names[k] == "b":
                     return f"|b| = |1/det(Phi_y)| = {abs(x[k]) * self.b_scale:.6g} exceeds b_max = {self.b_max:.6g}"
                 return f"{names[k]} = {x[k]:.6g} is outside [{self.lower[k]:.6g}, {self.upper[k]:.6g}]"
+        if self._clearance is not None:
+            try:
+                c = self.clearance(x)
+            except NumericalError as exc:  # (recorded by in_domain as a numerical failure)
+                return f"collisions unknown: {exc}"
+            if not c >= 0.0:
+                return self.collision_text(x, c)
         return "outside the domain"
 
     # -- equations -----------------------------------------------------------------
@@ -430,7 +499,8 @@ class Manifold:
 
     def unsafe_chords(self, X: np.ndarray, evaluated: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
         """Indices k of the chords X[k] -> X[k + 1] (points of M, (m, nx)) not certified to stay on
-        X[k]'s side of the singularity locus; empty without avoidance.
+        X[k]'s side of the singularity locus (empty without avoidance), or whose midpoint in q is in
+        collision (:meth:`colliding_chords`, with collision checking).
 
         A chord is certified when det(Phi_y) has X[k]'s sign at both ends and at its midpoint in q,
         and its length in q is at most the first-order distance to the locus at both ends,
@@ -439,8 +509,13 @@ class Manifold:
         :meth:`det_and_grad_many` at the points then the chords' midpoints, when the caller has them.
         """
         X = np.asarray(X, dtype=float)
+        hits = self.colliding_chords(X)
         if not self.avoid or X.shape[0] < 2:
-            return np.zeros(0, dtype=int)
+            return hits
+        return np.union1d(self.sign_unsafe_chords(X, evaluated), hits).astype(int)
+
+    def sign_unsafe_chords(self, X: np.ndarray, evaluated: tuple[np.ndarray, np.ndarray] | None) -> np.ndarray:
+        """The chords of :meth:`unsafe_chords` not certified to keep the sign of det(Phi_y)."""
         q = X[:, : self.nq]
         dq = self.diff(q[1:], q[:-1])
         n = q.shape[0]

@@ -301,7 +301,7 @@ def _fill(man: Manifold, coarse: list[tuple[np.ndarray, np.ndarray]], step: floa
 def _keeps_side(man: Manifold, coarse: list, filled: list[list[np.ndarray]]) -> bool:
     """Whether every chord of a filled walk is certified to keep the sign of det(Phi_y)
     (:meth:`Manifold.unsafe_chords`)."""
-    if not man.avoid:
+    if not man.avoid and not man.collides:
         return True
     dense = [coarse[0][0]] + [x for inner, (b, _) in zip(filled, coarse[1:]) for x in inner + [b]]
     return man.unsafe_chords(np.asarray(dense)).size == 0
@@ -472,6 +472,12 @@ def check_dense_path(man: Manifold, X: np.ndarray, step: float, *, tol: float = 
         err[:, per] = wrap(err[:, per])
         if not float(np.max(np.abs(err))) <= tol:
             return f"a fixed coordinate moved by {float(np.max(np.abs(err))):.3g}"
+    if man.collides:  # a NaN/inf clearance raises its NumericalError here: nothing can be said there
+        for k, qk in enumerate(np.concatenate([q, mids])):
+            c = man.clearance(qk)
+            if not c >= 0.0:
+                where = f"point {k}" if k < n else f"the midpoint of the chord from point {k - n} to {k - n + 1}"
+                return f"{where} is in collision: {man.collision_text(qk, c)}"
     for k in range(len(X)):
         if not man.in_domain(X[k]):
             return f"point {k} is outside D: {man.domain_violation(X[k])}"
@@ -498,7 +504,7 @@ def check_dense_path(man: Manifold, X: np.ndarray, step: float, *, tol: float = 
     k = int(np.argmax(absb))
     if not absb[k] <= cast(float, man.b_max) * (1 + 1e-9):
         return f"point {k}: |b| = {absb[k]:.6g} exceeds b_max = {man.b_max:g}"
-    bad = man.unsafe_chords(X, evaluated=(det_all, grad_all))
+    bad = man.sign_unsafe_chords(X, evaluated=(det_all, grad_all)) if len(X) > 1 else np.zeros(0, dtype=int)
     if bad.size:
         k = int(bad[0])
         return (f"the chord from point {k} to {k + 1} is not certified to keep the sign of det(Phi_y) "
@@ -512,7 +518,9 @@ def verify_path(mech, path: np.ndarray, *, b_max: float | None = None, fixed: di
 
     Uses only ``mech.phi`` and ``mech.jacobian`` (not the planner's manifold code).
     Returns ``{"max_residual", "det_min", "det_max", "sign_constant", "max_abs_b",
-    "b_ok", "ok"}``.  A user function that raises, returns None or a wrong shape is the
+    "b_ok", "ok"}``, and for a mechanism with ``clearance`` ``"min_clearance"`` and
+    ``"collision_free"`` (clearance >= 0 at every point and chord midpoint in q).  A user function
+    that raises, returns None or a wrong shape is the
     MechanismError of :mod:`sfplanner.errors` (stage "verify_path"), a NaN/inf a NumericalError.
     """
     path = np.asarray(path, dtype=float)
@@ -537,5 +545,16 @@ def verify_path(mech, path: np.ndarray, *, b_max: float | None = None, fixed: di
         "det_max": float(dets.max()) if len(dets) else float("nan"),
         "sign_constant": sign_constant, "max_abs_b": max_b, "b_ok": b_ok,
     }
-    out["ok"] = bool(out["max_residual"] <= tol and fixed_err <= tol and sign_constant and b_ok)
+    clear = getattr(mech, "clearance", None)
+    if clear is not None:  # the points and the chords' midpoints in q (periodic differences wrapped)
+        d = np.diff(path, axis=0)
+        per = np.asarray(getattr(mech, "periodic", []), dtype=int)
+        d[:, per] = wrap(d[:, per])
+        pts = np.concatenate([path, path[:-1] + 0.5 * d]) if len(path) > 1 else path
+        with stage("verify_path"):
+            c = np.array([checked_call("clearance", clear, q, (1,))[0] for q in pts]) if len(pts) else np.zeros(0)
+        out["min_clearance"] = float(c.min()) if len(c) else float("inf")
+        out["collision_free"] = bool(np.all(c >= 0.0))
+    out["ok"] = bool(out["max_residual"] <= tol and fixed_err <= tol and sign_constant and b_ok
+                     and out.get("collision_free", True))
     return out

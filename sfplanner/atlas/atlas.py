@@ -88,6 +88,8 @@ class Atlas:
         #: :attr:`n_numerical_failures`.  Any of them makes "no path" inconclusive.
         self.numerical_failures: list[dict] = []
         self.n_numerical_failures = 0
+        # a NaN clearance met by the manifold is one of them (never a boundary of the problem)
+        manifold.failure_sink = self.record_failure
         self._last_reject = ""
 
     @property

@@ -151,6 +151,13 @@ class ImplicitMechanism:
         mechanism's ``phi``/``jacobian``/``hessian`` stay the Python functions. numba freezes the
         globals the functions read when the mechanism is made: make a new one after changing them.
         Not combinable with ``evaluate``/``evaluate_into`` (already fused).
+    clearance:
+        Optional callable ``q -> float``: how far q is from a collision, in any length unit you choose
+        (e.g. the smallest distance between bodies, or to an obstacle, minus a margin); ``>= 0`` free,
+        ``< 0`` in collision. The planner then takes D as the bounds and ``clearance >= 0`` (charts,
+        dense points and the midpoints of every chord of a returned path; a start or goal in
+        collision is a QueryError). Called once at the bounds' center when the mechanism is made
+        (it must return one finite number).
     """
 
     def __init__(
@@ -169,6 +176,7 @@ class ImplicitMechanism:
         check_derivatives: bool = True,
         quasi_newton: bool = False,
         compile: bool = False,
+        clearance: Callable[[np.ndarray], float] | None = None,
     ) -> None:
         if not callable(phi):
             raise MechanismError("phi must be a callable q -> Phi(q)")
@@ -266,6 +274,7 @@ class ImplicitMechanism:
         self.quasi_newton = bool(quasi_newton)
         if check_derivatives:
             self._check_derivatives(probes, fused_name)
+        self._set_clearance(clearance, q0)
         #: Whether ``evaluate_into`` is compiled from this mechanism's own phi/jacobian/hessian
         #: (``compile=True``): the engine then names those Python functions in its errors.
         self.into_from_functions = False
@@ -457,6 +466,24 @@ class ImplicitMechanism:
                                              lambda q: fused(q.copy(), 1)[1], qp, (ne, nq, nq), what="hessian")
             except _Undefined:
                 continue  # a function failed or was not finite near this probe point: check at the others
+
+    def _set_clearance(self, fn, q0: np.ndarray) -> None:
+        """The collision measure (see ``clearance`` in the class docstring), called once at q0."""
+        #: ``q -> float`` (>= 0: free of collisions) or None: no collision checking.
+        self.clearance = None
+        if fn is None:
+            return
+        if not callable(fn):
+            raise MechanismError(f"clearance must be a callable q -> float or None, got {preview(fn)}")
+        try:
+            raw = fn(q0.copy())
+            val = np.asarray(raw, dtype=float).reshape(-1)
+        except Exception as exc:  # the user's function failed, or gave no number: say where
+            raise MechanismError(f"clearance failed when called with q = {q0.tolist()}: {exc!r}") from exc
+        if val.size != 1 or not np.isfinite(val[0]):
+            raise MechanismError(f"clearance must return one finite number (>= 0 free, < 0 in collision); at "
+                                 f"q = {q0.tolist()} it returned {preview(raw)}")
+        self.clearance = fn
 
     def _compile(self, probes: list[np.ndarray]) -> None:
         """compile=True: the fused numba kernel of the given functions, checked at the probe points
