@@ -4,6 +4,7 @@ here independently), a wall across the way is a no_path proof, a start in collis
 the clearance function's failures are named."""
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
 
 import sfplanner as sf
 
@@ -96,3 +97,28 @@ def test_a_nan_clearance_is_never_a_proof():
 
     res = sf.plan(_wavy(holey), _on(-1.5, 0.0), _on(1.5, 0.0), b_max=2, r=0.3)
     assert res.status == "inconclusive", res.message
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(cx=st.floats(-1.0, 1.0), cy=st.floats(-1.5, 1.5), rad=st.floats(0.05, 0.9),
+       planner=st.sampled_from(["astar", "rrt"]), r=st.floats(0.15, 0.6))
+def test_no_found_path_ever_touches_a_random_obstacle(cx, cy, rad, planner, r):
+    """Whatever the disc and the chart size: a found path is clear at every point and chord midpoint
+    (checked here, not by the planner's code), no_path never (the disc cannot cut D), a start or goal
+    inside the disc is refused."""
+    def disc(q):
+        return float(np.hypot(q[0] - cx, q[1] - cy) - rad)
+
+    s, g = _on(-1.5, -0.2), _on(1.5, 0.3)
+    m = _wavy(disc)
+    if disc(s) < 0 or disc(g) < 0:
+        with pytest.raises(sf.QueryError, match="in collision"):
+            sf.plan(m, s, g, b_max=2, r=r, planner=planner, seed=3, time_limit=20)
+        return
+    res = sf.plan(m, s, g, b_max=2, r=r, planner=planner, seed=3, time_limit=20)
+    assert res.status in ("found", "no_path", "budget_exhausted", "inconclusive"), res.status
+    if res.status == "found":
+        P = np.vstack([res.path, _mids(res.path)])
+        assert (np.hypot(P[:, 0] - cx, P[:, 1] - cy) >= rad).all()
+    # a disc of radius < 1 leaves a gap wider than 1 to a side of the 4-wide box: never a proof of no path
+    assert res.status != "no_path", res.message
