@@ -5,8 +5,9 @@ A plain NumPy function called from the engine's Newton loop costs its interpreta
 call for the paper's 3-RRR (eq. 13), against ~1 us for a compiled kernel; the engine evaluates the
 equations about 4-6 times per chart.  numba compiles such functions as they are when they use only
 what its nopython mode supports (NumPy arrays, math and most of NumPy's functions, loops; no Python
-objects, no SciPy).  :func:`compile_into` compiles each given function (numba freezes the globals
-they read at that moment), then builds the fused kernel around them:
+objects, no SciPy).  :func:`compile_into` compiles each given function, and the plain Python
+functions it calls (numba freezes the globals they read at that moment), then builds the fused
+kernel around them:
 
 * Phi: the compiled ``phi``;
 * Phi_q: the compiled ``jacobian``; without one, the complex step of ``phi``
@@ -27,6 +28,7 @@ run; compiling costs ~0.4-0.8 s per function and form, once per mechanism.
 from __future__ import annotations
 
 import re
+import types
 import warnings
 from dataclasses import dataclass
 from typing import Callable
@@ -68,10 +70,50 @@ def _first_line(exc: BaseException) -> str:
     return (useful or lines or [type(exc).__name__])[0][:300]
 
 
+def _helpers_jitted(numba, fn: Callable, seen: dict) -> Callable:
+    """``fn`` compiled, the plain Python functions it calls (globals and closure cells, recursively)
+    compiled too: numba's nopython mode cannot call an uncompiled function, and users write helpers."""
+    from numba.core.registry import CPUDispatcher
+
+    if isinstance(fn, CPUDispatcher) or not isinstance(fn, types.FunctionType):
+        return fn  # already compiled, or not a plain function (numba says what it is)
+    key = id(fn)
+    if key in seen:
+        return seen[key]
+    seen[key] = fn  # a cycle (recursion) is left to numba
+
+    def plain(v) -> bool:
+        return isinstance(v, types.FunctionType) and not isinstance(v, CPUDispatcher)
+
+    code, g = fn.__code__, fn.__globals__
+    names = [n for n in code.co_names if plain(g.get(n))]
+    cells = fn.__closure__ or ()
+    cell_vals = []
+    for c in cells:
+        try:
+            cell_vals.append(c.cell_contents)
+        except ValueError:  # an empty cell
+            cell_vals.append(None)
+    if names or any(plain(v) for v in cell_vals):
+        g = dict(g)
+        for n in names:
+            g[n] = _helpers_jitted(numba, g[n], seen)
+        closure = tuple(types.CellType(_helpers_jitted(numba, v, seen)) if plain(v) else c
+                        for c, v in zip(cells, cell_vals)) or None
+        fn = types.FunctionType(code, g, fn.__name__, fn.__defaults__, closure)
+    out = numba.njit(nogil=True)(fn)
+    seen[key] = out
+    return out
+
+
 def _compile(numba, name: str, fn: Callable, sample: np.ndarray):
-    """``fn`` compiled (nopython) and called once at ``sample`` (compilation happens then)."""
+    """``fn`` compiled (nopython, with the plain functions it calls) and called once at ``sample``
+    (compilation happens then)."""
     try:
-        disp = numba.njit(nogil=True)(fn)  # a TypeError for what is no plain function (a method, an object)
+        # a TypeError for what is no plain function (a method, an object)
+        disp = _helpers_jitted(numba, fn, {})
+        if not hasattr(disp, "py_func"):
+            disp = numba.njit(nogil=True)(fn)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # numba's deprecation/performance notes
             disp(sample.copy())

@@ -200,3 +200,42 @@ def test_a_global_changed_after_compiling_is_refused_at_the_query():
         assert max(abs(p[0] - 0.3 * np.cos(0.25 * (p[1] ** 2 + p[2] ** 2))) for p in res.path) < 1e-8
     finally:
         _SIGMA[0] = 0.5
+
+
+@pytest.mark.parametrize("form", ["scalar", "numba function"])  # (a list and a (1, 1) array compile too)
+def test_phi_in_the_forms_python_accepts_compiles_too(form):
+    """What the uncompiled mechanism accepts for ne = 1 (a number, a list, any array of ne values, a
+    function already compiled by numba) compiles and plans the paper's query alike."""
+    import numba
+
+    def base(q):
+        return q[0] - 0.5 * np.cos(0.25 * (q[1] ** 2 + q[2] ** 2))
+
+    fn = {"scalar": base, "list": lambda q: [base(q)], "(1, 1) array": lambda q: np.array([[base(q)]]),
+          "numba function": numba.njit(lambda q: np.array([q[0] - 0.5 * np.cos(0.25 * (q[1] ** 2 + q[2] ** 2))]))}[form]
+    ref = make_sinusoid()
+    m = sf.ImplicitMechanism(fn, [0, 1], ref.lower, ref.upper, compile=True)
+    r = sf.plan(m, SQ["q_start"], SQ["q_goal"], b_max=SQ["b_max"], r=SQ["r"])
+    assert r.status == "found" and sf.verify_path(ref, r.path, b_max=SQ["b_max"])["ok"]
+
+
+def _angle_term(a):
+    return 0.5 * np.cos(0.25 * a)
+
+
+def _radius2(q):
+    return q[1] ** 2 + q[2] ** 2
+
+
+def _phi_with_helpers(q):
+    return np.array([q[0] - _angle_term(_radius2(q))])
+
+
+def test_the_plain_functions_phi_calls_are_compiled_with_it():
+    ref = make_sinusoid()
+    m = sf.ImplicitMechanism(_phi_with_helpers, [0, 1], ref.lower, ref.upper, compile=True)
+    r = sf.plan(m, SQ["q_start"], SQ["q_goal"], b_max=SQ["b_max"], r=SQ["r"])
+    assert r.status == "found" and sf.verify_path(ref, r.path, b_max=SQ["b_max"])["ok"]
+    import types
+
+    assert isinstance(_angle_term, types.FunctionType)  # the module's own helpers are left as they were
