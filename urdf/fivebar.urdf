@@ -1,7 +1,9 @@
 <?xml version="1.0"?>
 <!-- Planar five-bar (5R): base joints A1 at (0,0) and A2 at (1,0) are actuated; elbows C1, C2;
      proximal links 1.0, distal links 1.2; the distal tips close the loop in x and y.
-     Links lie in different planes (z offsets) so that they cannot collide. -->
+     Distal links lie in other planes (z offsets) than the proximal ones; the two proximal links share
+     the plane z = 0.  The links' <collision> cylinders (as drawn) are checked only by a YAML with a
+     'collisions:' section (fivebar_obstacle.yaml); fivebar.yaml ignores them. -->
 <robot name="five_bar">
   <material name="grey"><color rgba="0.5 0.5 0.5 1"/></material>
   <material name="blue"><color rgba="0.2 0.4 0.9 1"/></material>
@@ -17,6 +19,10 @@
       <geometry><cylinder radius="0.02" length="1"/></geometry>
       <material name="blue"/>
     </visual>
+    <collision>
+      <origin xyz="0.5 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.02" length="1"/></geometry>
+    </collision>
   </link>
   <link name="leg1_link2">
     <visual>
@@ -24,6 +30,10 @@
       <geometry><cylinder radius="0.02" length="1.2"/></geometry>
       <material name="orange"/>
     </visual>
+    <collision>
+      <origin xyz="0.6 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.02" length="1.2"/></geometry>
+    </collision>
   </link>
   <link name="leg1_tip"/>
   <joint name="A1" type="continuous">
@@ -46,6 +56,10 @@
       <geometry><cylinder radius="0.02" length="1"/></geometry>
       <material name="blue"/>
     </visual>
+    <collision>
+      <origin xyz="0.5 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.02" length="1"/></geometry>
+    </collision>
   </link>
   <link name="leg2_link2">
     <visual>
@@ -53,6 +67,10 @@
       <geometry><cylinder radius="0.02" length="1.2"/></geometry>
       <material name="orange"/>
     </visual>
+    <collision>
+      <origin xyz="0.6 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.02" length="1.2"/></geometry>
+    </collision>
   </link>
   <link name="leg2_tip"/>
   <joint name="A2" type="continuous">

@@ -443,12 +443,13 @@ def needs_split(model: Any, overrides: Mapping[str, JointOverride]) -> bool:
 
 
 def split_joints(pin: Any, model: Any, visual: Any, overrides: Mapping[str, JointOverride] | None = None,
-                 composite_names: Mapping[str, Sequence[str]] | None = None
+                 composite_names: Mapping[str, Sequence[str]] | None = None, *, geometry: Sequence[Any] = ()
                  ) -> tuple[Any, Any, Callable[[np.ndarray], np.ndarray]]:
     """``model`` rebuilt with one supported joint per Pinocchio joint (module docstring), ball /
     universal ``overrides`` applied; frames, bodies, visual geometry and reference configurations
     carried over.  Returns ``(model, visual, convert)``, ``convert`` mapping a configuration of
-    the old model to the new one.  The kinematics are unchanged (every frame at the same place for
+    the old model to the new one (``geometry``: more geometry models, e.g. the collision one, carried
+    over like ``visual``, in place).  The kinematics are unchanged (every frame at the same place for
     corresponding configurations; ``tests/mechanism/test_joint_types.py`` checks it).  A model
     that needs nothing is returned as is."""
     overrides = dict(overrides or {})
@@ -516,8 +517,8 @@ def split_joints(pin: Any, model: Any, visual: Any, overrides: Mapping[str, Join
 
     for entry in list(model.referenceConfigurations):
         new.referenceConfigurations[entry.key()] = convert(np.asarray(entry.data()))
-    if visual is not None:
-        for g in visual.geometryObjects:
+    for gmod in ([visual] if visual is not None else []) + list(geometry):
+        for g in gmod.geometryObjects:
             g.parentJoint = jmap[int(g.parentJoint)]
             g.parentFrame = fmap[int(g.parentFrame)]
     return new, visual, convert

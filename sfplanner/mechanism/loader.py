@@ -384,10 +384,12 @@ def _mjcf_composites(xml_path: Path) -> dict[str, list[str]]:
 
 
 def _split_model(pin: Any, src: Path, model: Any, visual: Any, q_ref: np.ndarray, spec: MechanismSpec,
-                 composites: Mapping[str, Sequence[str]]) -> tuple[Any, Any, np.ndarray, dict[str, np.ndarray]]:
+                 composites: Mapping[str, Sequence[str]], collision: Any = None
+                 ) -> tuple[Any, Any, np.ndarray, dict[str, np.ndarray]]:
     """:func:`split_joints` with the YAML ``joints:`` entries; returns the model, its visual
     geometry, the reference configuration and the joints to fix ({joint: Pinocchio q slice}, the
-    pieces of every ``fixed`` entry at the reference configuration)."""
+    pieces of every ``fixed`` entry at the reference configuration).  ``collision`` (a geometry
+    model or None) is carried over in place."""
     known = [model.names[j] for j in range(1, model.njoints)] + [n for ns in composites.values() for n in ns]
     for name, o in spec.joints.items():
         if name not in known:
@@ -398,7 +400,8 @@ def _split_model(pin: Any, src: Path, model: Any, visual: Any, q_ref: np.ndarray
                 raise error(src, o.field, f"joint {name!r} is a {jm.shortname()} with {jm.nv} degrees of freedom",
                             "turn 1-DoF (or URDF fixed) joints into ball/universal joints")
     turn = {k: o for k, o in spec.joints.items() if o.kind in ("ball", "universal")}
-    model, visual, convert = split_joints(pin, model, visual, turn, composites)
+    model, visual, convert = split_joints(pin, model, visual, turn, composites,
+                                          geometry=[collision] if collision is not None else [])
     q_ref = convert(q_ref)
     fixed: dict[str, np.ndarray] = {}
     for name, o in spec.joints.items():
@@ -431,6 +434,21 @@ def _expand_split_locks(spec: MechanismSpec, model: Any) -> MechanismSpec:
                         f"(joints: {{{k}: fixed}})")
         out.update({n: None for n in pieces + ([k] if k in names else [])})
     return dataclasses.replace(spec, locked=out) if out != dict(spec.locked) else spec
+
+
+def _collision_geometry(src: Path, model_path: Path, build: Any) -> Any:
+    """The model's collision geometry (``build()``, a Pinocchio geometry builder), for a YAML with a
+    ``collisions:`` section; a geometry that cannot be loaded (a missing mesh) is an error, never
+    replaced by simple shapes (a check on other shapes would answer for another robot)."""
+    cap = _CaptureStderr()
+    try:
+        with cap:
+            return build()
+    except Exception as exc:
+        detail = _first_line(exc).rstrip(".")
+        raise error(src, "collisions", f"the collision geometry of {model_path.name} could not be loaded "
+                    f"({detail})", "make the meshes the model's <collision> elements name readable (or give the "
+                    "links primitive collision shapes), or remove the 'collisions' section") from None
 
 
 def load_mechanism(path: str | Path) -> Mechanism:
@@ -466,7 +484,15 @@ def _load(path: str | Path) -> Mechanism:
             warnings.warn(f"{src}: visual geometry of {spec.model_path.name} not loaded ({_first_line(exc)}); "
                           "using simple shapes", MechanismWarning, stacklevel=2)
             visual = simple_shapes(pin, model)
-        model, visual, q_ref, fixed = _split_model(pin, src, model, visual, pin.neutral(model), spec, {})
+        collision = None
+        if spec.collisions is not None:
+            collision = _collision_geometry(src, spec.model_path, lambda: (
+                pin.buildGeomFromUrdf(model, str(spec.model_path), pin.GeometryType.COLLISION,
+                                      package_dirs=[str(spec.model_path.parent)]) if xml_text is None else
+                pin.buildGeomFromUrdfString(model, xml_text, pin.GeometryType.COLLISION,
+                                            package_dirs=[str(spec.model_path.parent)])))
+        model, visual, q_ref, fixed = _split_model(pin, src, model, visual, pin.neutral(model), spec, {},
+                                                   collision)
         check_joint_types(model, src, fieldname)
     else:
         roots = _mjcf_root_bodies(spec.model_path)
@@ -531,8 +557,12 @@ def _load(path: str | Path) -> Mechanism:
         q_ref = pin.neutral(model)
         if "qpos0" in model.referenceConfigurations:
             q_ref = np.array(model.referenceConfigurations["qpos0"])
+        collision = None
+        if spec.collisions is not None:
+            collision = _collision_geometry(src, spec.model_path, lambda: pin.buildGeomFromMJCF(
+                model, str(spec.model_path), pin.GeometryType.COLLISION))
         model, visual, q_ref, fixed = _split_model(pin, src, model, visual, q_ref, spec,
-                                                   _mjcf_composites(spec.model_path))
+                                                   _mjcf_composites(spec.model_path), collision)
         check_joint_types(model, src, fieldname)
 
     # Loops: YAML entries add loops, or restrict MJCF ones by name.
@@ -586,8 +616,12 @@ def _load(path: str | Path) -> Mechanism:
                   for k in range(model.joints[j].idx_q, model.joints[j].idx_q + model.joints[j].nq)]
         q_ref_reduced = q_ref[keep_q]
         try:
-            if visual is not None:
-                model, visual = pin.buildReducedModel(model, visual, ids, q_ref)
+            geoms = [g for g in (visual, collision) if g is not None]
+            if geoms:
+                model, reduced = pin.buildReducedModel(model, geoms, ids, q_ref)
+                reduced = list(reduced)
+                visual = reduced.pop(0) if visual is not None else None
+                collision = reduced.pop(0) if collision is not None else None
             else:
                 model = pin.buildReducedModel(model, ids, q_ref)
         except Exception as exc:  # Pinocchio's ValueError/RuntimeError with C++ context
@@ -598,4 +632,5 @@ def _load(path: str | Path) -> Mechanism:
     home_pin = q_ref if spec.kind == "mjcf" and home is None else None
     return Mechanism(model, loops, spec.actuated, source=src, bounds=dict(spec.bounds), visual_model=visual,
                      defaults=spec.defaults, home=home, home_pinocchio=home_pin, mjcf_loops=auto_drop,
-                     phi_scale=spec.phi_scale, eliminate_idle=spec.eliminate_idle)
+                     phi_scale=spec.phi_scale, eliminate_idle=spec.eliminate_idle,
+                     collision_model=collision, collisions=spec.collisions)

@@ -25,7 +25,7 @@ import logging
 import math
 import warnings
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -33,9 +33,10 @@ from ..coords import TWO_PI, index_of  # noqa: F401  (TWO_PI re-exported)
 from ..errors import MechanismError, SfPlannerError, bad_value, checked_call, function_failed, stage
 from . import assembly
 from .joints import INFINITE_LIMIT, PERIODIC_SPAN, JointLayout  # noqa: F401  (re-exported)
+from .collisions import CollisionChecker
 from .loops import Loop, LoopSet, resolve_loops
 from .so3 import jlog3, jlog3_derivative  # noqa: F401  (re-exported)
-from .spec import LoopSpec, closest, error
+from .spec import CollisionSpec, LoopSpec, closest, error
 
 log = logging.getLogger("sfplanner.mechanism")
 
@@ -87,6 +88,8 @@ class Mechanism:
         phi_scale: float = 1.0,
         seed: int = 0,
         eliminate_idle: bool = False,
+        collision_model: Any = None,
+        collisions: CollisionSpec | None = None,
     ) -> None:
         import pinocchio as pin
 
@@ -114,6 +117,7 @@ class Mechanism:
         self.periodic = self._joints.periodic
         self._set_loops(LoopSet(resolve_loops(model, loops, self.source, mjcf_loops)))
         self._data = model.createData()  # after the loops: they may add anchor frames to the model
+        self._set_collisions(collision_model, collisions)
         self.home: np.ndarray | None = None
         if home_pinocchio is not None:
             home = self.from_pinocchio(home_pinocchio)
@@ -124,6 +128,49 @@ class Mechanism:
             self.home = self._assemble_home(q0)
 
     # -- setup steps -------------------------------------------------------------------------------
+    def _set_collisions(self, geometry: Any, spec: CollisionSpec | None) -> None:
+        """YAML ``collisions:`` -> :attr:`collider` and the contract members :attr:`clearance` and
+        :attr:`collision_report` (both None without the section: nothing is checked)."""
+        #: The :class:`~.collisions.CollisionChecker` (None without a ``collisions:`` section).
+        self.collider: CollisionChecker | None = None
+        #: ``clearance(q) -> float``: smallest distance (metres) over the checked pairs minus the
+        #: margin, >= 0 free; None without collision checking (the engine's D is then the joint box).
+        self.clearance: Callable[[np.ndarray], float] | None = None
+        #: ``collision_report(q) -> str``: a sentence naming the closest pair; None with clearance.
+        self.collision_report: Callable[[np.ndarray], str] | None = None
+        #: The collision geometry and the obstacles (a ``pin.GeometryModel``; None without collisions).
+        self.collision_model: Any = None
+        if spec is None:
+            return
+        if geometry is None:
+            geometry = self._pin.GeometryModel()
+        m = self.pin_model
+        loop_joints = [(int(m.frames[a].parentJoint), int(m.frames[b].parentJoint))
+                       for a, b in (lp.frame_ids for lp in self.loops_resolved)]
+        self.collider = CollisionChecker(self._pin, m, geometry, spec, loop_joints, self.source)
+        self.collision_model = self.collider.geometry
+        self.clearance = self._clearance
+        self.collision_report = self._collision_report
+
+    def _collision_q(self, q: np.ndarray) -> np.ndarray:
+        qp = self.to_pinocchio(q)
+        if not math.isfinite(qp.sum()):
+            from ..errors import NumericalError
+
+            raise NumericalError(f"{self.source}: non-finite configuration q = {np.asarray(q)}")
+        return qp
+
+    def _clearance(self, q: np.ndarray) -> float:
+        """Smallest signed distance (metres; negative: overlap) over the checked pairs minus the
+        YAML margin at ``q`` (nq,); +inf when no pair is checked."""
+        assert self.collider is not None
+        return self.collider.clearance(self._collision_q(q))
+
+    def _collision_report(self, q: np.ndarray) -> str:
+        """The closest checked pair at ``q`` (nq,), its distance and the margin, in a sentence."""
+        assert self.collider is not None
+        return self.collider.report(self._collision_q(q))
+
     def _set_loops(self, loopset: LoopSet) -> None:
         self._loopset = loopset
         self.loops_resolved: tuple[Loop, ...] = loopset.loops

@@ -12,6 +12,7 @@ A mechanism file looks like::
     home: {A1: 0.5}                       # optional: a configuration near an assembly
     joints: {ball1: ball, u1: {type: universal, axes: [[1, 0, 0], [0, 1, 0]]}, root: fixed}  # optional
     phi_scale: 1000                       # optional: unit of the translational rows of Phi
+    collisions: {margin: 0.01, obstacles: [{name: post, cylinder: {radius: 0.1, length: 1}, xyz: [1, 1, 0]}]}
 
 This module knows nothing about Pinocchio: it checks the shape of the file only.  Names
 (joints, frames) are checked against the model by :mod:`.loader` and :mod:`.pinocchio_model`.  See docs/yaml.md.
@@ -42,7 +43,13 @@ SHORTHANDS: dict[str, tuple[str, ...]] = {
 #: ``axes`` of a loop: world axes, or those of its first or second frame.
 WORLD = "world"
 TOP_LEVEL_KEYS = ("urdf", "mjcf", "actuated", "loops", "bounds", "defaults", "locked", "home", "phi_scale",
-                  "joints", "eliminate_idle")
+                  "joints", "eliminate_idle", "collisions")
+COLLISION_KEYS = ("margin", "pairs", "exclude", "obstacles")
+OBSTACLE_KEYS = ("name", "box", "sphere", "cylinder", "xyz", "rpy")
+#: Obstacle shapes and the keys (lengths in metres) of each; a box's ``size`` is its full extent
+#: along its frame's x, y, z; a cylinder's axis is its frame's z (as in URDF and coal).
+OBSTACLE_SHAPES: dict[str, tuple[str, ...]] = {"box": ("size",), "sphere": ("radius",),
+                                               "cylinder": ("radius", "length")}
 #: Joint types a ``joints:`` entry can give a model's joint.
 JOINT_TYPES = ("ball", "universal", "fixed")
 LOOP_KEYS = ("name", "frames", "constrain", "axes", "offsets", "distance", "disable")
@@ -110,6 +117,34 @@ class JointOverride:
 
 
 @dataclass(frozen=True)
+class ObstacleSpec:
+    """A fixed obstacle of the ``collisions:`` section: a primitive at a pose in the world frame."""
+
+    name: str
+    shape: str  # "box", "sphere" or "cylinder"
+    #: box: (x, y, z) full sizes; sphere: (radius,); cylinder: (radius, length) along its z axis; metres.
+    size: tuple[float, ...]
+    xyz: tuple[float, float, float] = (0.0, 0.0, 0.0)  # metres, world frame
+    rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)  # radians, URDF's roll-pitch-yaw (fixed x, y, z)
+    field: str = "collisions.obstacles"
+
+
+@dataclass(frozen=True)
+class CollisionSpec:
+    """The ``collisions:`` section: what the mechanism's ``clearance(q)`` checks (docs/yaml.md).
+
+    ``pairs`` None means the default: every pair of bodies with collision geometry except those
+    moved by the same joint, adjacent in the kinematic tree or joined by a loop closure, and every
+    moving body with every obstacle; ``exclude`` drops pairs from either.  Names are bodies (URDF
+    links, MJCF bodies) or obstacles, checked against the model by :mod:`.collisions`."""
+
+    margin: float = 0.0  # metres: clearance(q) = smallest distance - margin
+    pairs: tuple[tuple[str, str], ...] | None = None
+    exclude: tuple[tuple[str, str], ...] = ()
+    obstacles: tuple[ObstacleSpec, ...] = ()
+
+
+@dataclass(frozen=True)
 class MechanismSpec:
     """A validated mechanism file (paths absolute)."""
 
@@ -126,6 +161,131 @@ class MechanismSpec:
     joints: Mapping[str, JointOverride] = field(default_factory=dict)
     #: Remove the idle freedoms automatically (one held joint or ball spin each; shown in the report).
     eliminate_idle: bool = False
+    #: The ``collisions:`` section, None without one (no collision checking).
+    collisions: CollisionSpec | None = None
+
+
+def _name_pairs(value: Any, source: Path | str, fieldname: str) -> tuple[tuple[str, str], ...]:
+    """A list of ``[name_a, name_b]`` pairs (bodies or obstacles), each pair once."""
+    if not isinstance(value, (list, tuple)):
+        raise error(source, fieldname, f"expected a list of [body_a, body_b] pairs, got {preview(value)}",
+                    f"write e.g. {fieldname.rsplit('.', 1)[-1]}: [[link_a, link_b], [link_c, wall]]")
+    if len(value) > MAX_ENTRIES:
+        raise error(source, fieldname, f"{len(value)} pairs listed, more than {MAX_ENTRIES}", "list fewer pairs")
+    out: list[tuple[str, str]] = []
+    seen: set[frozenset[str]] = set()
+    for i, pr in enumerate(value):
+        fld = f"{fieldname}[{i}]"
+        if (not isinstance(pr, (list, tuple)) or len(pr) != 2
+                or not all(isinstance(n, str) and n for n in pr)):
+            raise error(source, fld, f"expected two body or obstacle names, got {preview(pr)}",
+                        "write [body_a, body_b] (URDF links, MJCF bodies or obstacle names)")
+        if pr[0] == pr[1]:
+            raise error(source, fld, f"pairs {preview(pr[0])} with itself", "name two different bodies")
+        key = frozenset(pr)
+        if key in seen:
+            raise error(source, fld, f"the pair {preview(list(pr))} is listed twice", "list each pair once")
+        seen.add(key)
+        out.append((pr[0], pr[1]))
+    return tuple(out)
+
+
+def _vector3(value: Any, source: Path | str, fieldname: str, what: str) -> tuple[float, float, float]:
+    if not isinstance(value, (list, tuple)) or len(value) != 3:
+        raise error(source, fieldname, f"expected three numbers, got {preview(value)}", f"write [x, y, z] ({what})")
+    v = [_number(c, source, fieldname) for c in value]
+    if not all(math.isfinite(c) for c in v):
+        raise error(source, fieldname, f"must be finite, got {preview(value)}", f"give finite {what}")
+    return (v[0], v[1], v[2])
+
+
+def parse_obstacle(value: Any, source: Path | str, fieldname: str) -> ObstacleSpec:
+    """One entry of ``collisions.obstacles``: ``{name, box: {size: [x, y, z]} | sphere: {radius} |
+    cylinder: {radius, length}, xyz: [x, y, z], rpy: [r, p, y]}`` (metres, radians)."""
+    example = "{name: wall, box: {size: [0.1, 1.0, 0.5]}, xyz: [1.0, 0.5, 0.0], rpy: [0, 0, 0]}"
+    if not isinstance(value, Mapping):
+        raise error(source, fieldname, f"expected a mapping, got {preview(value)}", f"write e.g. {example}")
+    bad = [k for k in value if k not in OBSTACLE_KEYS]
+    if bad:
+        raise error(source, f"{fieldname}.{bad[0]}", f"unknown key {preview(bad[0])}",
+                    f"use only {list(OBSTACLE_KEYS)} (one shape: {list(OBSTACLE_SHAPES)})")
+    name = value.get("name")
+    if not isinstance(name, str) or not name:
+        raise error(source, f"{fieldname}.name", f"expected a non-empty string, got {preview(name)}",
+                    "name the obstacle (messages and pairs use the name)")
+    shapes = [k for k in OBSTACLE_SHAPES if k in value]
+    if len(shapes) != 1:
+        raise error(source, fieldname, f"obstacle {preview(name)} has "
+                    + (f"{len(shapes)} shapes {shapes}" if shapes else "no shape"),
+                    f"give exactly one of {list(OBSTACLE_SHAPES)}, e.g. {example}")
+    shape = shapes[0]
+    fld = f"{fieldname}.{shape}"
+    dims = value[shape]
+    keys = OBSTACLE_SHAPES[shape]
+    want = {"box": "{size: [x, y, z]}", "sphere": "{radius: r}", "cylinder": "{radius: r, length: l}"}[shape]
+    if not isinstance(dims, Mapping):
+        raise error(source, fld, f"expected a mapping, got {preview(dims)}", f"write {shape}: {want} (metres)")
+    bad = [k for k in dims if k not in keys]
+    missing = [k for k in keys if k not in dims]
+    if bad or missing:
+        raise error(source, fld, f"obstacle {preview(name)}: " + (f"unknown key {preview(bad[0])}" if bad
+                                                                 else f"missing {missing[0]!r}"),
+                    f"write {shape}: {want} (metres)")
+    if shape == "box":
+        size = _vector3(dims["size"], source, f"{fld}.size", "the box's full sizes along x, y, z in metres")
+        sizes: tuple[float, ...] = size
+        names = ["size"] * 3
+    else:
+        sizes = tuple(_number(dims[k], source, f"{fld}.{k}") for k in keys)
+        names = list(keys)
+    for k, v in zip(names, sizes):
+        if not (v > 0 and math.isfinite(v)):
+            raise error(source, f"{fld}.{k}", f"obstacle {preview(name)}: must be a positive length, got {v}",
+                        "give a positive finite length in metres")
+    xyz = _vector3(value["xyz"], source, f"{fieldname}.xyz", "metres") if "xyz" in value else (0.0, 0.0, 0.0)
+    rpy = _vector3(value["rpy"], source, f"{fieldname}.rpy", "radians") if "rpy" in value else (0.0, 0.0, 0.0)
+    return ObstacleSpec(name=name, shape=shape, size=sizes, xyz=xyz, rpy=rpy, field=fieldname)
+
+
+def parse_collisions(value: Any, source: Path | str) -> CollisionSpec:
+    """The ``collisions:`` section (shape only; names are checked against the model when loading)."""
+    if value is None:
+        value = {}
+    if not isinstance(value, Mapping):
+        raise error(source, "collisions", f"expected a mapping, got {preview(value)}",
+                    "write e.g. collisions: {margin: 0.01, obstacles: [...]}, or {} for the defaults")
+    bad = [k for k in value if k not in COLLISION_KEYS]
+    if bad:
+        raise error(source, f"collisions.{bad[0]}", f"unknown key {preview(bad[0])}",
+                    f"use only {list(COLLISION_KEYS)}")
+    margin = 0.0
+    if "margin" in value:
+        margin = _number(value["margin"], source, "collisions.margin")
+        if not (margin >= 0 and math.isfinite(margin)):
+            raise error(source, "collisions.margin", f"must be a finite number >= 0, got {margin}",
+                        "give the smallest allowed distance between checked bodies in metres (0: touching)")
+    pairs = _name_pairs(value["pairs"], source, "collisions.pairs") if "pairs" in value else None
+    if pairs is not None and not pairs:
+        raise error(source, "collisions.pairs", "an empty list checks nothing",
+                    "list [body_a, body_b] pairs, or leave 'pairs' out for the default (all non-adjacent pairs)")
+    exclude = _name_pairs(value["exclude"], source, "collisions.exclude") if "exclude" in value else ()
+    raw = value.get("obstacles", [])
+    if not isinstance(raw, (list, tuple)):
+        raise error(source, "collisions.obstacles", f"expected a list of obstacles, got {preview(raw)}",
+                    "write obstacles: [{name: wall, box: {size: [x, y, z]}, xyz: [x, y, z]}]")
+    if len(raw) > MAX_ENTRIES:
+        raise error(source, "collisions.obstacles", f"{len(raw)} obstacles listed, more than {MAX_ENTRIES}",
+                    "list fewer obstacles")
+    obstacles = []
+    names: set[str] = set()
+    for i, ob in enumerate(raw):
+        o = parse_obstacle(ob, source, f"collisions.obstacles[{i}]")
+        if o.name in names:
+            raise error(source, f"collisions.obstacles[{i}].name", f"obstacle name {preview(o.name)} is used twice",
+                        "give each obstacle its own name")
+        names.add(o.name)
+        obstacles.append(o)
+    return CollisionSpec(margin=margin, pairs=pairs, exclude=exclude, obstacles=tuple(obstacles))
 
 
 def parse_joints(value: Any, source: Path | str) -> dict[str, JointOverride]:
@@ -415,9 +575,10 @@ def parse_spec(data: Any, source: Path) -> MechanismSpec:
     if not isinstance(elim, bool):
         raise error(source, "eliminate_idle", f"expected true or false, got {preview(elim)}",
                     "write eliminate_idle: true to hold each idle freedom automatically")
+    collisions = parse_collisions(data["collisions"], source) if "collisions" in data else None
     return MechanismSpec(source=source, kind=kind, model_path=model_path, actuated=tuple(act),
                          loops=tuple(loops), bounds=bounds, defaults=defaults, locked=locked, home=home,
-                         phi_scale=phi_scale, joints=joints, eliminate_idle=elim)
+                         phi_scale=phi_scale, joints=joints, eliminate_idle=elim, collisions=collisions)
 
 
 def read_spec(path: str | Path) -> MechanismSpec:

@@ -12,6 +12,9 @@ Scene tree (all under ``/meshcat/sfplanner``, whose transform centers the conten
     (cylinders between joint frames, spheres at the joints) when there is no visual model.
 ``mechanism/fixed``
     the ground pivots of the stick figure.
+``obstacles/<name>``
+    the fixed obstacles of the mechanism's YAML ``collisions:`` section (boxes, spheres,
+    cylinders), in translucent red (``OBSTACLE_COLOR``).
 ``mechanism/trace``, ``mechanism/marker``
     the trace of the chosen frame (a line) and a sphere riding on it.
 ``coordinates/curve``, ``coordinates/marker``
@@ -42,6 +45,8 @@ JOINT_COLOR = 0x303030
 FIXED_COLOR = 0x5050A0
 TRACE_COLOR = 0x00B000  # green, like the paths in the paper's figures
 MARKER_COLOR = 0xD01010
+#: The YAML ``collisions:`` obstacles: translucent red (RGBA), unlike any link colour.
+OBSTACLE_COLOR = (0.85, 0.15, 0.2, 0.6)
 
 #: Names tried, in order, for the traced frame when ``frame`` is not given.
 DEFAULT_FRAME_HINTS = ("platform", "end_effector", "effector", "tool", "tcp", "ee", "tip")
@@ -344,6 +349,42 @@ def _draw_visual_model(vis, model, visual_model, info: SceneInfo) -> int:
     return drawn
 
 
+def obstacle_objects(mech: Any) -> list:
+    """The Pinocchio GeometryObjects of the mechanism's fixed obstacles (YAML ``collisions:``;
+    ``mech.collider.obstacle_objects()``), empty for a mechanism without."""
+    collider = getattr(mech, "collider", None)
+    if collider is None or not hasattr(collider, "obstacle_objects"):
+        return []
+    return list(collider.obstacle_objects())
+
+
+def _draw_obstacles(vis, mech: Any, info: SceneInfo) -> list[np.ndarray]:
+    """Draw the obstacles under ``obstacles/<name>``; returns points of their bounding boxes."""
+    pts = []
+    for gobj in obstacle_objects(mech):
+        made = _visual_object(gobj, color_override=OBSTACLE_COLOR)
+        if made is None:
+            continue
+        obj, intrinsic = made
+        node = vis[f"{ROOT}/obstacles/{gobj.name.replace('/', '_')}"]
+        node.set_object(obj)
+        M = np.asarray(gobj.placement.homogeneous)
+        node.set_transform(M @ intrinsic)
+        info.objects.append(node.path.lower())
+        ext = _half_extent(gobj.geometry)
+        corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * ext
+        pts.append(corners @ M[:3, :3].T + M[:3, 3])
+    return pts
+
+
+def _half_extent(geom) -> np.ndarray:
+    """Half sizes (3,) of a box around a coal primitive in its own frame (a cylinder along z)."""
+    if hasattr(geom, "halfSide"):
+        return np.asarray(geom.halfSide, dtype=float)
+    r = float(getattr(geom, "radius", 0.0))
+    return np.array([r, r, float(getattr(geom, "halfLength", r))])
+
+
 # --------------------------------------------------------------------------------------
 # the scene
 # --------------------------------------------------------------------------------------
@@ -455,6 +496,8 @@ def build_scene(
             info.frame = frame
             _trace_and_marker(vis, f"{ROOT}/mechanism", "trace", oMf[:, fid], 2.2 * radius, info,
                               anim if animated else None, times, fps)
+        obstacle_pts = _draw_obstacles(vis, mech, info)
+        points_for_bbox += obstacle_pts
         mech_lo, mech_hi = pts.min(axis=0), pts.max(axis=0)
         view_size = ext
     else:

@@ -1,0 +1,224 @@
+"""Collision checking of a loaded mechanism (YAML ``collisions:``) with coal, through Pinocchio.
+
+The geometry is the model's own collision geometry (URDF ``<collision>``, the geoms Pinocchio's
+MJCF parser returns as collision geometry) plus the YAML's fixed obstacles (boxes, spheres,
+cylinders at poses in the world frame).  :class:`CollisionChecker` keeps one
+``pin.GeometryModel`` whose ``collisionPairs`` are the active pairs, and evaluates them with
+``pin.computeDistances`` (coal's GJK/EPA: signed distances, negative when the shapes overlap):
+
+* ``clearance(q)`` = min over the active pairs of the distance minus ``margin`` (metres): >= 0
+  free, < 0 in collision; the mechanism's contract member the engine reads (the domain D becomes
+  the joint box intersected with ``{clearance >= 0}``);
+* ``report(q)`` a sentence naming the closest pair.
+
+coal (shipped with Pinocchio's wheels) is used rather than hand-written distance code: it is a
+maintained library with exact primitive-primitive distances, meshes and convex hulls.
+
+Pairs are named by **body**: a geometry's body is the frame it is attached to (its
+``parentFrame``: a URDF link, an MJCF body), or the obstacle's name.  The default pairs are every
+two bodies with geometry except those that cannot move relative to each other or touch by
+construction: bodies moved by the same joint (rigidly attached), by a joint and its parent joint
+(adjacent in the kinematic tree; joints without a body of their own, e.g. the first revolute of
+a universal joint, are skipped when walking up), or by the two joints a loop closure joins; plus
+every body not fixed to the world with every obstacle.  ``exclude`` drops pairs; ``pairs`` lists
+them instead of the default.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+from .spec import CollisionSpec, ObstacleSpec, closest, error
+
+def obstacle_object(pin: Any, ob: ObstacleSpec) -> Any:
+    """A ``pin.GeometryObject`` fixed to the world (joint 0, frame 0) for the YAML obstacle ``ob``."""
+    import coal
+
+    if ob.shape == "box":
+        geom = coal.Box(*ob.size)
+    elif ob.shape == "sphere":
+        geom = coal.Sphere(ob.size[0])
+    else:
+        geom = coal.Cylinder(ob.size[0], ob.size[1])
+    R = pin.rpy.rpyToMatrix(*ob.rpy)
+    return pin.GeometryObject(ob.name, 0, 0, pin.SE3(R, np.array(ob.xyz, dtype=float)), geom)
+
+
+def _body_joints(model: Any) -> set[int]:
+    """Joints that carry a BODY frame (the universe, 0, always)."""
+    out = {0}
+    for f in model.frames:
+        if str(f.type).endswith("BODY"):
+            out.add(int(f.parentJoint))
+    return out
+
+
+def _body_parent(model: Any, j: int, with_body: set[int]) -> int:
+    """The nearest ancestor joint of ``j`` that carries a body (0 at the root)."""
+    p = int(model.parents[j])
+    while p != 0 and p not in with_body:
+        p = int(model.parents[p])
+    return p
+
+
+class CollisionChecker:
+    """The active geometry pairs of a mechanism and their distances (see the module docstring).
+
+    ``geometry`` is the model's collision ``pin.GeometryModel`` (its objects attached to
+    ``model``'s joints and frames); ``spec`` the YAML section; ``loop_joints`` the pairs of joints
+    each loop closure joins.  Raises :class:`MechanismError` (file, field, what was expected) for
+    unknown names, a body without geometry named in a pair, or an obstacle named like a body.
+    """
+
+    def __init__(self, pin: Any, model: Any, geometry: Any, spec: CollisionSpec,
+                 loop_joints: Sequence[tuple[int, int]], source: str | Path) -> None:
+        self._pin = pin
+        self.model = model
+        self.margin = float(spec.margin)
+        self.source = str(source)
+        src = self.source
+        gm = pin.GeometryModel()
+        #: Body (frame or obstacle name) of each geometry object, and whether it is an obstacle.
+        self.body_of: list[str] = []
+        self.is_obstacle: list[bool] = []
+        joint_of: list[int] = []
+        frame_names = [f.name for f in model.frames]
+        for g in geometry.geometryObjects:
+            gm.addGeometryObject(g)
+            self.body_of.append(frame_names[int(g.parentFrame)] if int(g.parentFrame) < len(frame_names)
+                                else model.names[int(g.parentJoint)])
+            self.is_obstacle.append(False)
+            joint_of.append(int(g.parentJoint))
+        bodies = set(self.body_of)
+        for i, ob in enumerate(spec.obstacles):
+            fld = f"collisions.obstacles[{i}].name"
+            if ob.name in bodies or model.existFrame(ob.name):
+                raise error(src, fld, f"obstacle {ob.name!r} has the name of a body (or frame) of the model",
+                            "give the obstacle another name")
+            if gm.existGeometryName(ob.name):
+                raise error(src, fld, f"obstacle {ob.name!r} has the name of a geometry object of the model",
+                            "give the obstacle another name")
+            gm.addGeometryObject(obstacle_object(pin, ob))
+            self.body_of.append(ob.name)
+            self.is_obstacle.append(True)
+            joint_of.append(0)
+        self.geometry = gm
+        self.obstacles: tuple[str, ...] = tuple(ob.name for ob in spec.obstacles)
+        by_body: dict[str, list[int]] = {}
+        for k, b in enumerate(self.body_of):
+            by_body.setdefault(b, []).append(k)
+        self._joint_of_body = {b: joint_of[ks[0]] for b, ks in by_body.items()}
+        known = list(by_body)
+
+        def check_name(name: str, fld: str) -> None:
+            if name in by_body:
+                return
+            if model.existFrame(name):
+                raise error(src, fld, f"body {name!r} has no collision geometry",
+                            "give its link <collision> geometry in the model file, or drop the pair "
+                            f"(bodies with geometry: {known[:12]}{' ...' if len(known) > 12 else ''})")
+            raise error(src, fld, f"unknown body or obstacle {name!r}; {closest(name, known)}",
+                        "name a link (URDF) or body (MJCF) with collision geometry, or an obstacle")
+
+        if spec.pairs is not None:
+            body_pairs = []
+            for i, (a, b) in enumerate(spec.pairs):
+                check_name(a, f"collisions.pairs[{i}]")
+                check_name(b, f"collisions.pairs[{i}]")
+                body_pairs.append((a, b))
+        else:
+            body_pairs = self.default_pairs(model, list(by_body), loop_joints)
+        drop = set()
+        for i, (a, b) in enumerate(spec.exclude):
+            check_name(a, f"collisions.exclude[{i}]")
+            check_name(b, f"collisions.exclude[{i}]")
+            drop.add(frozenset((a, b)))
+        #: The checked body pairs, in order.
+        self.pairs: tuple[tuple[str, str], ...] = tuple(p for p in body_pairs if frozenset(p) not in drop)
+        for a, b in self.pairs:
+            for ga in by_body[a]:
+                for gb in by_body[b]:
+                    gm.addCollisionPair(pin.CollisionPair(min(ga, gb), max(ga, gb)))
+        self._n_pairs = len(gm.collisionPairs)
+        self.data = model.createData()
+        self.geometry_data = pin.GeometryData(gm)
+        for req in self.geometry_data.distanceRequests:
+            req.enable_signed_distance = True
+
+    def default_pairs(self, model: Any, bodies: Sequence[str],
+                      loop_joints: Sequence[tuple[int, int]]) -> list[tuple[str, str]]:
+        """Every two bodies of ``bodies`` except those moved by the same joint, by a joint and its
+        (body-carrying) parent, or by the two joints of a loop closure; obstacles pair only with
+        bodies not fixed to the world."""
+        with_body = _body_joints(model)
+        closed = {frozenset((int(a), int(b))) for a, b in loop_joints}
+        obstacles = set(self.obstacles)
+        out = []
+        for i, a in enumerate(bodies):
+            for b in bodies[i + 1:]:
+                ja, jb = self._joint_of_body[a], self._joint_of_body[b]
+                if a in obstacles and b in obstacles:
+                    continue
+                if (a in obstacles or b in obstacles):
+                    if (jb if a in obstacles else ja) != 0:
+                        out.append((a, b))
+                    continue
+                if ja == jb or frozenset((ja, jb)) in closed:
+                    continue
+                if (ja != 0 and _body_parent(model, ja, with_body) == jb) or (
+                        jb != 0 and _body_parent(model, jb, with_body) == ja):
+                    continue
+                out.append((a, b))
+        return out
+
+    def obstacle_objects(self) -> list[Any]:
+        """The obstacles' ``pin.GeometryObject`` (fixed to the world), in YAML order (the viewer draws them)."""
+        names = set(self.obstacles)
+        return [g for g in self.geometry.geometryObjects if g.name in names]
+
+    def distances(self, qp: np.ndarray) -> np.ndarray:
+        """Signed distance (metres) of every active geometry pair at the Pinocchio configuration
+        ``qp`` (``geometry.collisionPairs`` order); empty without pairs."""
+        if not self._n_pairs:
+            return np.zeros(0)
+        self._closest_index(qp)
+        return np.array([r.min_distance for r in self.geometry_data.distanceResults])
+
+    def _closest_index(self, qp: np.ndarray) -> int:
+        """Index of the closest active pair at ``qp`` (``pin.computeDistances`` returns it; reading one
+        result, not the whole list, is what keeps a call near the C++ cost)."""
+        return int(self._pin.computeDistances(self.model, self.data, self.geometry, self.geometry_data, qp))
+
+    def clearance(self, qp: np.ndarray) -> float:
+        """Smallest signed distance over the active pairs minus the margin (metres); +inf without pairs."""
+        if not self._n_pairs:
+            return math.inf
+        k = self._closest_index(qp)
+        return float(self.geometry_data.distanceResults[k].min_distance) - self.margin
+
+    def closest(self, qp: np.ndarray) -> tuple[str, str, float] | None:
+        """The closest pair's bodies and its signed distance (metres), or None without pairs."""
+        if not self._n_pairs:
+            return None
+        k = self._closest_index(qp)
+        cp = self.geometry.collisionPairs[k]
+        dist = float(self.geometry_data.distanceResults[k].min_distance)
+        return self.body_of[int(cp.first)], self.body_of[int(cp.second)], dist
+
+    def report(self, qp: np.ndarray) -> str:
+        """A sentence naming the closest pair, its distance and the margin."""
+        c = self.closest(qp)
+        if c is None:
+            return "no pairs are checked"
+        a, b, dist = c
+        names = [f"obstacle {n!r}" if n in self.obstacles else f"link {n!r}" for n in (a, b)]
+        if dist < 0:
+            rel = f"overlap by {-dist:.3g} m" + (f" (margin {self.margin:g} m)" if self.margin else "")
+        elif dist < self.margin:
+            rel = f"are {dist:.3g} m apart, less than the margin {self.margin:g} m"
+        else:
+            rel = f"are {dist:.3g} m apart" + (f" (margin {self.margin:g} m: clear)" if self.margin else " (clear)")
+        return f"{names[0]} and {names[1]} {rel}"
