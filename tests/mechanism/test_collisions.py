@@ -355,3 +355,84 @@ def test_obstacles_are_drawn_in_the_html_export(mech, tmp_path):
     others = [c for c in page_commands((tmp_path / "o.html").read_text(encoding="utf-8"))
               if c["type"] == "set_object" and "/bodies/" in c["path"]]
     assert others and all(c["object"]["materials"][0]["color"] != color for c in others)
+
+
+# -- planning on urdf/fivebar_obstacle.yaml -----------------------------------------------------------------
+#: Motor angles (A1, A2) and elbow guesses of the queries: the tip at (-0.2, 1.5) left of the post, at
+#: (1.2, 1.5) right of it, and at (0.5, 2.0) above it (the post inside the closed loop).
+LEFT, RIGHT, ABOVE = ([2.6165, -1.6333, 1.6831, 1.023], [1.4585, -1.023, 0.5251, 1.6333],
+                      [1.718, -0.7164, 1.4235, 0.7164])
+
+
+def query(mech, guess):
+    return mech.complete(fixed={"A1": guess[0], "A2": guess[2]}, guess=guess)
+
+
+def tips(q):
+    """Both legs' tips (x, y) by hand (proximal 1.0 from (0, 0) and (1, 0), distal 1.2)."""
+    a1, c1, a2, c2 = q
+    t1 = np.array([math.cos(a1) + 1.2 * math.cos(a1 + c1), math.sin(a1) + 1.2 * math.sin(a1 + c1)])
+    t2 = np.array([1 + math.cos(a2) + 1.2 * math.cos(a2 + c2), math.sin(a2) + 1.2 * math.sin(a2 + c2)])
+    return t1, t2
+
+
+def check_clear_path(mech, res, q_start, q_goal):
+    """Independently of the planner: ends, closure by hand, and every point and chord midpoint (in q)
+    clear of collision by coal on the shapes built here."""
+    P = res.path
+    assert np.allclose(P[0], q_start, atol=1e-9) and np.allclose(P[-1], q_goal, atol=1e-9)
+    for q in P:
+        t1, t2 = tips(q)
+        assert np.linalg.norm(t1 - t2) < 1e-8
+    mids = 0.5 * (P[1:] + P[:-1])
+    clear = [independent_clearance(q) for q in np.concatenate([P, mids])]
+    assert min(clear) > 0, min(clear)
+    assert np.linalg.norm(np.diff(P, axis=0), axis=1).max() <= 0.1 + 1e-9  # gaps small next to the post
+
+
+def test_the_straight_motor_line_hits_the_post(mech):
+    qs, qg = query(mech, LEFT), query(mech, RIGHT)
+    assert independent_clearance(qs) > 0 and independent_clearance(qg) > 0
+    line = [query(mech, (1 - t) * qs + t * qg) for t in np.linspace(0, 1, 21)]
+    assert min(independent_clearance(q) for q in line) < -0.05
+
+
+@pytest.mark.parametrize("planner", ["astar", "rrt"])
+def test_a_path_around_the_post_is_found_and_clear(mech, planner):
+    qs, qg = query(mech, LEFT), query(mech, RIGHT)
+    res = sf.plan(mech, qs, qg, planner=planner, seed=0, **mech.defaults)
+    assert res.status == "found", res.message
+    check_clear_path(mech, res, qs, qg)
+    # the tip passes below the post (y < 1.62 - 0.08 where its x is the post's)
+    t = np.array([tips(q)[0] for q in res.path])
+    k = int(np.argmin(np.abs(t[:, 0] - 0.5)))
+    assert abs(t[k, 0] - 0.5) < 0.05 and t[k, 1] < 1.62 - 0.08
+
+
+def test_the_post_inside_the_loop_cannot_be_taken_out(mech):
+    """Above the post, the post is inside the closed chain (base, legs): no motion takes it out without a
+    link crossing it, so those configurations are another component: never found."""
+    qa, qs = query(mech, ABOVE), query(mech, LEFT)
+    assert independent_clearance(qa) > 0
+    res = sf.plan(mech, qa, qs, **mech.defaults)
+    # never found; here a proof: the start's component is exhausted (81 charts), nothing failed
+    assert res.status == "no_path", res.message
+    # the same query without the post is found: the post is what blocks it
+    free = load_free()
+    res2 = sf.plan(free, qa, qs, **mech.defaults)
+    assert res2.status == "found", res2.message
+
+
+def load_free():
+    return load(URDF / "fivebar.yaml")
+
+
+def test_a_start_in_collision_is_a_query_error_naming_the_pair(mech):
+    q_hit = query(mech, [2.04, -1.2, 1.10, 1.2])
+    assert independent_clearance(q_hit) < 0
+    with pytest.raises(sf.QueryError) as info:
+        sf.plan(mech, q_hit, query(mech, RIGHT), **mech.defaults)
+    msg = str(info.value)
+    assert "'post'" in msg and "link '" in msg and "overlap" in msg, msg
+    with pytest.raises(sf.QueryError, match="'post'"):
+        sf.plan(mech, query(mech, RIGHT), q_hit, **mech.defaults)
