@@ -115,7 +115,7 @@ def checked_call(name: str, fn: Any, q: Any, shape: tuple[int, ...]) -> np.ndarr
     """``fn(q)`` as a float array of ``shape``: a raise is :func:`function_failed`, None or another
     shape :func:`bad_value`, a NaN/inf :func:`not_finite` (each naming ``name``, the stage and q)."""
     try:
-        raw = fn(q)
+        raw = fn(np.array(q, dtype=float))  # a copy: a function that edits its argument edits nobody's array
     except SfPlannerError:
         raise
     except Exception as exc:

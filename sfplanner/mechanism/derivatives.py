@@ -114,7 +114,7 @@ def batched_output(phi: ArrayFn, q: np.ndarray, ne: int) -> bool:
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("error")
-            V = np.asarray(phi(Q))
+            V = np.asarray(phi(Q.copy()))
             if V.shape != (ne, nq + 1) or not np.iscomplexobj(V):
                 return False
             for c in range(nq + 1):
@@ -316,10 +316,10 @@ class DetDerivatives:
         H = np.zeros((1, self.nq, self.nq))
         H[0, self.y[0], :] = Jc.imag.reshape(-1)
         H *= 1.0 / COMPLEX_STEP
-        return self.phi(q), np.ascontiguousarray(Jc.real, dtype=float), H
+        return self.phi(q.copy()), np.ascontiguousarray(Jc.real, dtype=float), H
 
     def __call__(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        q = np.asarray(q, dtype=float)
+        q = np.array(q, dtype=float)  # (a copy; every call below passes a fresh array or a copy of it)
         nq, ne, y = self.nq, self.ne, self.y
         inv = 1.0 / COMPLEX_STEP
         if self.batched:
@@ -338,14 +338,14 @@ class DetDerivatives:
                 for c in range(1, y.size):
                     H[:, y[c], :] = np.asarray(self.jac(q + self._iy[c])).imag * inv
             else:
-                J = np.asarray(self.jac(q), dtype=float)
+                J = np.asarray(self.jac(q.copy()), dtype=float)
                 d = HESSIAN_STEP * np.maximum(1.0, np.abs(q[y]))
                 for c, k in enumerate(y):
                     e = np.zeros(nq)
                     e[k] = d[c]
                     H[:, k, :] = (np.asarray(self.jac(q + e), dtype=float) - np.asarray(self.jac(q - e), dtype=float)) \
                         / (2.0 * d[c])
-            return self.phi(q), J, H
+            return self.phi(q.copy()), J, H
         if self.cs is not None:
             d = HESSIAN_STEP * np.maximum(1.0, np.abs(q))
             J = self.cs.jacobian(q)
@@ -353,9 +353,9 @@ class DetDerivatives:
                 e = np.zeros(nq)
                 e[k] = d[k]
                 H[:, k, :] = (self.cs.jacobian(q + e) - self.cs.jacobian(q - e)) / (2.0 * d[k])
-            return self.phi(q), J, H
+            return self.phi(q.copy()), J, H
         from_phi = second_differences(self.phi, q, ne, y)
-        return self.phi(q), richardson(self.phi, q)[0].reshape(ne, nq), from_phi
+        return self.phi(q.copy()), richardson(self.phi, q)[0].reshape(ne, nq), from_phi
 
     #: Points evaluated per call of phi in :meth:`rows` (bounds the size of the complex array).
     ROWS_CHUNK = 128

@@ -219,7 +219,7 @@ class ImplicitMechanism:
         q0 = np.where(np.isfinite(lo), lo, np.where(np.isfinite(hi), hi, 0.0))
         q0[both] = 0.5 * (lo[both] + hi[both])
         try:
-            raw = phi(q0)
+            raw = phi(q0.copy())
             val = np.asarray(raw, dtype=float).reshape(-1)
         except Exception as exc:  # the user's function failed: say where
             raise MechanismError(f"phi failed when called with q of length {self.nq}: {exc!r}") from exc
@@ -243,7 +243,7 @@ class ImplicitMechanism:
             if fn is None:
                 continue
             try:
-                got = np.asarray(fn(q0), dtype=float)
+                got = np.asarray(fn(q0.copy()), dtype=float)
             except Exception as exc:  # the user's function failed: say where
                 raise MechanismError(f"{label} failed when called with q = {q0.tolist()}: {exc!r}") from exc
             if got.shape != shape:
@@ -297,7 +297,7 @@ class ImplicitMechanism:
                          np.where(np.isfinite(lo), q0 + np.abs(frac), np.where(np.isfinite(hi), q0 - np.abs(frac),
                                                                                  q0 + frac)))
             try:
-                if np.all(np.isfinite(np.asarray(self._phi(q), dtype=float))):
+                if np.all(np.isfinite(np.asarray(self._phi(q.copy()), dtype=float))):
                     out.append(q)
             except Exception:  # noqa: BLE001 - not defined there (q0 already passed): skip it
                 continue
@@ -336,7 +336,7 @@ class ImplicitMechanism:
         if len(got) != 3 or any(a.size != int(np.prod(s)) for a, s in zip(got, shapes)):
             raise MechanismError(f"{name} returns arrays of shapes {[a.shape for a in got]} for order 2, "
                                  f"expected {list(shapes)}")
-        _tight(name, "phi", got[0].reshape(-1), np.asarray(self._phi(qp), dtype=float).reshape(-1), qp)
+        _tight(name, "phi", got[0].reshape(-1), np.asarray(self._phi(qp.copy()), dtype=float).reshape(-1), qp)
 
     def _choose_derivatives(self, probes: list[np.ndarray]) -> None:
         """Where the Jacobian and the Hessian come from (:attr:`derivatives` says it in words)."""
@@ -454,13 +454,13 @@ class ImplicitMechanism:
                     fused = self._fused
                     if self._jac is not None:
                         _tight(fused_name, "jacobian", np.asarray(fused(qp.copy(), 1)[1], dtype=float),
-                               np.asarray(self._jac(qp), dtype=float), qp)
+                               np.asarray(self._jac(qp.copy()), dtype=float), qp)
                     else:
                         _against_differences(fused_name, "phi", lambda q: fused(q.copy(), 1)[1], self._phi, qp,
                                              (ne, nq), what="jacobian")
                     if self._hess is not None:
                         _tight(fused_name, "hessian", np.asarray(fused(qp.copy(), 2)[2], dtype=float),
-                               np.asarray(self._hess(qp), dtype=float), qp)
+                               np.asarray(self._hess(qp.copy()), dtype=float), qp)
                     else:
                         _against_differences(fused_name, "its own jacobian", lambda q: fused(q.copy(), 2)[2],
                                              lambda q: fused(q.copy(), 1)[1], qp, (ne, nq, nq), what="hessian")
@@ -547,7 +547,7 @@ class ImplicitMechanism:
         construction), None or a wrong shape a BadValueError (a MechanismError), a non-finite value a
         NumericalError, each naming the function, the stage and q."""
         try:
-            raw = fn(q)
+            raw = fn(np.array(q, dtype=float))  # a copy: a function that edits its q edits no planner state
         except SfPlannerError:
             raise
         except Exception as exc:  # the user's function failed: say which, where, in which stage
@@ -598,22 +598,25 @@ class ImplicitMechanism:
         if order not in (0, 1, 2):
             raise ValueError(f"evaluate: order must be 0, 1 or 2, got {order!r}")
         name = "phi"
+        # each function gets its own copy of q: one that edits its argument edits no planner state
+        # (the engine hands views of its arrays; ~0.3 us a copy)
+        q = np.array(q, dtype=float)
         try:
             if self._fused is not None:
                 name = self._fused_name()
-                out = self._fused(q, order)
+                out = self._fused(q.copy(), order)
                 if out is None:
                     raise bad_value(name, q, "None", "a tuple (phi, J, H)")
                 return out if len(out) == order + 1 else tuple(out[: order + 1])
-            phi = self._phi(q)
+            phi = self._phi(q.copy())
             if order == 0:
                 return (phi,)
             name = "jacobian"
-            J = self._jac_src(q)
+            J = self._jac_src(q.copy())
             if order == 1:
                 return phi, J
             name = "hessian"
-            return phi, J, self._hess_src(q)
+            return phi, J, self._hess_src(q.copy())
         except SfPlannerError:
             raise
         except Exception as exc:  # a user function raised mid-plan: named, with the stage and q

@@ -540,3 +540,38 @@ def test_the_walk_to_an_uncovered_query_point(variant, which, which_end):
             assert f"walk to the {which_end}" in outcome.message, outcome.message
     fault.arm(None)
     assert atlas.plan(*ends).found  # (the walk does reach it)
+
+
+def test_functions_that_scribble_on_their_argument_change_nothing():
+    """A phi/jacobian that overwrites the q it is given (after computing from it) plans exactly as the
+    clean functions do: each call gets its own copy, so the planner's arrays (and verify_path's caller's
+    path) stay intact (before: a phi that rounded q[0] in place ran > 10 minutes)."""
+    import numpy as np
+
+    import sfplanner as sf
+    from sfplanner.paper import SINUSOID_QUERY as SQ
+    from tests.implicit_models import make_sinusoid
+
+    ref = make_sinusoid()
+
+    def phi(q):
+        v = np.array([q[0] - 0.5 * np.cos(0.25 * (q[1] ** 2 + q[2] ** 2))])
+        q[:] = 1e3
+        return v
+
+    def jac(q):
+        J = ref._jac(q)
+        q[:] = -1e3
+        return J
+
+    for kw in ({}, {"jacobian": jac}):
+        m = sf.ImplicitMechanism(phi, [0, 1], ref.lower, ref.upper, **kw)
+        clean = sf.ImplicitMechanism(ref._phi, [0, 1], ref.lower, ref.upper,
+                                     **({"jacobian": ref._jac} if kw else {}))
+        assert m.derivatives == clean.derivatives  # the same methods chosen (the probes were not corrupted)
+        a = sf.plan(m, SQ["q_start"], SQ["q_goal"], b_max=SQ["b_max"], r=SQ["r"])
+        b = sf.plan(clean, SQ["q_start"], SQ["q_goal"], b_max=SQ["b_max"], r=SQ["r"])
+        assert a.status == b.status == "found"
+        assert a.n_charts == b.n_charts and np.array_equal(a.path, b.path)
+        path = a.path.copy()
+        assert sf.verify_path(m, path, b_max=SQ["b_max"])["ok"] and np.array_equal(path, a.path)
