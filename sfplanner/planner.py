@@ -584,6 +584,21 @@ def build_atlas(mech, q_start: Sequence[float], options: AtlasOptions | None = N
 
 
 @excluding_compile_time
+def _gap_text(man: Manifold, atlas: Atlas, x: np.ndarray, which: str, near: list[int]) -> str:
+    """Why an uncovered start/goal of a complete atlas is no proof either way (``near``: the charts
+    within 2 r of it)."""
+    r = atlas.options.r
+    if near:
+        d = min(man.distance(x, atlas.charts[k].center) for k in near)
+        where = f"the nearest chart center is {d:.3g} away, r = {r:g}"
+    else:
+        where = (f"farther than 2 r = {2 * r:g} from every chart, but the atlas has {atlas.n_numerical_failures} "
+                 "numerical failures beyond which its component may go on")
+    return (f"the {which} is covered by no chart of this atlas ({where}) and no straight walk on M reaches it "
+            "from the charts nearby; an exhaustive atlas covers its component only up to such gaps, so this is "
+            f"no proof: sf.plan (or `sfplanner plan` without --atlas), which opens a chart at the {which}, decides")
+
+
 def plan_on_atlas(atlas: Atlas, q_start, q_goal, query: QueryOptions | None = None, *,
                   path_step: float | None = None, snap_tol: float | None = None, smooth: bool = True,
                   heuristic_weight: float | None = None) -> PlanResult:
@@ -611,6 +626,15 @@ def plan_on_atlas(atlas: Atlas, q_start, q_goal, query: QueryOptions | None = No
                                  "the start is covered by no chart of this atlas and the straight walks on M "
                                  "toward it from the charts nearby met points where the mechanism could not be "
                                  "evaluated")
+        loc_g = atlas.locate(x_g)
+        goal_in = loc_g is not None or _reach(atlas, x_g, "goal", step, unknown) is not None
+        if atlas.complete and goal_in:  # the goal's component is the atlas's: the same rules as for the goal
+            near = atlas.index.query_radius(x_s, 2.0 * opts.r)
+            if not near and not atlas.n_numerical_failures:
+                return _empty(man, "no_path", "no path: the start is not in the goal's component, which this "
+                              f"atlas covers exhaustively ({len(atlas)} charts; the start is farther than "
+                              f"2 r = {2 * opts.r:g} from every chart)", atlas, t0, params)
+            return _inconclusive(man, atlas, t0, params, unknown, False, _gap_text(man, atlas, x_s, "start", near))
         raise QueryError("start is not covered by this atlas (another component, or outside the part "
                          "built) and no straight walk on M reaches it from a chart nearby; build an atlas from it")
     loc_g = atlas.locate(x_g)
@@ -618,20 +642,16 @@ def plan_on_atlas(atlas: Atlas, q_start, q_goal, query: QueryOptions | None = No
     if loc_g is None and reach_g is None:
         if atlas.complete:
             near = atlas.index.query_radius(x_g, 2.0 * opts.r)
-            if not near:  # farther than 2 r from every chart: outside what the start's exhaustive atlas reached
+            if not near and not atlas.n_numerical_failures:
+                # farther than 2 r from every chart: outside what the start's exhaustive atlas reached
                 return _empty(man, "no_path", "no path: the goal is not in the start's component, which this "
                               f"atlas covers exhaustively ({len(atlas)} charts; the goal is farther than "
                               f"2 r = {2 * opts.r:g} from every chart)", atlas, t0, params)
             # Within 2 r of a chart but covered by none: no proof.  Henderson's charts cover M only to first
             # order, and near the boundary of D a point of the start's component can fall between their
-            # polytopes (sinusoid, b_max 12, r 0.8: the goal 0.5 from a chart center, reached by sf.plan)
-            d = min(man.distance(x_g, atlas.charts[k].center) for k in near)
-            return _inconclusive(man, atlas, t0, params, unknown, False,
-                                 f"the goal is covered by no chart of this atlas (the nearest chart center is "
-                                 f"{d:.3g} away, r = {opts.r:g}) and no straight walk on M reaches it from the "
-                                 "charts nearby; an atlas built from the start covers its component only up to "
-                                 "such gaps, so this is no proof: sf.plan (or `sfplanner plan` without --atlas), "
-                                 "which opens a chart at the goal, decides")
+            # polytopes (sinusoid, b_max 12, r 0.8: the goal 0.5 from a chart center, reached by sf.plan).
+            # Nor with holes (numerical failures): the component may go on beyond them.
+            return _inconclusive(man, atlas, t0, params, unknown, False, _gap_text(man, atlas, x_g, "goal", near))
         return _empty(man, "budget_exhausted", "the goal is not covered by this partial atlas; "
                       "no conclusion: build it with a larger budget", atlas, t0, params)
     if loc_s is not None:

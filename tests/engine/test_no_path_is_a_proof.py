@@ -209,3 +209,26 @@ def test_an_uncovered_goal_that_no_walk_reaches_is_inconclusive_not_no_path(coar
     res = coarse_sinusoid_atlas.plan(QS_SIN, QG_SIN, snap_tol=1e-2)
     assert res.status == "inconclusive"
     assert "covered by no chart" in res.message and "no proof" in res.message
+
+
+def test_an_uncovered_start_that_no_walk_reaches_is_inconclusive_like_the_goal(coarse_sinusoid_atlas, monkeypatch):
+    """The start in a coverage gap of a complete atlas is no proof either (was a QueryError 'not covered
+    by this atlas', while the goal in the same place was 'inconclusive')."""
+    monkeypatch.setattr(planner, "_reach", lambda atlas, x, which, step, failures=None: None if which == "start" else (0, []))
+    res = coarse_sinusoid_atlas.plan(QG_SIN, QS_SIN, snap_tol=1e-2)
+    assert res.status == "inconclusive", res.message
+    assert "start is covered by no chart" in res.message and "no proof" in res.message
+
+
+def test_an_atlas_with_holes_proves_nothing_about_a_far_goal():
+    """A complete atlas with numerical failures (a NaN slab it could not cross): a goal beyond the slab,
+    farther than 2 r from every chart, is 'inconclusive' (the component may go on beyond the holes),
+    not 'no path: the goal is not in the start's component'."""
+    m = _wavy_plane(lambda q: 0.3 < q[0] < 0.9)  # wider than a chart's step: no chart beyond it
+    atlas = sf.build_atlas(m, _on_plane(-1.5, 0.0), b_max=2, r=0.3)
+    assert atlas.complete and atlas.n_numerical_failures > 0
+    far = _on_plane(1.8, 1.8)
+    assert not atlas.index.query_radius(atlas.manifold.lift(far), 0.6)
+    for s, g in ((_on_plane(-1.5, 0.0), far), (far, _on_plane(-1.5, 0.0))):
+        res = atlas.plan(s, g)
+        assert res.status == "inconclusive", res.message

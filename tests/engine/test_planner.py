@@ -141,6 +141,12 @@ def test_atlas_save_load_round_trip_answers_identically(sinusoid, tmp_path):
     # the other component: exhaustive atlas -> no_path
     other = np.array([0.5 * np.cos(0.5), 1.0, 1.0])
     assert loaded.plan(Q_S, other).status == "no_path"
+    # ... and the other way round: the start there, the goal in the atlas's component (was a QueryError)
+    back_way = loaded.plan(other, Q_S)
+    assert back_way.status == "no_path" and "start is not in the goal's component" in back_way.message
+    # a start and a goal both outside: this atlas cannot say (build one from the start)
+    with pytest.raises(sf.QueryError, match="build an atlas from it"):
+        loaded.plan(other, other + np.array([0.0, 0.01, -0.01]))
     with pytest.raises(sf.QueryError, match="pass it"):
         sf.Atlas.load(f)
     wrong = sf.ImplicitMechanism(lambda q: sinusoid_phi(q) + 0.1, [0, 1], [-1, -20, -20], [1, 20, 20],
