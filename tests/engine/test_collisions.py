@@ -122,3 +122,14 @@ def test_no_found_path_ever_touches_a_random_obstacle(cx, cy, rad, planner, r):
         assert (np.hypot(P[:, 0] - cx, P[:, 1] - cy) >= rad).all()
     # a disc of radius < 1 leaves a gap wider than 1 to a side of the 4-wide box: never a proof of no path
     assert res.status != "no_path", res.message
+
+
+def test_collisions_hold_without_singularity_avoidance_and_with_a_fixed_coordinate():
+    m = _wavy(_disc)
+    res = sf.plan(m, _on(-1.5, 0.0), _on(1.5, 0.0), r=0.3, avoid_singularities=False)
+    assert res.status == "found", res.message
+    P = np.vstack([res.path, _mids(res.path)])
+    assert np.hypot(P[:, 0], P[:, 1]).min() >= 0.5
+    # q1 held at 0: the only way is straight through the disc, which D excludes: a proof of no path
+    held = sf.plan(m, _on(-1.5, 0.0), _on(1.5, 0.0), b_max=2, r=0.3, fixed={"q1": 0.0})
+    assert held.status == "no_path", held.message
