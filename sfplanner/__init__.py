@@ -18,6 +18,7 @@ from .mechanism.pinocchio_model import Mechanism, MechanismWarning, load_mechani
 from .options import AtlasOptions, QueryOptions
 from .path import PlanResult, verify_path
 from .planner import build_atlas, plan
+from .sweep import SweepResult, sweep, sweep_grid  # sf.sweep is the function (the module: sys.modules["sfplanner.sweep"])
 
 #: Loaded on first use (PEP 562), so that ``import sfplanner`` loads no viewer code.
 _VIZ = ("export_html", "plot_atlas", "plot_workspace", "show")
@@ -43,7 +44,7 @@ def __dir__() -> list[str]:
 __all__ = [
     "Atlas", "AtlasOptions", "ImplicitMechanism", "InternalError", "Manifold", "Mechanism", "MechanismError",
     "MechanismWarning", "NumericalError", "PlanResult", "QueryError", "QueryOptions", "SfPlannerError",
-    "build_atlas", "export_html", "load_mechanism", "plan", "plot_atlas", "plot_workspace", "show",
-    "verify_path",
+    "SweepResult", "build_atlas", "export_html", "load_mechanism", "plan", "plot_atlas", "plot_workspace", "show",
+    "sweep", "sweep_grid", "verify_path",
 ]
 __version__ = "0.1.0"

@@ -24,10 +24,13 @@ from typing import Any, Iterator, Sequence
 import numpy as np
 
 from ._atomic import atomic_output
+from .codes import Status
 from .errors import preview
 from .planners import PLANNERS
+from .sweep import SCHEDULERS
 
-EXIT = {"found": 0, "no_path": 1, "budget_exhausted": 2, "inconclusive": 3}
+#: Exit code of each answer: the code of :class:`sfplanner.codes.Status` (0 found ... 3 inconclusive).
+EXIT = {s.name.lower(): int(s) for s in Status if s is not Status.ERROR}
 EXIT_USAGE, EXIT_DATA, EXIT_NOINPUT, EXIT_UNAVAILABLE, EXIT_SOFTWARE, EXIT_CANTCREAT = 64, 65, 66, 69, 70, 73
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, as shells report it
 
@@ -477,6 +480,53 @@ def cmd_demo(args) -> int:
     return EXIT[res.status]
 
 
+def cmd_sweep(args) -> int:
+    """Run a sweep file (:func:`sfplanner.sweep.read_spec`) and write its results; 0 when every case was
+    answered (found, no path, budget, inconclusive: the table says which), 65 when some case was refused
+    (status "error": the results are written all the same)."""
+    from .sweep import read_spec, sweep
+
+    _check_output(args.output, "--output")
+    if args.workers is not None and args.workers < 1:
+        raise CliError(f"--workers must be >= 1, got {args.workers}", EXIT_USAGE)
+    if args.scheduler == "dask":
+        from .sweep import have_dask
+
+        if not have_dask():
+            raise CliError("--scheduler dask needs dask, which is not installed: pip install 'sfplanner[sweep]' "
+                           "(or use --scheduler processes)", EXIT_UNAVAILABLE)
+    try:
+        spec = read_spec(args.spec)
+    except FileNotFoundError as exc:
+        raise CliError(str(exc), EXIT_NOINPUT) from None
+    done = Progress(args.quiet)
+
+    def progress(info: dict) -> None:
+        if done.enabled:
+            sys.stderr.write(f"\r  cases {info['done']:>5d} / {info['total']:<5d}  {info['seconds']:7.1f} s ")
+            sys.stderr.flush()
+            done.shown = True
+
+    try:
+        res = sweep(spec.make_mechanism, spec.cases, scheduler=args.scheduler, workers=args.workers, seed=spec.seed,
+                    progress=progress)
+    finally:
+        done.done()
+    with _output("--output", args.output):
+        res.save(args.output)
+    if not args.quiet:
+        print(res.table())
+        counts = ", ".join(f"{v} {k}" for k, v in res.counts().items() if v)
+        print(f"{len(res)} cases ({counts}) in {res.wall_seconds:.1f} s, scheduler {res.scheduler}, "
+              f"{res.workers} worker(s); written to {args.output}")
+    errors = [i for i, s in enumerate(res.status_names) if s == "error"]
+    if errors:
+        print(f"sfplanner: error: {len(errors)} case(s) were refused, the first (case {errors[0]}): "
+              f"{res.messages[errors[0]]}", file=sys.stderr)
+        return EXIT_DATA
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
     from .options import QueryOptions
@@ -537,6 +587,17 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("-o", "--output", default="sfplanner-demo", help="output folder (default ./sfplanner-demo)")
     d.add_argument("--quiet", "-q", action="store_true")
     d.set_defaults(func=cmd_demo)
+
+    w = sub.add_parser("sweep", help="plan every case of a parameter sweep, in parallel",
+                       description="Run the cases of a sweep file (YAML: mechanism, params, queries, grid, "
+                       "options, seed; see docs/cli.md) and write one row per case as JSON.")
+    w.add_argument("spec", help="sweep file (YAML)")
+    w.add_argument("-o", "--output", required=True, help="results file to write (JSON)")
+    w.add_argument("--scheduler", default="auto", choices=SCHEDULERS,
+                   help="auto (default: dask when installed, else processes), dask, processes or sequential")
+    w.add_argument("--workers", type=int, help="worker processes (default: the number of CPUs)")
+    w.add_argument("--quiet", "-q", action="store_true", help="no progress display and no table")
+    w.set_defaults(func=cmd_sweep)
     return parser
 
 

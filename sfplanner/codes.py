@@ -57,3 +57,16 @@ class TangentStep(IntEnum):
     OK = 0  #: a tangent point inside the chart's ball
     STOP = 1  #: no tangent direction toward the target
     OUTSIDE = 2  #: the step leaves the chart's ball (|u| > r)
+
+
+class Status(IntEnum):
+    """The answer to a query (:attr:`sfplanner.PlanResult.status` by name, lower case), as a code:
+    the status column of :class:`sfplanner.sweep.SweepResult`.  The first four are also the command
+    line's exit codes (:data:`sfplanner.cli.EXIT`); ERROR is a case of a sweep whose mechanism or
+    query raised an sfplanner error (no answer)."""
+
+    FOUND = 0  #: a path, re-verified by the planner's final check
+    NO_PATH = 1  #: proven at this resolution (the start's component exhausted, or det signs differ)
+    BUDGET_EXHAUSTED = 2  #: max_charts / time_limit ran out: nothing proven
+    INCONCLUSIVE = 3  #: numerical failures: nothing proven
+    ERROR = 4  #: the mechanism or the query was refused (a sweep's case): no answer
