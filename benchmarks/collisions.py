@@ -6,6 +6,9 @@ checked pair, against ``mech.evaluate(q, 1)`` (Phi and Phi_q) of the same mechan
 Rows: urdf/fivebar_obstacle.yaml as shipped (7 pairs: 3 link-link, 4 link-post), and the same five-bar
 with 4 and 16 more obstacles (spheres beside the workspace; each adds 4 link-obstacle pairs) to show the
 cost per pair.  Timed at 20 configurations on M (the motors on a grid, assembled), best of 3 rounds.
+Then the A* on the query of examples/queries/fivebar_obstacle_left/right.yaml with and without the
+section (urdf/fivebar.yaml: same URDF and loops; the straight path is free there, so the atlases differ):
+seconds per chart, best of 3 plans, and the ratio.
 """
 from __future__ import annotations
 
@@ -66,6 +69,30 @@ def run(repeats: int = 50) -> list[dict]:
     return rows
 
 
+def plan_rows() -> list[dict]:
+    """A* seconds per chart on the left -> right query with collisions (fivebar_obstacle) and without
+    (fivebar), best of 3 plans each (the first plan also warms the kernels)."""
+    out = []
+    for name in ("fivebar", "fivebar_obstacle"):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            mech = sf.load_mechanism(URDF / f"{name}.yaml")
+        qs = mech.complete(fixed={"A1": 2.6165, "A2": 1.6831}, guess=[2.6165, -1.6333, 1.6831, 1.023])
+        qg = mech.complete(fixed={"A1": 1.4585, "A2": 0.5251}, guess=[1.4585, -1.023, 0.5251, 1.6333])
+        best = None
+        for _ in range(4):
+            res = sf.plan(mech, qs, qg, **mech.defaults)
+            per = res.seconds / res.n_charts
+            if best is None or per < best[0]:
+                best = (per, res)
+        assert best is not None
+        per, res = best
+        out.append({"mechanism": name, "status": res.status, "charts": res.n_charts, "length": res.length,
+                    "s_per_chart": per})
+    out[1]["ratio"] = out[1]["s_per_chart"] / out[0]["s_per_chart"]
+    return out
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=50)
@@ -75,6 +102,11 @@ def main(argv: list[str] | None = None) -> None:
     for r in run(args.repeats):
         print(f"{r['obstacles']:9d} {r['pairs']:5d} {r['us_clearance']:12.1f} {r['us_per_pair']:8.2f} "
               f"{r['us_evaluate1']:16.1f} {r['ratio']:20.2f}")
+    print()
+    print(f"{'A* left -> right':18s} {'status':>7s} {'charts':>6s} {'length':>7s} {'ms/chart':>9s}")
+    for r in plan_rows():
+        print(f"{r['mechanism']:18s} {r['status']:>7s} {r['charts']:6d} {r['length']:7.3f} {1e3 * r['s_per_chart']:9.3f}"
+              + (f"  ({r['ratio']:.2f}x without collisions)" if "ratio" in r else ""))
 
 
 if __name__ == "__main__":

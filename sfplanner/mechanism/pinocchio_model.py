@@ -715,6 +715,15 @@ class Mechanism:
                          f"{self.working_mode(self.home):+d})")
         else:
             lines.append("  home: none given")
+        if self.collider is not None:
+            c = self.collider
+            shown = ", ".join(f"{a}-{b}" for a, b in c.pairs[:12]) + (" ..." if len(c.pairs) > 12 else "")
+            lines.append(f"  collisions: {len(c.pairs)} body pair(s) checked ({shown or 'none'}), margin {c.margin:g} m, "
+                         f"obstacles {list(c.obstacles)}")
+            if self.home is not None:
+                cl = self._clearance(self.home)
+                lines.append(f"  home clearance: {cl:.4g} m{' (IN COLLISION)' if cl < 0 else ''}: "
+                             f"{self._collision_report(self.home)}")
         secs = getattr(self, "load_seconds", None)
         if secs is not None:
             lines.append(f"  loaded in {secs:.3f} s")

@@ -436,3 +436,30 @@ def test_a_start_in_collision_is_a_query_error_naming_the_pair(mech):
     assert "'post'" in msg and "link '" in msg and "overlap" in msg, msg
     with pytest.raises(sf.QueryError, match="'post'"):
         sf.plan(mech, query(mech, RIGHT), q_hit, **mech.defaults)
+
+
+def test_cli_plans_the_shipped_queries_and_refuses_a_start_in_collision(tmp_path, capsys):
+    from sfplanner.cli import main
+
+    q = URDF.parent / "examples" / "queries"
+    yaml = str(OBSTACLE_YAML)
+    assert main(["plan", yaml, "--start", str(q / "fivebar_obstacle_left.yaml"),
+                 "--goal", str(q / "fivebar_obstacle_right.yaml"), "--json", str(tmp_path / "p.json"), "-q"]) == 0
+    import json
+
+    path = np.array(json.loads((tmp_path / "p.json").read_text())["path"])
+    assert min(independent_clearance(p) for p in path) > 0
+    assert main(["plan", yaml, "--start", str(q / "fivebar_obstacle_above.yaml"),
+                 "--goal", str(q / "fivebar_obstacle_left.yaml"), "-q"]) == 1  # no_path
+    (tmp_path / "hit.yaml").write_text("A1: 2.04\nA2: 1.10\n")
+    capsys.readouterr()
+    assert main(["plan", yaml, "--start", str(tmp_path / "hit.yaml"),
+                 "--goal", str(q / "fivebar_obstacle_right.yaml")]) == 65
+    err = capsys.readouterr().err
+    assert "in collision" in err and "obstacle 'post'" in err, err
+
+
+def test_report_lists_the_checked_pairs_and_the_home_clearance(mech):
+    text = mech.report()
+    assert "collisions: 7 body pair(s) checked" in text and "margin 0.01 m" in text and "['post']" in text
+    assert f"home clearance: {mech.clearance(mech.home):.4g} m:" in text
