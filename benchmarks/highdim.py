@@ -2,6 +2,7 @@
 polytope vertices and faces per chart, and where the time goes, on d = 2..6.
 
     python -m benchmarks.highdim [--limit 60] [--only NAME ...] [--baseline COMMIT] [--no-profile] [--tracemalloc]
+                                 [--weight W]
 
 Each query is planned with ``planner="astar"`` in a fresh subprocess (its own peak memory,
 ``ru_maxrss``), with ``time_limit = --limit`` seconds; kernels are compiled first by an untimed
@@ -151,7 +152,7 @@ def _trace_store(trace: list, t0: float):
     return orig
 
 
-def one(name: str, limit: float, profile: bool, trace_malloc: bool = False) -> dict:
+def one(name: str, limit: float, profile: bool, trace_malloc: bool = False, weight: float = 1.0) -> dict:
     """A* on one query in this process (call it in a fresh one): the row of the table."""
     import sfplanner as sf
 
@@ -173,7 +174,7 @@ def one(name: str, limit: float, profile: bool, trace_malloc: bool = False) -> d
     if prof is not None:
         prof.enable()
     try:
-        res = sf.plan(q.make_mechanism(), q.q_start, q.q_goal, **kw, time_limit=limit)
+        res = sf.plan(q.make_mechanism(), q.q_start, q.q_goal, **kw, time_limit=limit, heuristic_weight=weight)
     finally:
         if prof is not None:
             prof.disable()
@@ -193,7 +194,8 @@ def one(name: str, limit: float, profile: bool, trace_malloc: bool = False) -> d
         top = snap.statistics("lineno")[:8]
         malloc = {"current_mb": cur / 2 ** 20, "peak_mb": peak / 2 ** 20,
                   "top": [{"where": str(s.traceback[0]), "mb": s.size / 2 ** 20, "count": s.count} for s in top]}
-    row = {"query": name, "status": res.status, "seconds": sec, "cpu_seconds": cpu, "charts": int(res.n_charts),
+    row = {"query": name, "heuristic_weight": weight, "status": res.status, "seconds": sec, "cpu_seconds": cpu,
+           "charts": int(res.n_charts),
            "length": float(res.length) if res.found else None, "maxrss_mb": rss / 1024,
            "maxrss_growth_mb": (rss - rss0) / 1024, "rss_end_mb": rss_end, "message": res.message,
            "v_rows_allocated_max": max([t["v_rows_allocated"] for t in trace], default=0),
@@ -218,11 +220,12 @@ def one(name: str, limit: float, profile: bool, trace_malloc: bool = False) -> d
     return row
 
 
-def _subprocess(name: str, limit: float, profile: bool, src: Path, trace_malloc: bool = False) -> dict:
+def _subprocess(name: str, limit: float, profile: bool, src: Path, trace_malloc: bool = False,
+                weight: float = 1.0) -> dict:
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join([str(src), str(ROOT)] + ([env["PYTHONPATH"]] if env.get("PYTHONPATH") else []))
     env["SFPLANNER_JIT"] = "compile"
-    cmd = [sys.executable, "-m", "benchmarks.highdim", "--one", name, "--limit", str(limit)]
+    cmd = [sys.executable, "-m", "benchmarks.highdim", "--one", name, "--limit", str(limit), "--weight", str(weight)]
     if not profile:
         cmd.append("--no-profile")
     if trace_malloc:
@@ -276,6 +279,11 @@ def _cell(r: dict | None) -> str:
             f"{r.get('maxrss_mb', float('nan')):.0f} (+{r.get('maxrss_growth_mb', float('nan')):.0f})")
 
 
+def _weight_note(meta: dict) -> str:
+    w = meta.get("weight", 1.0) or 1.0
+    return f", `heuristic_weight = {w:g}`" if w != 1.0 else ""
+
+
 #: What "before" was in the first highdim.json (a run's ``--baseline-note`` says it since).
 FIRST_BASELINE_NOTE = "eager exact polytopes, the double-loop edge search"
 
@@ -292,7 +300,8 @@ def section(data: dict, title: str = "The exact-polytope A* against the dimensio
          f"`{meta['command']}`, {m['date_utc']}, load average at start "
          f"{', '.join(f'{v:.1f}' for v in m.get('load_average_at_start', []))} on {m['cores']} cores, commit "
          f"`{m.get('git_commit')}`{' (with uncommitted changes)' if m.get('git_dirty') else ''}. A* "
-         f"(`planner=\"astar\"`) with `time_limit = {meta['limit']:g}` s (wall), each in a fresh process after an "
+         f"(`planner=\"astar\"`{_weight_note(meta)}) with `time_limit = {meta['limit']:g}` s (wall), each in a fresh "
+         "process after an "
          "untimed compile run. *seconds*: wall (CPU of the process in parentheses: the machine is shared, compare "
          "those); *charts*: in the atlas (how many have their vertices at the end: lazy polytopes, d >= 4, get "
          "them only when asked, and drop them once closed); *vertices*: per polytope, median / max over "
@@ -344,25 +353,26 @@ def main(argv=None) -> int:
     ap.add_argument("--baseline", help="also measure the sources of this commit (the 'before')")
     ap.add_argument("--baseline-note", help="what the baseline commit is (for the page)")
     ap.add_argument("--no-profile", action="store_true")
+    ap.add_argument("--weight", type=float, default=1.0, help="A*'s heuristic_weight (1: the paper's A*)")
     ap.add_argument("--tracemalloc", action="store_true", help="trace Python/NumPy allocations (slower)")
     ap.add_argument("--out", default=str(RESULTS / "highdim.json"))
     ap.add_argument("--one", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.one:
-        row = one(args.one, args.limit, not args.no_profile, args.tracemalloc)
+        row = one(args.one, args.limit, not args.no_profile, args.tracemalloc, args.weight)
         sys.stdout.write("\nRESULT " + json.dumps(row, default=float) + "\n")
         return 0
     names = args.only or list(QUERIES)
     runs = {"after": ROOT}
     if args.baseline:
         runs = {"before": _baseline_sources(args.baseline), "after": ROOT}
-    out: dict = {"meta": {"machine": machine(), "limit": args.limit, "baseline": args.baseline,
+    out: dict = {"meta": {"machine": machine(), "limit": args.limit, "weight": args.weight, "baseline": args.baseline,
                           "baseline_note": args.baseline_note,
                           "command": "python -m benchmarks.highdim " + " ".join(argv or sys.argv[1:])},
                  "rows": {}}
     for name in names:  # before and after of each query next to each other: the same machine load
         for tag, src in runs.items():
-            r = _subprocess(name, args.limit, not args.no_profile, src, args.tracemalloc)
+            r = _subprocess(name, args.limit, not args.no_profile, src, args.tracemalloc, args.weight)
             out["rows"].setdefault(tag, []).append(r)
             print(_line(tag, r), flush=True)
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)

@@ -605,6 +605,11 @@ def write(doc: Path, out: Path, tag: str = "") -> None:
         from .highdim import section as highdim_section
 
         L += highdim_section(hm, title="Memory of the polytope store at d >= 4 (`python -m benchmarks.highdim`)")
+    hw = _load(out, "highdim-weighted", "")  # weighted A* on the same queries
+    if hw:
+        from .highdim import section as highdim_section
+
+        L += highdim_section(hw, title="Weighted A* at d >= 4 (`python -m benchmarks.highdim --weight`)")
     md = _load(out, "mechanisms", tag)
     if md:
         from .mechanism_cost import section as mechanisms_section

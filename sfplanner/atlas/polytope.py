@@ -7,7 +7,9 @@ each lies on (a bit set), so that a cut is an exact vertex-enumeration update: t
 vertices beyond the plane are removed and a new vertex is created on every edge the
 plane crosses.  Two vertices span an edge when they share at least ``d - 1`` faces (the
 polytope is simple in general position; a vertex lying on the cutting plane is kept
-and gains the new face).  The update is a compiled kernel (numba, when installed).
+and gains the new face) and, when one of them lies on more than d faces (degenerate), no
+third vertex lies on all the faces they share (the combinatorial adjacency test).  The
+update is a compiled kernel (numba, when installed).
 
 All the polytopes of an atlas live in one :class:`PolytopeStore` (one array of vertices,
 one of face bit sets, one of faces, each polytope a block of rows), so that the
@@ -599,17 +601,40 @@ def _same_key(M, i, fi, o, fo):
 
 
 @njit
+def _adjacent(M, a, n, i, o):
+    """The combinatorial adjacency test of vertex rows ``a + i`` and ``a + o`` of M (among rows
+    ``a .. a + n - 1``, the polytope's vertices): no other vertex lies on every face the two share."""
+    W = M.shape[1]
+    for k in range(n):
+        if k == i or k == o:
+            continue
+        inside = True
+        for w in range(W):
+            x = M[a + i, w] & M[a + o, w]
+            if M[a + k, w] & x != x:
+                inside = False
+                break
+        if inside:
+            return False
+    return True
+
+
+@njit
 def _crossing_edges(M, a, n, s, tol, need, nf):
     """The (inside, outside) pairs of vertex rows ``a .. a + n - 1`` of M (signed distances s: inside
     below -tol, outside above tol) that share at least ``need`` of the faces ``0 .. nf - 1``, as an
     (ne, 2) array of row offsets sorted by inside then outside vertex: exactly the pairs, in the order,
-    of the double loop over all (inside, outside) pairs, at a fraction of its cost.
+    of the double loop over all (inside, outside) pairs (with the adjacency test below), at a fraction
+    of its cost.
 
     A vertex on exactly ``need + 1`` faces is *simple*.  Two simple vertices share ``need`` faces
     exactly when dropping one face of each leaves the same set (the edge's key): each simple outside
     vertex's ``need + 1`` keys go into a hash table, each simple inside vertex looks its keys up
     (O(d) per vertex instead of O(n_out)).  A vertex on more (or fewer) faces, a degenerate one (a
-    vertex that lay on an earlier cutting plane), is tested against every vertex of the other side.
+    vertex that lay on an earlier cutting plane), is tested against every vertex of the other side, and
+    a pair with a degenerate vertex is an edge only when no third vertex lies on every face the two share
+    (:func:`_adjacent`: sharing ``need`` faces does not make an edge there, and the false edges' points
+    would be extra "vertices", which multiply at every later cut).
     """
     simple = need + 1
     faces = np.empty(64 * M.shape[1], dtype=np.int64)
@@ -653,7 +678,7 @@ def _crossing_edges(M, a, n, s, tol, need, nf):
         m = _faces_of(M, a + i, nf, faces)
         if m != simple:  # degenerate: every outside vertex
             for o in range(n):
-                if s[o] > tol and _shared(M, a + i, a + o) >= need:
+                if s[o] > tol and _shared(M, a + i, a + o) >= need and _adjacent(M, a, n, i, o):
                     found[nfound] = o
                     nfound += 1
         else:
@@ -670,7 +695,7 @@ def _crossing_edges(M, a, n, s, tol, need, nf):
                     slot = (slot + np.uint64(1)) & mask
             for t in range(n_degen):
                 o = degen_out[t]
-                if _shared(M, a + i, a + o) >= need:
+                if _shared(M, a + i, a + o) >= need and _adjacent(M, a, n, i, o):
                     found[nfound] = o
                     nfound += 1
             # ascending (insertion sort: a handful of entries)

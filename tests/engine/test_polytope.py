@@ -122,24 +122,54 @@ def test_a_shared_store_cuts_like_standalone_polytopes(ops, d):
 
 
 def _all_pairs(M, n, s, tol, need):
-    """The reference: every (inside, outside) pair sharing at least ``need`` faces, by the double loop."""
+    """The reference: every (inside, outside) pair sharing at least ``need`` faces, by the double loop;
+    a pair with a degenerate vertex (not on exactly need + 1 faces) only when no third vertex lies on
+    every face the two share."""
+    count = lambda row: sum(bin(int(x)).count("1") for x in row)  # noqa: E731
     out = []
     for i in range(n):
         if s[i] < -tol:
             for o in range(n):
                 if s[o] > tol:
-                    shared = sum(bin(int(x)).count("1") for x in np.bitwise_and(M[i], M[o]))
-                    if shared >= need:
-                        out.append((i, o))
+                    both = np.bitwise_and(M[i], M[o])
+                    if count(both) < need:
+                        continue
+                    if count(M[i]) != need + 1 or count(M[o]) != need + 1:
+                        if any(np.array_equal(np.bitwise_and(M[k], both), both) for k in range(n) if k not in (i, o)):
+                            continue
+                    out.append((i, o))
     return out
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(3, 5), st.lists(st.tuples(st.lists(st.integers(-1, 1), min_size=5, max_size=5),
+                                             st.integers(1, 4)), min_size=4, max_size=30))
+def test_degenerate_cuts_make_no_extra_vertices(d, planes):
+    """Cuts by lattice planes (normals of -1, 0, 1 entries, offsets multiples of r / 4: many planes pass
+    through vertices, which then lie on more than d faces) leave exactly the polytope's vertices, each
+    once (Qhull's, as many): a pair of vertices sharing d - 1 faces is not an edge when one is
+    degenerate and a third vertex lies on those faces (the false edges made extra points, which
+    multiplied: 16869 "vertices" for 432 at d = 5 on a Stewart chart, the materialization hung)."""
+    r = 1.0
+    p = Polytope(d, r)
+    for normal, k in planes:
+        c = np.array(normal[:d], dtype=float)
+        if not c.any():
+            continue
+        p.cut(c, 0.25 * k * r)
+        V = p.vertices
+        Q = _qhull_vertices(p)
+        assert len(np.unique(np.round(V, 7), axis=0)) == len(V)  # no vertex twice
+        assert _same_sets(V, Q) and len(V) == len(np.unique(np.round(Q, 7), axis=0))
 
 
 @settings(max_examples=25, deadline=None)
 @given(st.integers(2, 6), st.integers(3, 40), st.integers(0, 2 ** 31 - 1))
 def test_crossing_edges_are_the_double_loops_pairs(d, n_cuts, seed):
     """The hashed edge search of a cut finds exactly the (inside, outside) pairs, in the order, of the
-    brute-force double loop: on random polytopes of d = 2..6 with degenerate vertices (some planes
-    pass through a vertex, which then lies on d + 1 faces) and masks of more than one word."""
+    brute-force double loop (with the adjacency test for degenerate vertices): on random polytopes of
+    d = 2..6 with degenerate vertices (some planes pass through a vertex, which then lies on d + 1
+    faces) and masks of more than one word."""
     from sfplanner.atlas.polytope import _crossing_edges
 
     rng = np.random.default_rng(seed)
