@@ -17,10 +17,11 @@ maintained library with exact primitive-primitive distances, meshes and convex h
 Pairs are named by **body**: a geometry's body is the frame it is attached to (its
 ``parentFrame``: a URDF link, an MJCF body), or the obstacle's name.  The default pairs are every
 two bodies with geometry except those that cannot move relative to each other or touch by
-construction: bodies moved by the same joint (rigidly attached), by a joint and its parent joint
-(adjacent in the kinematic tree; joints without a body of their own, e.g. the first revolute of
-a universal joint, are skipped when walking up), or by the two joints a loop closure joins; plus
-every body not fixed to the world with every obstacle.  ``exclude`` drops pairs; ``pairs`` lists
+construction: bodies that move as one (the same joint: rigidly attached; or two joints welded by a
+``pose`` loop, which closes them into one body), and bodies of adjacent groups: a joint and its
+parent joint (adjacent in the kinematic tree; joints without a body of their own, e.g. the first
+revolute of a universal joint, are skipped when walking up) or the two joints a loop closure joins;
+plus every body not fixed to the world with every obstacle.  ``exclude`` drops pairs; ``pairs`` lists
 them instead of the default.
 """
 from __future__ import annotations
@@ -68,13 +69,14 @@ class CollisionChecker:
     """The active geometry pairs of a mechanism and their distances (see the module docstring).
 
     ``geometry`` is the model's collision ``pin.GeometryModel`` (its objects attached to
-    ``model``'s joints and frames); ``spec`` the YAML section; ``loop_joints`` the pairs of joints
-    each loop closure joins.  Raises :class:`MechanismError` (file, field, what was expected) for
-    unknown names, a body without geometry named in a pair, or an obstacle named like a body.
+    ``model``'s joints and frames); ``spec`` the YAML section; ``loop_joints`` the two joints each
+    loop closure joins and whether it welds them (a ``pose`` loop: all six components).  Raises
+    :class:`MechanismError` (file, field, what was expected) for unknown names, a body without
+    geometry named in a pair, or an obstacle named like a body.
     """
 
     def __init__(self, pin: Any, model: Any, geometry: Any, spec: CollisionSpec,
-                 loop_joints: Sequence[tuple[int, int]], source: str | Path) -> None:
+                 loop_joints: Sequence[tuple[int, int, bool]], source: str | Path) -> None:
         self._pin = pin
         self.model = model
         self.margin = float(spec.margin)
@@ -149,27 +151,37 @@ class CollisionChecker:
             req.enable_signed_distance = True
 
     def default_pairs(self, model: Any, bodies: Sequence[str],
-                      loop_joints: Sequence[tuple[int, int]]) -> list[tuple[str, str]]:
-        """Every two bodies of ``bodies`` except those moved by the same joint, by a joint and its
-        (body-carrying) parent, or by the two joints of a loop closure; obstacles pair only with
-        bodies not fixed to the world."""
+                      loop_joints: Sequence[tuple[int, int, bool]]) -> list[tuple[str, str]]:
+        """Every two bodies of ``bodies`` except those that move as one rigid group (the same joint, or
+        two joints welded by a ``pose`` loop: ``loop_joints`` entries ``(a, b, True)``) or whose groups
+        are adjacent (a joint and its body-carrying parent joint, or the two joints of any loop
+        closure); obstacles pair only with bodies not fixed to the world."""
         with_body = _body_joints(model)
-        closed = {frozenset((int(a), int(b))) for a, b in loop_joints}
+        root = list(range(model.njoints))
+
+        def group(j: int) -> int:
+            while root[j] != j:
+                root[j] = root[root[j]]
+                j = root[j]
+            return j
+
+        for a, b, rigid in loop_joints:
+            if rigid:
+                root[group(int(a))] = group(int(b))
+        adjacent = {frozenset((group(int(a)), group(int(b)))) for a, b, _ in loop_joints}
+        adjacent |= {frozenset((group(j), group(_body_parent(model, j, with_body)))) for j in with_body if j}
         obstacles = set(self.obstacles)
         out = []
         for i, a in enumerate(bodies):
             for b in bodies[i + 1:]:
-                ja, jb = self._joint_of_body[a], self._joint_of_body[b]
+                ga, gb = group(self._joint_of_body[a]), group(self._joint_of_body[b])
                 if a in obstacles and b in obstacles:
                     continue
                 if (a in obstacles or b in obstacles):
-                    if (jb if a in obstacles else ja) != 0:
+                    if (gb if a in obstacles else ga) != group(0):
                         out.append((a, b))
                     continue
-                if ja == jb or frozenset((ja, jb)) in closed:
-                    continue
-                if (ja != 0 and _body_parent(model, ja, with_body) == jb) or (
-                        jb != 0 and _body_parent(model, jb, with_body) == ja):
+                if ga == gb or frozenset((ga, gb)) in adjacent:
                     continue
                 out.append((a, b))
         return out

@@ -145,8 +145,9 @@ class Mechanism:
         if geometry is None:
             geometry = self._pin.GeometryModel()
         m = self.pin_model
-        loop_joints = [(int(m.frames[a].parentJoint), int(m.frames[b].parentJoint))
-                       for a, b in (lp.frame_ids for lp in self.loops_resolved)]
+        pose = {"x", "y", "z", "rx", "ry", "rz"}
+        loop_joints = [(int(m.frames[lp.frame_ids[0]].parentJoint), int(m.frames[lp.frame_ids[1]].parentJoint),
+                        pose <= set(lp.components)) for lp in self.loops_resolved]
         self.collider = CollisionChecker(self._pin, m, geometry, spec, loop_joints, self.source)
         self.collision_model = self.collider.geometry
         self.clearance = self._clearance

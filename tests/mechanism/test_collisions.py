@@ -463,3 +463,39 @@ def test_report_lists_the_checked_pairs_and_the_home_clearance(mech):
     text = mech.report()
     assert "collisions: 7 body pair(s) checked" in text and "margin 0.01 m" in text and "['post']" in text
     assert f"home clearance: {mech.clearance(mech.home):.4g} m:" in text
+
+
+def test_joint_overrides_carry_the_geometry_and_pose_loops_weld(tmp_path):
+    """urdf/stewart_ball.urdf with its visuals copied as <collision>: the universal and ball overrides
+    (split joints) place every collision object where the visual one is; legs 2-6 close on the
+    platform with pose loops (a weld after their ball), so each rod is adjacent to the platform and the
+    default pairs leave that contact out: the home is clear."""
+    import re
+
+    import pinocchio as pin
+
+    urdf = re.sub(r"<visual>(.*?)</visual>", lambda mt: mt.group(0) + "<collision>"
+                  + re.sub(r"<material[^>]*/>", "", mt.group(1)) + "</collision>",
+                  (URDF / "stewart_ball.urdf").read_text(), flags=re.S)
+    (tmp_path / "sb.urdf").write_text(urdf)
+    (tmp_path / "sb.yaml").write_text((URDF / "stewart_ball.yaml").read_text().replace(
+        "urdf: stewart_ball.urdf", "urdf: sb.urdf") + "\ncollisions: {}\n")
+    m = load(tmp_path / "sb.yaml")
+    pairs = {frozenset(p) for p in m.collider.pairs}
+    assert frozenset(("platform", "leg1_rod")) not in pairs  # the tree: leg 1's ball carries the platform
+    for i in range(2, 7):
+        assert frozenset(("platform", f"leg{i}_rod")) not in pairs  # welded stub = platform, after the ball
+        assert frozenset(("platform", f"leg{i}_cyl")) in pairs
+        assert frozenset(("base", f"leg{i}_cyl")) not in pairs  # the universal joint (two revolutes)
+    assert m.clearance(m.home) > 0.1
+    rng = np.random.default_rng(0)
+    c = m.collider
+    for _ in range(3):
+        q = m.home + 0.05 * rng.standard_normal(m.nq)
+        c.distances(m.to_pinocchio(q))  # places the collision geometry at q
+        vd = pin.GeometryData(m.visual_model)
+        pin.updateGeometryPlacements(m.pin_model, c.data, m.visual_model, vd)
+        vis = {g.name: vd.oMg[i].homogeneous for i, g in enumerate(m.visual_model.geometryObjects)}
+        for i, g in enumerate(c.geometry.geometryObjects):
+            np.testing.assert_allclose(c.geometry_data.oMg[i].homogeneous, vis[g.name], atol=1e-12)
+    assert len(vis) == len(c.geometry.geometryObjects) == 19
