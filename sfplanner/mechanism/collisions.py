@@ -165,10 +165,10 @@ class CollisionChecker:
                 j = root[j]
             return j
 
-        for a, b, rigid in loop_joints:
+        for j1, j2, rigid in loop_joints:
             if rigid:
-                root[group(int(a))] = group(int(b))
-        adjacent = {frozenset((group(int(a)), group(int(b)))) for a, b, _ in loop_joints}
+                root[group(int(j1))] = group(int(j2))
+        adjacent = {frozenset((group(int(j1)), group(int(j2)))) for j1, j2, _ in loop_joints}
         adjacent |= {frozenset((group(j), group(_body_parent(model, j, with_body)))) for j in with_body if j}
         obstacles = set(self.obstacles)
         out = []
