@@ -54,8 +54,8 @@ CASE_KEYS = ("params", "q_start", "q_goal", "label")
 _NOT_CASE = ("mech", "q_start", "q_goal", "progress")
 #: The numeric columns of a :class:`SweepResult` (name, dtype).
 COLUMNS = (("status", np.int8), ("length", float), ("n_charts", np.int64), ("seconds", float),
-           ("compile_seconds", float), ("mechanism_seconds", float), ("max_abs_b", float), ("min_abs_det", float),
-           ("n_points", np.int64), ("seed", np.int64))
+           ("cpu_seconds", float), ("compile_seconds", float), ("mechanism_seconds", float), ("max_abs_b", float),
+           ("min_abs_det", float), ("n_points", np.int64), ("seed", np.int64))
 
 
 def plan_keywords() -> tuple[str, ...]:
@@ -233,8 +233,8 @@ def _row(index: int, case: Mapping[str, Any], seed: int, get_mech: Callable[[Map
     kw = {k: v for k, v in case.items() if k not in CASE_KEYS}
     kw.setdefault("seed", seed)
     row: dict[str, Any] = {"index": index, "seed": int(kw["seed"]), "length": math.nan, "n_charts": 0,
-                           "seconds": 0.0, "compile_seconds": 0.0, "mechanism_seconds": 0.0, "max_abs_b": math.nan,
-                           "min_abs_det": math.nan, "n_points": 0}
+                           "seconds": 0.0, "cpu_seconds": 0.0, "compile_seconds": 0.0, "mechanism_seconds": 0.0,
+                           "max_abs_b": math.nan, "min_abs_det": math.nan, "n_points": 0}
     t0 = time.perf_counter()
     try:
         mech = get_mech(case["params"])
@@ -243,12 +243,14 @@ def _row(index: int, case: Mapping[str, Any], seed: int, get_mech: Callable[[Map
                    mechanism_seconds=time.perf_counter() - t0)
         return row
     row["mechanism_seconds"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     try:
         res = plan(mech, case["q_start"], case["q_goal"], options, query, **kw)
     except SfPlannerError as exc:
-        row.update(status=int(Status.ERROR), message=f"{type(exc).__name__}: {exc}", seconds=time.perf_counter() - t0)
+        row.update(status=int(Status.ERROR), message=f"{type(exc).__name__}: {exc}", seconds=time.perf_counter() - t0,
+                   cpu_seconds=time.process_time() - c0)
         return row
+    row["cpu_seconds"] = time.process_time() - c0
     b = np.abs(np.asarray(res.b, dtype=float))
     max_b = float(b.max()) if res.found and b.size and np.isfinite(b).all() else math.nan
     row.update(status=int(Status[res.status.upper()]), message=res.message, length=float(res.length),
@@ -299,9 +301,10 @@ class SweepResult:
         (n,) x-space length of the path (:attr:`sfplanner.PlanResult.length`), NaN without one.
     n_charts, n_points:
         (n,) charts in the atlas (0 for an error), points of the path.
-    seconds, compile_seconds, mechanism_seconds:
+    seconds, cpu_seconds, compile_seconds, mechanism_seconds:
         (n,) wall time of the query in its worker (:attr:`sfplanner.PlanResult.seconds`; up to the error for
-        a refused query), its kernel compile time apart, and the time make_mechanism took for the case
+        a refused query), the worker's CPU time for it (compiling included: wall >> CPU means the worker
+        waited for a core), its kernel compile time apart, and the time make_mechanism took for the case
         (0 when the worker had made that mechanism already: a worker keeps its last MECHANISM_CACHE).
     max_abs_b, min_abs_det:
         (n,) max |b| along a found path (b = 1/det(Phi_y), eq. 6; at most b_max) and min |det(Phi_y)|
@@ -319,6 +322,7 @@ class SweepResult:
     length: np.ndarray
     n_charts: np.ndarray
     seconds: np.ndarray
+    cpu_seconds: np.ndarray
     compile_seconds: np.ndarray
     mechanism_seconds: np.ndarray
     max_abs_b: np.ndarray
@@ -472,6 +476,7 @@ def sweep(make_mechanism: Any, cases: Iterable[Mapping[str, Any]], *, options: A
     ``{"done", "total", "index", "status", "seconds"}`` (seconds since the sweep started).
     """
     t0 = time.perf_counter()
+    _not_while_a_worker_starts()
     cases = _check_cases(cases)
     _check_maker(make_mechanism, cases)
     if options is not None and not isinstance(options, AtlasOptions):
@@ -521,15 +526,34 @@ def sweep(make_mechanism: Any, cases: Iterable[Mapping[str, Any]], *, options: A
         blob = _maker_blob(make_mechanism)
         key = hashlib.sha1(blob).hexdigest()
         tasks = [(i, c, seeds[i], key, blob, options, query) for i, c in enumerate(cases)]
-        with _worker_environment():
-            rows = (_run_dask(tasks, workers, client, report) if scheduler == "dask"
-                    else _run_processes(tasks, workers, report))
+        from concurrent.futures.process import BrokenProcessPool
+
+        try:
+            with _worker_environment():
+                rows = (_run_dask(tasks, workers, client, report) if scheduler == "dask"
+                        else _run_processes(tasks, workers, report))
+        except BrokenProcessPool:
+            raise SfPlannerError(f"sweep: a worker process of the {scheduler!r} scheduler died before it answered "
+                                 f"(stderr says why). From a script, start the sweep under "
+                                 "'if __name__ == \"__main__\":' (each worker imports the script: without it, "
+                                 "the import starts the sweep again); a worker killed for memory dies so too") from None
         rows.sort(key=lambda r: r["index"])
         if client is not None:
             info: Any = client.scheduler_info() if hasattr(client, "scheduler_info") else {}
             workers = len(info.get("workers", {})) or workers
     return SweepResult.from_rows(cases, rows, scheduler=scheduler, workers=workers,
                                  wall_seconds=time.perf_counter() - t0)
+
+
+def _not_while_a_worker_starts() -> None:
+    """A worker process (spawn) runs the main script as ``__mp_main__`` while it starts (multiprocessing
+    marks it ``_inheriting``): a sweep started there is a script without the ``if __name__ == "__main__":``
+    guard.  One line instead of multiprocessing's traceback."""
+    import multiprocessing
+
+    if getattr(multiprocessing.current_process(), "_inheriting", False):
+        raise SystemExit("sfplanner: error: sf.sweep was called while a worker process imported the main script: "
+                         "start the sweep under 'if __name__ == \"__main__\":'")
 
 
 def _run_processes(tasks: list[tuple], workers: int, report: Callable[[dict[str, Any]], None]) -> list[dict[str, Any]]:

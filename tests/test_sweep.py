@@ -81,6 +81,7 @@ def test_sweep_grid_is_the_product_in_order(sinusoid_grid):
 
 def test_sinusoid_rows_are_what_plan_gives(sinusoid_sequential):
     res = sinusoid_sequential
+    assert (res.cpu_seconds[res.status != Status.ERROR] > 0).all() and (res.mechanism_seconds >= 0).all()
     assert res.status_names == ["found", "found", "error", "no_path", "no_path", "error"]
     assert "exceeds b_max = 5" in res.messages[2] and res.messages[2].startswith("QueryError")
     assert res.counts() == {"found": 2, "no_path": 2, "budget_exhausted": 0, "inconclusive": 0, "error": 2}
@@ -121,10 +122,19 @@ def test_the_sequential_run_of_the_mixed_cases(mixed, sinusoid_sequential):
     assert seq.seed[7] == case_seed(0, 7) != seq.seed[8] == case_seed(0, 8)
 
 
+def _progress_was_reported(seen: list[dict], run: SweepResult) -> None:
+    """One report per case, in this process, as each finished (in any order)."""
+    assert [p["done"] for p in seen] == list(range(1, len(run) + 1)) and {p["total"] for p in seen} == {len(run)}
+    assert sorted(p["index"] for p in seen) == list(range(len(run)))
+    assert all(p["status"] == run.status_names[p["index"]] for p in seen)
+
+
 def test_processes_give_the_rows_of_the_sequential_run(mixed):
     cases, seq = mixed
-    run = sf.sweep(sinusoid_up_to_1, cases, scheduler="processes", workers=2, seed=0)
+    seen: list[dict] = []
+    run = sf.sweep(sinusoid_up_to_1, cases, scheduler="processes", workers=2, seed=0, progress=seen.append)
     _same_rows(run, seq)
+    _progress_was_reported(seen, run)
     assert run.workers == 2 and run.scheduler == "processes" and os.getpid() not in run.pids
 
 
@@ -132,19 +142,23 @@ def test_dask_gives_the_rows_of_the_sequential_run(mixed):
     if not have_dask():
         pytest.skip("dask is not installed (pip install 'sfplanner[sweep]'): its scheduler is not tested")
     cases, seq = mixed
-    run = sf.sweep(sinusoid_up_to_1, cases, scheduler="dask", workers=2, seed=0)
+    seen: list[dict] = []
+    run = sf.sweep(sinusoid_up_to_1, cases, scheduler="dask", workers=2, seed=0, progress=seen.append)
     _same_rows(run, seq)
+    _progress_was_reported(seen, run)
     assert run.workers == 2 and run.scheduler == "dask" and os.getpid() not in run.pids
-    assert sf.sweep(sinusoid_up_to_1, cases[:2], workers=2).scheduler == "dask"  # auto
 
 
-def test_a_lambda_runs_in_the_process_schedulers():
+def test_a_closure_runs_in_worker_processes_and_auto_picks_the_scheduler():
     pytest.importorskip("cloudpickle", reason="a lambda is sent to a worker with cloudpickle (comes with dask)")
     sigma = 0.45
-    res = sf.sweep(lambda: sf.paper.sinusoid(sigma=sigma), [{"q_start": Q_S, "q_goal": Q_G, "b_max": 12, "r": 0.5}] * 2,
-                   scheduler="processes", workers=2)
+    case = {"q_start": Q_S, "q_goal": Q_G, "b_max": 12, "r": 0.5}
+    res = sf.sweep(lambda: sf.paper.sinusoid(sigma=sigma), [case] * 2, workers=2)  # auto
+    assert res.scheduler == ("dask" if have_dask() else "processes") and os.getpid() not in res.pids
     direct = sf.plan(sf.paper.sinusoid(sigma=0.45), Q_S, Q_G, b_max=12, r=0.5)
     assert res.status_names == ["found"] * 2 and res.length.tolist() == [direct.length] * 2
+    one = sf.sweep(lambda: sf.paper.sinusoid(sigma=sigma), [case])  # auto, one case: in this process
+    assert one.scheduler == "sequential" and one.pids == [os.getpid()] and one.length[0] == direct.length
 
 
 def test_the_rrt_rows_depend_on_the_seed_only():
@@ -265,3 +279,19 @@ def test_the_shipped_sweep_files_read():
     assert rrr.cases[4]["q_start"] == q_s.tolist() and rrr.cases[4]["q_goal"] == q_g.tolist()
     sin = read_spec(folder / "sinusoid.yaml")
     assert [(c["params"]["sigma"], c["b_max"]) for c in sin.cases] == [(s, b) for s in (0.5, 0.45) for b in (12, 20, 40)]
+
+
+def test_a_script_without_the_main_guard_is_told_so(tmp_path):
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = tmp_path / "noguard.py"
+    script.write_text("import sfplanner as sf\n"
+                      f"cases = [{{'q_start': {Q_S}, 'q_goal': {Q_G}, 'b_max': 12, 'r': 0.5, 'max_charts': 3}}] * 2\n"
+                      "sf.sweep(sf.paper.sinusoid, cases, scheduler='processes', workers=2)\n")
+    env = {**os.environ, "PYTHONPATH": str(Path(sf.__file__).resolve().parents[1])}
+    r = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=300, env=env, cwd=tmp_path)
+    assert r.returncode != 0
+    assert "sf.sweep was called while a worker process imported the main script" in r.stderr
+    assert "died before it answered" in r.stderr and 'if __name__ == "__main__":' in r.stderr
