@@ -56,7 +56,7 @@ def build(query: str, variant: str):
     return mech
 
 
-def evaluations(query: str, variant: str) -> dict:
+def evaluations(query: str, variant: str, mech=None) -> dict:
     """How often one plan evaluates the mechanism and what one evaluation costs: counts per chart of
     the order-2 evaluations (phi, J, dPhi_y/dq: evaluate_for_det, evaluate(q, 2) or evaluate_into),
     the order-1 ones (phi, J) and the rows of the batched whole-path checks (evaluate_rows), and the
@@ -68,7 +68,7 @@ def evaluations(query: str, variant: str) -> dict:
 
     import sfplanner as sf
 
-    mech = build(query, variant)
+    mech = build(query, variant) if mech is None else mech  # (its methods get counting wrappers: the last use)
     counts = {"order2": 0, "order1": 0, "rows": 0}
 
     def counted(fn, key, order_arg=False):
@@ -136,7 +136,7 @@ def measure(query: str, repeats: int) -> list[dict]:
     rows = []
     for variant in VARIANTS:
         rs, first = runs[variant], runs[variant][0]
-        ev = evaluations(query, variant)
+        ev = evaluations(query, variant, built[variant][1])  # the same object: no second compile=True build
         cpu = statistics.median(r["cpu_seconds"] for r in rs)
         rows.append({"variant": variant, "derivatives": getattr(built[variant][1], "derivatives", None),
                      "build_seconds": built[variant][0], "status": first["status"], "charts": first["charts"],
