@@ -295,3 +295,67 @@ def test_a_script_without_the_main_guard_is_told_so(tmp_path):
     assert r.returncode != 0
     assert "sf.sweep was called while a worker process imported the main script" in r.stderr
     assert "died before it answered" in r.stderr and 'if __name__ == "__main__":' in r.stderr
+
+
+def three_rrr(l2: float = 1.35):
+    """Eq. 13 with the distal links of length l2 (Table I: 1.35), in NumPy: the threerrr module
+    builds the paper's link lengths only.  Paper coordinates [x, y, theta, phi_i1, phi_i2]."""
+    A, B, l1 = threerrr.A_POINTS, threerrr.B_POINTS, 1.0
+
+    def phi(q):
+        c, s = np.cos(q[2]), np.sin(q[2])
+        rb = np.column_stack([c * B[:, 0] - s * B[:, 1], s * B[:, 0] + c * B[:, 1]])
+        p1, p2 = q[3:6], q[6:9]
+        ex = A[:, 0] + l1 * np.cos(p1) + l2 * np.cos(p2) - rb[:, 0] - q[0]
+        ey = A[:, 1] + l1 * np.sin(p1) + l2 * np.sin(p2) - rb[:, 1] - q[1]
+        return np.column_stack([ex, ey]).reshape(-1)
+
+    def jac(q):
+        c, s = np.cos(q[2]), np.sin(q[2])
+        J = np.zeros((6, 9))
+        for i in range(3):
+            J[2 * i, 0] = J[2 * i + 1, 1] = -1.0
+            J[2 * i, 2] = s * B[i, 0] + c * B[i, 1]
+            J[2 * i + 1, 2] = -(c * B[i, 0] - s * B[i, 1])
+            J[2 * i, 3 + i], J[2 * i + 1, 3 + i] = -l1 * np.sin(q[3 + i]), l1 * np.cos(q[3 + i])
+            J[2 * i, 6 + i], J[2 * i + 1, 6 + i] = -l2 * np.sin(q[6 + i]), l2 * np.cos(q[6 + i])
+        return J
+
+    lo = [-2.5, -2.5, -3.1416] + [-np.inf] * 6
+    hi = [4.5, 4.5, 3.1416] + [np.inf] * 6
+    return sf.ImplicitMechanism(phi, ["phi11", "phi21", "phi31"], lo, hi, jacobian=jac, names=threerrr.PAPER_NAMES,
+                                periodic=list(range(2, 9)))
+
+
+def three_rrr_pose(x, y, theta, modes, l2):
+    """The configuration (paper coordinates) of three_rrr(l2) at a platform pose, elbows by ``modes``
+    (+1/-1 each, as threerrr.configuration_from_pose)."""
+    A, B, l1 = threerrr.A_POINTS, threerrr.B_POINTS, 1.0
+    c, s = np.cos(theta), np.sin(theta)
+    q = [x, y, theta, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+    for i in range(3):
+        Bi = np.array([x + c * B[i, 0] - s * B[i, 1], y + s * B[i, 0] + c * B[i, 1]])
+        d = Bi - A[i]
+        L = np.hypot(*d)
+        p1 = np.arctan2(d[1], d[0]) - modes[i] * np.arccos((l1 ** 2 + L ** 2 - l2 ** 2) / (2 * l1 * L))
+        C = A[i] + l1 * np.array([np.cos(p1), np.sin(p1)])
+        q[3 + i], q[6 + i] = float(np.angle(np.exp(1j * p1))), float(np.arctan2(*(Bi - C)[::-1]))
+    return q
+
+
+def test_link_lengths_as_design_parameters():
+    # Fig. 11's query (theta = 0, modes +++) with the distal links 1.3, 1.35 (Table I) and 1.4 long:
+    # each design's start and goal from its own inverse kinematics
+    assert np.allclose(three_rrr_pose(0.4, -0.6, 0.0, (1, 1, 1), 1.35),
+                       threerrr.configuration_from_pose(0.4, -0.6, 0.0, "+++"), atol=1e-12)
+    cases = [{"params": {"l2": l2}, "q_start": three_rrr_pose(0.4, -0.6, 0.0, (1, 1, 1), l2),
+              "q_goal": three_rrr_pose(1.4, 1.5, 0.0, (1, 1, 1), l2), "b_max": 3.333, "r": 0.5,
+              "fixed": {"theta": 0.0}} for l2 in (1.3, 1.35, 1.4)]
+    for c in cases:
+        assert np.abs(three_rrr(c["params"]["l2"]).phi(np.array(c["q_start"]))).max() < 1e-12
+    res = sf.sweep(three_rrr, cases, scheduler="sequential")
+    _check_against_plan(three_rrr, res)
+    # shorter distal links bring the start itself within the clearance (|b| 3.73 > 3.333): refused;
+    # longer ones keep the path farther from the singularities
+    assert res.status_names == ["error", "found", "found"], res.messages
+    assert "exceeds b_max = 3.333" in res.messages[0] and res.max_abs_b[2] < res.max_abs_b[1] <= 3.333
