@@ -499,3 +499,17 @@ def test_joint_overrides_carry_the_geometry_and_pose_loops_weld(tmp_path):
         for i, g in enumerate(c.geometry.geometryObjects):
             np.testing.assert_allclose(c.geometry_data.oMg[i].homogeneous, vis[g.name], atol=1e-12)
     assert len(vis) == len(c.geometry.geometryObjects) == 19
+
+
+def test_obstacle_pose_is_urdf_rpy(tmp_path):
+    """xyz and rpy as in URDF: R = Rz(yaw) Ry(pitch) Rx(roll) (fixed axes x, then y, then z)."""
+    (tmp_path / "m.yaml").write_text(fivebar_yaml(
+        "  obstacles: [{name: wall, box: {size: [2.0, 0.1, 1.0]}, xyz: [0.5, 0.8, 0.0], rpy: [0.3, 0, 1.5707963267948966]}]\n"))
+    m = load(tmp_path / "m.yaml")
+    (wall,) = m.collider.obstacle_objects()
+    c, s = math.cos(0.3), math.sin(0.3)
+    Rx = np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
+    Rz = np.array([[0, -1, 0], [1, 0, 0], [0, 0, 1.0]])
+    np.testing.assert_allclose(wall.placement.rotation, Rz @ Rx, atol=1e-12)
+    np.testing.assert_allclose(wall.placement.translation, [0.5, 0.8, 0.0])
+    np.testing.assert_allclose(2 * np.asarray(wall.geometry.halfSide), [2.0, 0.1, 1.0])
