@@ -279,16 +279,8 @@ def compile_into(phi: Callable, jacobian: Callable | None, hessian: Callable | N
                     for i in range(ne):
                         for j in range(nq):
                             d = (Jp[i, j] - Jm[i, j]) / (2.0 * h)
-                            H[i, k, j] = d
+                            H[i, k, j] = d  # (a pair of two y coordinates: the later direction's)
                             H[i, j, k] = d
-                # the symmetric pairs of two y directions: the mean of both differences
-                for c in range(ne):
-                    for e in range(c + 1, ne):
-                        a, b = yy[c], yy[e]
-                        for i in range(ne):
-                            m = 0.5 * (H[i, a, b] + H[i, b, a])
-                            H[i, a, b] = m
-                            H[i, b, a] = m
 
     @njit
     def evaluate_into(q, params, P, J, H):
