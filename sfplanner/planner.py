@@ -584,6 +584,23 @@ def build_atlas(mech, q_start: Sequence[float], options: AtlasOptions | None = N
 
 
 @excluding_compile_time
+def _uncovered(man: Manifold, atlas: Atlas, x: np.ndarray, which: str, other: str, unknown: list[dict],
+               t0: float, params: dict) -> PlanResult:
+    """The answer for a ``which`` point x that no chart of a complete atlas covers and no walk reaches,
+    the ``other`` point being in the atlas's component: no_path when x is farther than 2 r from every
+    chart and nothing failed (it lies outside the component the atlas covers exhaustively), else
+    inconclusive.  Within 2 r of a chart it may fall between the polytopes (Henderson's charts cover M
+    only to first order: sinusoid, b_max 12, r 0.8, the goal 0.5 from a chart center, reached by
+    sf.plan); with holes (numerical failures) the component may go on beyond them."""
+    r = atlas.options.r
+    near = atlas.index.query_radius(x, 2.0 * r)
+    if not near and not atlas.n_numerical_failures:
+        return _empty(man, "no_path", f"no path: the {which} is not in the {other}'s component, which this atlas "
+                      f"covers exhaustively ({len(atlas)} charts; the {which} is farther than 2 r = {2 * r:g} "
+                      "from every chart)", atlas, t0, params)
+    return _inconclusive(man, atlas, t0, params, unknown, False, _gap_text(man, atlas, x, which, near))
+
+
 def _gap_text(man: Manifold, atlas: Atlas, x: np.ndarray, which: str, near: list[int]) -> str:
     """Why an uncovered start/goal of a complete atlas is no proof either way (``near``: the charts
     within 2 r of it)."""
@@ -629,29 +646,14 @@ def plan_on_atlas(atlas: Atlas, q_start, q_goal, query: QueryOptions | None = No
         loc_g = atlas.locate(x_g)
         goal_in = loc_g is not None or _reach(atlas, x_g, "goal", step, unknown) is not None
         if atlas.complete and goal_in:  # the goal's component is the atlas's: the same rules as for the goal
-            near = atlas.index.query_radius(x_s, 2.0 * opts.r)
-            if not near and not atlas.n_numerical_failures:
-                return _empty(man, "no_path", "no path: the start is not in the goal's component, which this "
-                              f"atlas covers exhaustively ({len(atlas)} charts; the start is farther than "
-                              f"2 r = {2 * opts.r:g} from every chart)", atlas, t0, params)
-            return _inconclusive(man, atlas, t0, params, unknown, False, _gap_text(man, atlas, x_s, "start", near))
+            return _uncovered(man, atlas, x_s, "start", "goal", unknown, t0, params)
         raise QueryError("start is not covered by this atlas (another component, or outside the part "
                          "built) and no straight walk on M reaches it from a chart nearby; build an atlas from it")
     loc_g = atlas.locate(x_g)
     reach_g = _reach(atlas, x_g, "goal", step, unknown) if loc_g is None else None
     if loc_g is None and reach_g is None:
         if atlas.complete:
-            near = atlas.index.query_radius(x_g, 2.0 * opts.r)
-            if not near and not atlas.n_numerical_failures:
-                # farther than 2 r from every chart: outside what the start's exhaustive atlas reached
-                return _empty(man, "no_path", "no path: the goal is not in the start's component, which this "
-                              f"atlas covers exhaustively ({len(atlas)} charts; the goal is farther than "
-                              f"2 r = {2 * opts.r:g} from every chart)", atlas, t0, params)
-            # Within 2 r of a chart but covered by none: no proof.  Henderson's charts cover M only to first
-            # order, and near the boundary of D a point of the start's component can fall between their
-            # polytopes (sinusoid, b_max 12, r 0.8: the goal 0.5 from a chart center, reached by sf.plan).
-            # Nor with holes (numerical failures): the component may go on beyond them.
-            return _inconclusive(man, atlas, t0, params, unknown, False, _gap_text(man, atlas, x_g, "goal", near))
+            return _uncovered(man, atlas, x_g, "goal", "start", unknown, t0, params)
         return _empty(man, "budget_exhausted", "the goal is not covered by this partial atlas; "
                       "no conclusion: build it with a larger budget", atlas, t0, params)
     if loc_s is not None:
